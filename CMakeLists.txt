@@ -1,0 +1,98 @@
+cmake_minimum_required(VERSION 3.25)
+project(coopmanip
+  VERSION 0.1.0
+  DESCRIPTION "Cooperative manipulation: grasp analysis, augmented object model, cooperative control"
+  LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COOPMANIP_BUILD_APPS "Build the coopmanip command line" ON)
+option(COOPMANIP_BUILD_TESTS "Build the tests" ON)
+option(COOPMANIP_BUILD_BENCH "Build the benchmarks" ON)
+option(COOPMANIP_BUILD_EXAMPLES "Build the examples" ON)
+
+# Everything we build lands in build/bin so the README's paths hold for every generator.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# --- The library core: Eigen only (MuJoCo joins with the model/ and sim/ folders). ---------------------------
+add_library(coopmanip
+  src/grasp/grasp_error.cpp
+  src/grasp/grasp_layout.cpp
+  src/grasp/grasp_matrix.cpp
+  src/grasp/mobility.cpp
+  src/grasp/truss_diagnosis.cpp)
+add_library(coopmanip::coopmanip ALIAS coopmanip)
+target_compile_features(coopmanip PUBLIC cxx_std_20)
+target_include_directories(coopmanip
+  PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(coopmanip PUBLIC Eigen3::Eigen)
+target_compile_options(coopmanip PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+set_target_properties(coopmanip PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
+
+# --- Front-end layers (YAML in, text/JSON out): never linked into the core. ----------------------------------
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+  find_package(yaml-cpp REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_library(coopmanip_io STATIC
+    src/io/grasp_problem.cpp
+    src/io/grasp_report.cpp
+    src/io/input_error.cpp)
+  target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json)
+  target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+endif()
+
+if(COOPMANIP_BUILD_APPS)
+  find_package(CLI11 2.1 REQUIRED)
+  add_executable(coopmanip_app
+    apps/coopmanip/main.cpp
+    apps/coopmanip/grasp_command.cpp)
+  set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
+  target_link_libraries(coopmanip_app PRIVATE coopmanip_io CLI11::CLI11)
+  target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}")
+  target_compile_options(coopmanip_app PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  install(TARGETS coopmanip_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+if(COOPMANIP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(COOPMANIP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(COOPMANIP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- Install and the exported package config (find_package(coopmanip)). --------------------------------------
+install(TARGETS coopmanip EXPORT coopmanipTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/coopmanip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT coopmanipTargets
+  NAMESPACE coopmanip::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coopmanip)
+configure_package_config_file(cmake/coopmanipConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/coopmanipConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coopmanip)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/coopmanipConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${PROJECT_BINARY_DIR}/coopmanipConfig.cmake
+  ${PROJECT_BINARY_DIR}/coopmanipConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coopmanip)

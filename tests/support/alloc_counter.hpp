@@ -1,0 +1,28 @@
+#pragma once
+
+// Counts heap allocations made through the global operator new while a scope is open. Linked into test
+// binaries that prove a call allocates nothing (style.md #8).
+
+#include <cstddef>
+
+namespace coopmanip::test {
+
+/// Allocations counted since the process started, in all threads, while counting was on.
+std::size_t allocationCount();
+
+/// Counts operator new calls made while it lives.
+class AllocationCounter {
+ public:
+  AllocationCounter();
+  ~AllocationCounter();
+  AllocationCounter(const AllocationCounter&) = delete;
+  AllocationCounter& operator=(const AllocationCounter&) = delete;
+
+  /// Allocations since construction.
+  std::size_t count() const;
+
+ private:
+  std::size_t start_;
+};
+
+}  // namespace coopmanip::test
