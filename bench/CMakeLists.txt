@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+
+add_executable(coopmanip_bench grasp_solve_bench.cpp)
+target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip benchmark::benchmark_main)
+
+if(COOPMANIP_BUILD_TESTS)
+  # A smoke run, so a benchmark that breaks fails the suite; the figures themselves are read by hand (README).
+  add_test(NAME bench_smoke
+    COMMAND coopmanip_bench --benchmark_min_time=0.001 --benchmark_filter=/2$|/8$|Fixed)
+endif()

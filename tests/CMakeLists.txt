@@ -18,3 +18,26 @@ coopmanip_add_test_binary(coopmanip_grasp_tests
     grasp/mobility_test.cpp
     support/alloc_counter.cpp
   LIBS coopmanip::coopmanip)
+
+coopmanip_add_test_binary(coopmanip_io_tests
+  SOURCES
+    io/grasp_problem_test.cpp
+    io/grasp_report_test.cpp
+  LIBS coopmanip_io)
+
+if(TARGET coopmanip_app)
+  coopmanip_add_test_binary(coopmanip_app_tests
+    SOURCES apps/grasp_command_test.cpp support/run_command.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(coopmanip_app_tests coopmanip_app)
+  target_compile_definitions(coopmanip_app_tests PRIVATE
+    COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>"
+    COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# Packaging is tested too: install, then find_package(coopmanip) from a separate project.
+add_test(NAME package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)

@@ -1,0 +1,25 @@
+// The coopmanip command line: one thin subcommand per capability; the work is in the libraries.
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "grasp_command.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"coopmanip: cooperative manipulation with several arms"};
+  app.set_version_flag("--version", COOPMANIP_VERSION);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  coopmanip::app::addGraspCommand(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help, version or the error
+    return code == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "coopmanip: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return exit_code;
+}

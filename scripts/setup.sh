@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Sets coopmanip up on Debian 12: installs the Debian packages a fresh machine lacks (apt-get; nothing when all
+# are there), then configures and builds into build/ (or $BUILD_DIR). Safe to run again. Nothing else is
+# downloaded: the build uses only what these packages provide.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake          # compiler, CMake >= 3.25
+  libeigen3-dev                  # linear algebra (the library core)
+  libyaml-cpp-dev                # scenario and grasp-problem files
+  libcli11-dev                   # the command line
+  nlohmann-json3-dev             # JSON output
+  libgtest-dev libgmock-dev      # tests
+  libbenchmark-dev               # benchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo=()
+  [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+build_dir=${BUILD_DIR:-build}
+log="$build_dir/setup.log"
+mkdir -p "$build_dir"
+if ! { cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release && cmake --build "$build_dir" -j "$(nproc)"; } >"$log" 2>&1; then
+  tail -n 40 "$log" >&2
+  echo "setup: the build failed; the whole log is $log" >&2
+  exit 1
+fi
+echo "setup: built into $build_dir/ (log: $log)"

@@ -1,0 +1,210 @@
+#include "io/grasp_problem.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+#include "io/input_error.hpp"
+
+namespace coopmanip::io {
+
+namespace {
+
+// Reads typed values out of YAML nodes, raising InputError with the node's line and the field's path.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& problem) const {
+    const int line = node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+    throw InputError(source_, line, field, problem);
+  }
+
+  static std::string describe(const YAML::Node& node) {
+    if (!node.IsDefined() || node.IsNull()) return "nothing";
+    if (node.IsScalar()) return "'" + node.Scalar() + "'";
+    if (node.IsSequence()) return "a list of " + std::to_string(node.size());
+    return "a map";
+  }
+
+  void onlyKeys(const YAML::Node& map, const std::string& field, std::initializer_list<const char*> allowed) const {
+    if (!map.IsMap()) fail(map, field, "expected a map, got " + describe(map));
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      bool known = false;
+      std::string list;
+      for (const char* a : allowed) {
+        known = known || key == a;
+        list += (list.empty() ? "" : ", ") + std::string(a);
+      }
+      if (!known) fail(kv.first, field.empty() ? key : field + "." + key, "unknown key (expected one of: " + list + ")");
+    }
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, "expected a number, got " + describe(node));
+    double v;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, field, "expected a number, got " + describe(node));
+    }
+    if (!std::isfinite(v)) fail(node, field, "expected a finite number, got " + describe(node));
+    return v;
+  }
+
+  long integer(const YAML::Node& node, const std::string& field, const std::string& expected) const {
+    if (!node.IsScalar()) fail(node, field, "expected " + expected + ", got " + describe(node));
+    try {
+      return node.as<long>();
+    } catch (const YAML::Exception&) {
+      fail(node, field, "expected " + expected + ", got " + describe(node));
+    }
+  }
+
+  Eigen::VectorXd numbers(const YAML::Node& node, const std::string& field, long expected,
+                          const std::string& what) const {
+    if (!node.IsSequence()) fail(node, field, "expected a list of " + what + ", got " + describe(node));
+    if (expected >= 0 && static_cast<long>(node.size()) != expected)
+      fail(node, field, "expected " + what + ", got " + std::to_string(node.size()));
+    Eigen::VectorXd v(node.size());
+    for (std::size_t i = 0; i < node.size(); ++i)
+      v(static_cast<Eigen::Index>(i)) = number(node[i], field + "[" + std::to_string(i + 1) + "]");
+    return v;
+  }
+
+  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& field) const {
+    return numbers(node, field, 3, "3 numbers [x, y, z]");
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source, e.mark.line + 1, "", "not valid YAML: " + e.msg);
+  }
+  const Reader in(source);
+  if (!root.IsDefined() || root.IsNull()) in.fail(root, "", "the file is empty; expected a map with 'grasps'");
+  in.onlyKeys(root, "", {"reference", "grasps", "members", "resultant", "internal"});
+
+  GraspProblem problem;
+  problem.source = source;
+
+  // Grasps.
+  const YAML::Node grasps = root["grasps"];
+  if (!grasps) in.fail(root, "grasps", "missing; expected a list of at least 2 grasps");
+  if (!grasps.IsSequence() || grasps.size() < 2)
+    in.fail(grasps, "grasps", "expected a list of at least 2 grasps, got " + Reader::describe(grasps));
+  const int n = static_cast<int>(grasps.size());
+  problem.layout.p_W.resize(3, n);
+  Eigen::Matrix3Xd z(3, n);
+  int with_z = 0;
+  for (int i = 0; i < n; ++i) {
+    const YAML::Node g = grasps[i];
+    const std::string field = "grasps[" + std::to_string(i + 1) + "]";
+    in.onlyKeys(g, field, {"name", "position", "z_axis", "arm_dof"});
+    problem.names.push_back(g["name"] ? g["name"].Scalar() : "grasp" + std::to_string(i + 1));
+    if (g["name"] && !g["name"].IsScalar()) in.fail(g["name"], field + ".name", "expected a string");
+    if (!g["position"]) in.fail(g, field + ".position", "missing; expected 3 numbers [x, y, z] (m)");
+    problem.layout.p_W.col(i) = in.vector3(g["position"], field + ".position");
+    if (g["z_axis"]) {
+      z.col(i) = in.vector3(g["z_axis"], field + ".z_axis");
+      if (z.col(i).norm() == 0.0) in.fail(g["z_axis"], field + ".z_axis", "expected a nonzero direction, got [0, 0, 0]");
+      ++with_z;
+    }
+    if (g["arm_dof"]) {
+      const long dof = in.integer(g["arm_dof"], field + ".arm_dof", "an integer >= 6");
+      if (dof < 6 || dof > 1000)
+        in.fail(g["arm_dof"], field + ".arm_dof",
+                "expected an integer >= 6 (an arm holding a rigid grasp), got " + std::to_string(dof));
+      problem.arm_dof.push_back(static_cast<int>(dof));
+    }
+  }
+  if (with_z != 0 && with_z != n)
+    in.fail(grasps, "grasps", "z_axis given for " + std::to_string(with_z) + " of " + std::to_string(n) +
+                                  " grasps; give it for all or none");
+  if (with_z == n) problem.layout.z_W = z;
+  if (!problem.arm_dof.empty() && static_cast<int>(problem.arm_dof.size()) != n)
+    in.fail(grasps, "grasps", "arm_dof given for " + std::to_string(problem.arm_dof.size()) + " of " +
+                                  std::to_string(n) + " grasps; give it for all or none");
+
+  // Reference point.
+  if (root["reference"]) {
+    problem.layout.p_WO = in.vector3(root["reference"], "reference");
+    problem.reference_given = true;
+  } else {
+    problem.layout.p_WO = grasp::centroid<grasp::kDynamic>(problem.layout.p_W);
+  }
+
+  // Members, 1-based in the file.
+  const int member_count = grasp::memberCount(n);
+  const std::string member_rule = n == 2 ? "1 for 2 grasps" : "3N - 6 = " + std::to_string(member_count) +
+                                                                 " for " + std::to_string(n) + " grasps";
+  if (const YAML::Node members = root["members"]) {
+    if (!members.IsSequence() || static_cast<int>(members.size()) != member_count)
+      in.fail(members, "members", "expected a list of " + member_rule + " pairs [i, j], got " +
+                                      Reader::describe(members));
+    Eigen::Matrix2Xi pairs(2, member_count);
+    for (int k = 0; k < member_count; ++k) {
+      const std::string field = "members[" + std::to_string(k + 1) + "]";
+      const YAML::Node pair = members[k];
+      if (!pair.IsSequence() || pair.size() != 2)
+        in.fail(pair, field, "expected a pair [i, j] of grasp numbers, got " + Reader::describe(pair));
+      for (int e = 0; e < 2; ++e) {
+        const long g = in.integer(pair[e], field, "grasp numbers from 1 to " + std::to_string(n));
+        if (g < 1 || g > n)
+          in.fail(pair[e], field, "expected grasp numbers from 1 to " + std::to_string(n) + ", got " + std::to_string(g));
+        pairs(e, k) = static_cast<int>(g - 1);
+      }
+    }
+    problem.layout.members = pairs;
+  }
+
+  // Resultant.
+  if (const YAML::Node r = root["resultant"]) {
+    in.onlyKeys(r, "resultant", {"force", "moment"});
+    if (r["force"]) problem.resultant.head<3>() = in.vector3(r["force"], "resultant.force");
+    if (r["moment"]) problem.resultant.tail<3>() = in.vector3(r["moment"], "resultant.moment");
+  }
+
+  // Internal forces.
+  const int moment_count = grasp::internalMomentCount(n);
+  problem.tensions = Eigen::VectorXd::Zero(member_count);
+  problem.internal_moments = Eigen::VectorXd::Zero(moment_count);
+  if (const YAML::Node internal = root["internal"]) {
+    in.onlyKeys(internal, "internal", {"tensions", "moments"});
+    if (const YAML::Node t = internal["tensions"]) {
+      if (t.IsScalar())
+        problem.tensions.setConstant(in.number(t, "internal.tensions"));
+      else
+        problem.tensions = in.numbers(t, "internal.tensions", member_count,
+                                      std::to_string(member_count) + " numbers (one per member: " + member_rule +
+                                          ") or one number for all");
+    }
+    if (const YAML::Node m = internal["moments"])
+      problem.internal_moments =
+          in.numbers(m, "internal.moments", moment_count,
+                     std::to_string(moment_count) + " numbers (" + (n == 2 ? "5 for 2 grasps" : "3N for N >= 3") + ")");
+  }
+  return problem;
+}
+
+GraspProblem loadGraspProblem(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw InputError(path, 0, "", "cannot read the file");
+  std::stringstream text;
+  text << file.rdbuf();
+  return parseGraspProblem(text.str(), path);
+}
+
+}  // namespace coopmanip::io

@@ -1,0 +1,19 @@
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace coopmanip::io {
+
+/// Bad user input (a file, a command-line value): what() is one line, "SOURCE:LINE: FIELD: expected ..., got ...".
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& source, int line, const std::string& field, const std::string& problem);
+
+  const std::string& field() const noexcept { return field_; }
+
+ private:
+  std::string field_;
+};
+
+}  // namespace coopmanip::io
