@@ -1,11 +1,13 @@
 # The reference homework's Problem 1: three people hold a table with one 7-DOF arm each.
 # Seen from above (z up, out of the page); O is the table's centre; lengths in m.
 #
-#        bob (-1, 0.5) o-------------------------------+
-#                      |                               |
-#                      |               O               o alice (1, 0)
-#                      |                               |
-#     carol (-1, -0.5) o-------------------------------+
+#                           y
+#                           ^
+#  bob (-1, 0.5)  o---------|---------+
+#                 |         |         |
+#                 |         O---------o alice (1, 0)   --> x
+#                 |                   |
+# carol (-1, -0.5) o-------------------+
 #
 # Hold it up: 100 N vertical, no horizontal force, no net moment about O,
 # 5 N compression between each pair of grasps, no internal moments.

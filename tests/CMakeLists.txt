@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test binary per source folder; tests mirror src/ (style.md #11).
+# One test binary per source folder; tests mirror src/.
 function(coopmanip_add_test_binary name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -41,3 +41,10 @@ add_test(NAME package_consumer
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)
+
+# Docs stay true to the code: README's example output is what the binary prints.
+if(TARGET coopmanip_app)
+  add_test(NAME readme_table_output
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_output.cmake)
+endif()

@@ -1,6 +1,6 @@
 #pragma once
 
-// The independent twin of the grasp library (style.md #7): G assembled from theory.md's definitions in the most
+// The independent twin of the grasp library: G assembled from theory.md's definitions in the most
 // literal dense way, with Ebar as an SVD pseudo-inverse of E. Nothing here calls the library's solve path.
 
 #include <Eigen/Dense>

@@ -1,7 +1,7 @@
 #pragma once
 
 // Counts heap allocations made through the global operator new while a scope is open. Linked into test
-// binaries that prove a call allocates nothing (style.md #8).
+// binaries that prove a call allocates nothing.
 
 #include <cstddef>
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// A multi-grasp layout for the virtual linkage model (../shared/design/theory.md): N grasp points on one object,
+// A multi-grasp layout for the virtual linkage model (docs/theory.md): N grasp points on one object,
 // the reference point O about which resultants are taken, optional grasp z axes (used for N = 2) and optional
 // explicit virtual members. Sizes are compile-time constants for a fixed N (no heap allocation) or Eigen::Dynamic.
 

@@ -6,7 +6,7 @@
 //
 // f = [f_1..f_N], m = [m_1..m_N]: forces and moments the arms apply to the object at the grasp points, world axes.
 // F_r, M_r: their resultant about the reference point O. t: member tensions (positive pulls the grasps apart).
-// tau: internal moments. Conventions and formulas: ../shared/design/theory.md.
+// tau: internal moments. Conventions and formulas: docs/theory.md.
 //
 // A GraspMatrix fixes the virtual members when it is built; update() moves the grasp points every control cycle.
 // The solve and the decomposition never factor the dense G: they cost O(N) and, for a fixed N, allocate nothing.
