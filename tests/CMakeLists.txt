@@ -39,7 +39,7 @@ endif()
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)
 
 # Docs stay true to the code: README's example output is what the binary prints.

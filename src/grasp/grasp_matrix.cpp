@@ -136,6 +136,8 @@ void GraspMatrix<N>::updateGeometry(const Points& p_W, const Eigen::Vector3d& p_
   if (z_W) checkFinite(*z_W, "z_axis");
   if (!p_WO.allFinite()) throw GraspError("the reference point is not finite");
 
+  // From here on the state changes; it is usable again only if the new geometry passes every check.
+  valid_ = false;
   p_W_ = p_W;
   p_WO_ = p_WO;
   r_W_ = p_W.colwise() - p_WO;
@@ -165,6 +167,7 @@ void GraspMatrix<N>::updateGeometry(const Points& p_W, const Eigen::Vector3d& p_
       z_W_.col(i) = z_perp.normalized();
       y_W_.col(i) = z_W_.col(i).cross(i == 0 ? e : Eigen::Vector3d(-e));
     }
+    valid_ = true;
     return;
   }
 
@@ -185,6 +188,13 @@ void GraspMatrix<N>::updateGeometry(const Points& p_W, const Eigen::Vector3d& p_
     for (int i = 0; i < n_; ++i) all[i] = i;
     detail::throwCollinear(all);
   }
+  valid_ = true;
+}
+
+template <int N>
+void GraspMatrix<N>::checkValid() const {
+  if (!valid_)
+    throw GraspError("the grasp geometry was rejected by the last update(); update it with valid geometry first");
 }
 
 template <int N>
@@ -230,6 +240,7 @@ void GraspMatrix<N>::factorGeneralTruss() {
 template <int N>
 void GraspMatrix<N>::solve(const Wrench& F_O, const Tensions& t, const InternalMoments& tau, Stacked& f_W,
                            Stacked& m_W) const {
+  checkValid();
   checkSize(t, memberCount(), "tensions");
   checkSize(tau, internalMomentCount(), "internal moments");
   checkFiniteVector(F_O, "resultant");
@@ -272,6 +283,7 @@ void GraspMatrix<N>::solve(const Wrench& F_O, const Tensions& t, const InternalM
 
 template <int N>
 typename GraspMatrix<N>::Wrench GraspMatrix<N>::resultant(const Stacked& f_W, const Stacked& m_W) const {
+  checkValid();
   checkSize(f_W, 3 * n_, "grasp forces");
   checkSize(m_W, 3 * n_, "grasp moments");
   Wrench F = Wrench::Zero();
@@ -284,6 +296,7 @@ typename GraspMatrix<N>::Wrench GraspMatrix<N>::resultant(const Stacked& f_W, co
 
 template <int N>
 typename GraspMatrix<N>::Tensions GraspMatrix<N>::tensions(const Stacked& f_W) const {
+  checkValid();
   checkSize(f_W, 3 * n_, "grasp forces");
   auto t = sized<Tensions>(memberCount());
   if (n_ == 2) {
@@ -341,6 +354,7 @@ void GraspMatrix<N>::peelTensions(Stacked& residual, Tensions& t) const {
 
 template <int N>
 typename GraspMatrix<N>::InternalMoments GraspMatrix<N>::internalMoments(const Stacked& m_W) const {
+  checkValid();
   checkSize(m_W, 3 * n_, "grasp moments");
   auto tau = sized<InternalMoments>(internalMomentCount());
   if (n_ == 2) {
@@ -365,6 +379,7 @@ void GraspMatrix<N>::decompose(const Stacked& f_W, const Stacked& m_W, Wrench& F
 
 template <int N>
 Eigen::MatrixXd GraspMatrix<N>::Wf() const {
+  checkValid();
   Eigen::MatrixXd Wf = Eigen::MatrixXd::Zero(6, 3 * n_);
   for (int i = 0; i < n_; ++i) {
     Wf.block<3, 3>(0, 3 * i).setIdentity();
@@ -375,6 +390,7 @@ Eigen::MatrixXd GraspMatrix<N>::Wf() const {
 
 template <int N>
 Eigen::MatrixXd GraspMatrix<N>::Wm() const {
+  checkValid();
   Eigen::MatrixXd Wm = Eigen::MatrixXd::Zero(6, 3 * n_);
   for (int i = 0; i < n_; ++i) Wm.block<3, 3>(3, 3 * i).setIdentity();
   return Wm;
@@ -389,6 +405,7 @@ Eigen::MatrixXd GraspMatrix<N>::W() const {
 
 template <int N>
 Eigen::MatrixXd GraspMatrix<N>::E() const {
+  checkValid();
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(3 * n_, memberCount());
   for (Eigen::Index k = 0; k < members_.cols(); ++k) {
     E.block<3, 1>(3 * members_(0, k), k) = -e_W_.col(k);
@@ -405,6 +422,7 @@ Eigen::MatrixXd GraspMatrix<N>::Ebar() const {
 
 template <int N>
 Eigen::MatrixXd GraspMatrix<N>::Itilde() const {
+  checkValid();
   if (n_ != 2) return Eigen::MatrixXd::Identity(3 * n_, 3 * n_);
   Eigen::MatrixXd I = Eigen::MatrixXd::Zero(5, 6);
   I.block<1, 3>(0, 0) = e_W_.col(0).transpose();

@@ -123,10 +123,11 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
       ++with_z;
     }
     if (g["arm_dof"]) {
-      const long dof = in.integer(g["arm_dof"], field + ".arm_dof", "an integer >= 6");
+      const long dof = in.integer(g["arm_dof"], field + ".arm_dof", "an integer from 6 to 1000");
       if (dof < 6 || dof > 1000)
         in.fail(g["arm_dof"], field + ".arm_dof",
-                "expected an integer >= 6 (an arm holding a rigid grasp), got " + std::to_string(dof));
+                "expected an integer from 6 to 1000 (an arm that holds a rigid grasp has at least 6), got " +
+                    std::to_string(dof));
       problem.arm_dof.push_back(static_cast<int>(dof));
     }
   }

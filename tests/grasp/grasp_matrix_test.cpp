@@ -223,6 +223,7 @@ TEST(GraspMatrix, UpdateMatchesFreshConstruction) {
 // Fixed sizes (N = 2, 3): update, solve and decompose allocate nothing.
 template <int N>
 void expectNoAllocation() {
+  if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocations are not counted in sanitizer builds";
   std::mt19937_64 rng(5);
   GraspLayout<N> layout;
   layout.p_W = uniform(rng, 3, N);
@@ -254,6 +255,7 @@ TEST(GraspMatrix, FixedSizeThreeAllocatesNothing) { expectNoAllocation<3>(); }
 
 // The counter itself sees both operator new and Eigen's aligned malloc, so the tests above can fail.
 TEST(AllocationCounter, SeesNewAndEigen) {
+  if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocations are not counted in sanitizer builds";
   test::AllocationCounter counter;
   auto* v = new std::vector<int>(10);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(100);
@@ -439,6 +441,20 @@ TEST(GraspMatrixDegenerate, UpdateIntoDegenerateGeometryRaisesAndNeverNaN) {
   GraspMatrix<3>::Points collinear;
   collinear << 0, 1, 2, 0, 0, 0, 0, 0, 0;
   EXPECT_THROW(grasp.update(collinear, Eigen::Vector3d::Zero()), GraspError);
+  // Rejected geometry is never used: queries throw until a good update().
+  Eigen::Matrix<double, 9, 1> f = Eigen::Matrix<double, 9, 1>::Ones(), m;
+  EXPECT_THROW(grasp.tensions(f), GraspError);
+  EXPECT_THROW(grasp.solve(Eigen::Matrix<double, 6, 1>::Zero(), Eigen::Vector3d::Zero(),
+                           Eigen::Matrix<double, 9, 1>::Zero(), f, m),
+               GraspError);
+  EXPECT_THROW(grasp.G(), GraspError);
+  grasp.update(layout.p_W, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(grasp.tensions(f).allFinite());
+  // A non-finite input is refused before anything changes: the old geometry stays usable.
+  GraspMatrix<3>::Points bad = layout.p_W;
+  bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(grasp.update(bad, Eigen::Vector3d::Zero()), GraspError);
+  EXPECT_TRUE(grasp.tensions(f).allFinite());
 }
 
 TEST(GraspMatrixDegenerate, WrongSizesAtEntryPoints) {

@@ -7,23 +7,28 @@
 #include <cerrno>
 #include <cstddef>
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-}
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define COOPMANIP_COUNT_ALLOCATIONS 0  // the sanitizer owns malloc: counting is off, the allocation tests skip
+#else
+#define COOPMANIP_COUNT_ALLOCATIONS 1
+#endif
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
 std::atomic<int> g_counting{0};
 
-inline void note() {
+[[maybe_unused]] inline void note() {
   if (g_counting.load(std::memory_order_relaxed) > 0) g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
+#if COOPMANIP_COUNT_ALLOCATIONS
 extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+
 void* malloc(std::size_t size) {
   note();
   return __libc_malloc(size);
@@ -52,8 +57,11 @@ int posix_memalign(void** out, std::size_t align, std::size_t size) {
   return 0;
 }
 }
+#endif
 
 namespace coopmanip::test {
+
+bool allocationCountingAvailable() { return COOPMANIP_COUNT_ALLOCATIONS != 0; }
 
 std::size_t allocationCount() { return g_allocations.load(); }
 

@@ -7,6 +7,9 @@
 
 namespace coopmanip::test {
 
+/// False in sanitizer builds, where the sanitizer owns malloc and nothing is counted.
+bool allocationCountingAvailable();
+
 /// Allocations counted since the process started, in all threads, while counting was on.
 std::size_t allocationCount();
 

@@ -40,7 +40,10 @@ class GraspMatrix {
   explicit GraspMatrix(const GraspLayout<N>& layout);
 
   /// Moves the grasp points and O, keeping the members (what a controller calls every cycle). For N = 2 the
-  /// bending axes become the canonical ones. Throws GraspError on non-finite or degenerate geometry.
+  /// bending axes become the canonical ones. Throws GraspError on non-finite or degenerate geometry: a member
+  /// of zero length, or braces that no longer brace (grasps not joined by a member may coincide here). After a
+  /// non-finite or wrongly sized input the old geometry stays in use; after degenerate geometry every query
+  /// throws until an update() succeeds.
   void update(const Points& p_W, const Eigen::Vector3d& p_WO);
 
   /// As update(p_W, p_WO), with the grasp z axes (3 x N, any nonzero length) that set the N = 2 bending axes.
@@ -96,9 +99,11 @@ class GraspMatrix {
   void factorGeneralTruss();
   void peelTensions(Stacked& residual, Tensions& t) const;
   void checkFinite(const Points& p, const char* what) const;
+  void checkValid() const;
 
   int n_;
   Members members_;
+  bool valid_ = false;      // the geometry passed every check
   bool henneberg_ = false;  // members in the order "each grasp braced by min(j, 3) earlier grasps"
   Braces braces_;
 
