@@ -272,9 +272,8 @@ void GraspMatrix<N>::solve(const Wrench& F_O, const Tensions& t, const InternalM
   if constexpr (N != 2) m_W = tau;
   Wrench rhs = F_O;
   for (int i = 0; i < n_; ++i) rhs.template tail<3>() -= m_W.template segment<3>(3 * i);
-  const Wrench y = WfWfT_.solve(rhs);
-  for (int i = 0; i < n_; ++i)
-    f_W.template segment<3>(3 * i) = y.template head<3>() + y.template tail<3>().cross(r_W_.col(i));
+  f_W.setZero();
+  addWfTranspose(WfWfT_.solve(rhs), 1.0, f_W);
   for (Eigen::Index k = 0; k < members_.cols(); ++k) {
     f_W.template segment<3>(3 * members_(0, k)) -= t(k) * e_W_.col(k);
     f_W.template segment<3>(3 * members_(1, k)) += t(k) * e_W_.col(k);
@@ -282,15 +281,28 @@ void GraspMatrix<N>::solve(const Wrench& F_O, const Tensions& t, const InternalM
 }
 
 template <int N>
+typename GraspMatrix<N>::Wrench GraspMatrix<N>::applyWf(const Stacked& f_W) const {
+  Wrench F = Wrench::Zero();
+  for (int i = 0; i < n_; ++i) {
+    F.template head<3>() += f_W.template segment<3>(3 * i);
+    F.template tail<3>() += r_W_.col(i).cross(f_W.template segment<3>(3 * i));
+  }
+  return F;
+}
+
+template <int N>
+void GraspMatrix<N>::addWfTranspose(const Wrench& y, double scale, Stacked& f_W) const {
+  for (int i = 0; i < n_; ++i)
+    f_W.template segment<3>(3 * i) += scale * (y.template head<3>() + y.template tail<3>().cross(r_W_.col(i)));
+}
+
+template <int N>
 typename GraspMatrix<N>::Wrench GraspMatrix<N>::resultant(const Stacked& f_W, const Stacked& m_W) const {
   checkValid();
   checkSize(f_W, 3 * n_, "grasp forces");
   checkSize(m_W, 3 * n_, "grasp moments");
-  Wrench F = Wrench::Zero();
-  for (int i = 0; i < n_; ++i) {
-    F.template head<3>() += f_W.template segment<3>(3 * i);
-    F.template tail<3>() += r_W_.col(i).cross(f_W.template segment<3>(3 * i)) + m_W.template segment<3>(3 * i);
-  }
+  Wrench F = applyWf(f_W);
+  for (int i = 0; i < n_; ++i) F.template tail<3>() += m_W.template segment<3>(3 * i);
   return F;
 }
 
@@ -313,15 +325,8 @@ typename GraspMatrix<N>::Tensions GraspMatrix<N>::tensions(const Stacked& f_W) c
   }
   // Ebar f = Ebar f_eq, f_eq the self-equilibrated part of f (range(E) = null(W_f) for a rigid linkage): remove
   // W_f^T (W_f W_f^T)^-1 W_f f, then solve E t = f_eq exactly, grasp by grasp from the last.
-  Wrench Wf_f = Wrench::Zero();
-  for (int i = 0; i < n_; ++i) {
-    Wf_f.template head<3>() += f_W.template segment<3>(3 * i);
-    Wf_f.template tail<3>() += r_W_.col(i).cross(f_W.template segment<3>(3 * i));
-  }
-  const Wrench y = WfWfT_.solve(Wf_f);
   Stacked residual = f_W;
-  for (int i = 0; i < n_; ++i)
-    residual.template segment<3>(3 * i) -= y.template head<3>() + y.template tail<3>().cross(r_W_.col(i));
+  addWfTranspose(WfWfT_.solve(applyWf(f_W)), -1.0, residual);
   peelTensions(residual, t);
   return t;
 }

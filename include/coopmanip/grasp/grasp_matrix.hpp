@@ -98,6 +98,8 @@ class GraspMatrix {
   void checkBraces() const;
   void factorGeneralTruss();
   void peelTensions(Stacked& residual, Tensions& t) const;
+  Wrench applyWf(const Stacked& f_W) const;                               // W_f f = [sum f_i; sum r_i x f_i]
+  void addWfTranspose(const Wrench& y, double scale, Stacked& f_W) const;  // f += scale W_f^T y
   void checkFinite(const Points& p, const char* what) const;
   void checkValid() const;
 
