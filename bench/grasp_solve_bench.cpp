@@ -79,7 +79,7 @@ void BM_GraspUpdate(benchmark::State& state) {
   Eigen::Matrix3Xd moved = p.layout.p_W;
   for (auto _ : state) {
     moved(0, 0) += 1e-9;
-    grasp.update(moved, p.layout.p_WO, *p.layout.z_W);
+    grasp.update(moved, *p.layout.p_WO, *p.layout.z_W);
     benchmark::ClobberMemory();
   }
   state.SetComplexityN(n);
@@ -115,7 +115,7 @@ void BM_GraspUpdateSolveFixed(benchmark::State& state) {
   typename GraspMatrix<N>::Stacked f, m;
   for (auto _ : state) {
     moved(0, 0) += 1e-9;
-    grasp.update(moved, layout.p_WO, *layout.z_W);
+    grasp.update(moved, *layout.p_WO, *layout.z_W);
     grasp.solve(p.F, t, tau, f, m);
     benchmark::DoNotOptimize(f.data());
   }

@@ -9,12 +9,12 @@
 int main() {
   using namespace coopmanip::grasp;
 
-  // The reference scene: grasp points at the box ends, gripper z axes vertical; O is the box centre.
+  // The reference scene: grasp points at the box ends, gripper z axes vertical. O is left to its default, the
+  // centroid of the grasp points: the box centre.
   GraspLayout<2> layout;
   layout.p_W << 0.0, 0.0,  //  x of grasp 1, grasp 2 (m)
       -0.158, 0.168,       //  y
       0.401, 0.404;        //  z
-  layout.p_WO = layout.p_W.rowwise().mean();
   layout.z_W = GraspTypes<2>::Points();
   *layout.z_W << 0, 0, 0, 0, 1, 1;
   const GraspMatrix<2> grasp(layout);

@@ -42,7 +42,6 @@ template <int N>
 GraspMatrix<N>::GraspMatrix(const GraspLayout<N>& layout) : n_(static_cast<int>(layout.p_W.cols())) {
   if (n_ < 2) throw GraspError("a grasp layout needs at least 2 grasps, got " + str(n_));
   checkFinite(layout.p_W, "position");
-  if (!layout.p_WO.allFinite()) throw GraspError("the reference point is not finite");
   if (layout.z_W) {
     if (layout.z_W->cols() != n_) throw GraspError("z axes: expected " + str(n_) + ", got " + str(layout.z_W->cols()));
     checkFinite(*layout.z_W, "z_axis");
@@ -57,7 +56,7 @@ GraspMatrix<N>::GraspMatrix(const GraspLayout<N>& layout) : n_(static_cast<int>(
   z_W_.setZero(3, n_);
   y_W_.setZero(3, n_);
   e_W_.resize(3, memberCount());
-  updateGeometry(layout.p_W, layout.p_WO, layout.z_W ? &*layout.z_W : nullptr);
+  updateGeometry(layout.p_W, layout.p_WO.value_or(centroid<N>(layout.p_W)), layout.z_W ? &*layout.z_W : nullptr);
 }
 
 template <int N>

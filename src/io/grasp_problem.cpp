@@ -140,12 +140,7 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
                                   std::to_string(n) + " grasps; give it for all or none");
 
   // Reference point.
-  if (root["reference"]) {
-    problem.layout.p_WO = in.vector3(root["reference"], "reference");
-    problem.reference_given = true;
-  } else {
-    problem.layout.p_WO = grasp::centroid<grasp::kDynamic>(problem.layout.p_W);
-  }
+  if (root["reference"]) problem.layout.p_WO = in.vector3(root["reference"], "reference");
 
   // Members, 1-based in the file.
   const int member_count = grasp::memberCount(n);

@@ -20,8 +20,7 @@ namespace coopmanip::io {
 struct GraspProblem {
   std::string source;                           // file name, for messages
   std::vector<std::string> names;               // one per grasp ("grasp1", ... when not given)
-  grasp::GraspLayout<grasp::kDynamic> layout;   // points, O, optional z axes and members (0-based)
-  bool reference_given = false;                 // false: O is the centroid
+  grasp::GraspLayout<grasp::kDynamic> layout;   // points; O, z axes and members (0-based) when given
   std::vector<int> arm_dof;                     // one per grasp, or empty
   Eigen::Matrix<double, 6, 1> resultant = Eigen::Matrix<double, 6, 1>::Zero();  // [F_r (N); M_r (N m)] about O
   Eigen::VectorXd tensions;                     // one per member (N), + is tension

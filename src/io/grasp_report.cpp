@@ -122,7 +122,7 @@ std::string textReport(const GraspAnalysis& a) {
 
   os << "Virtual linkage analysis of " << a.problem.source << "\n";
   os << n << " grasps; reference point O = " << vec(g.reference()) << " m"
-     << (a.problem.reference_given ? "" : " (centroid of the grasp points)") << "\n\n";
+     << (a.problem.layout.p_WO ? "" : " (centroid of the grasp points)") << "\n\n";
 
   os << "   #  " << pad("name", 10, false) << pad("position p_i (m)", 30, false) << "r_i = p_i - O (m)\n";
   for (int i = 0; i < n; ++i)

@@ -47,7 +47,7 @@ TEST(GraspMatrix, RandomLayoutsSolveAgainstDenseG) {
     for (int c = 0; c < 40; ++c) {
       const Layout layout = randomLayout(rng, n);
       const Grasp grasp(layout);
-      const auto ref = referenceGrasp(layout.p_W, layout.p_WO, pairsOf(grasp.members()), *layout.z_W);
+      const auto ref = referenceGrasp(layout.p_W, *layout.p_WO, pairsOf(grasp.members()), *layout.z_W);
       // Random layouts include a few nearly degenerate ones; the 1e-9 promise is for well-conditioned G.
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(ref.G);
       const double cond = svd.singularValues()(0) / svd.singularValues().tail(1)(0);
@@ -97,7 +97,7 @@ TEST(GraspMatrix, RandomWrenchesDecomposeLikeG) {
     for (int c = 0; c < 20; ++c) {
       const Layout layout = randomLayout(rng, n);
       const Grasp grasp(layout);
-      const auto ref = referenceGrasp(layout.p_W, layout.p_WO, pairsOf(grasp.members()), *layout.z_W);
+      const auto ref = referenceGrasp(layout.p_W, *layout.p_WO, pairsOf(grasp.members()), *layout.z_W);
       const Eigen::VectorXd f = 10.0 * uniform(rng, 3 * n, 1), m = uniform(rng, 3 * n, 1);
       Eigen::Matrix<double, 6, 1> F;
       Eigen::VectorXd t, tau;
@@ -212,9 +212,9 @@ TEST(GraspMatrix, UpdateMatchesFreshConstruction) {
     Grasp grasp(layout);
     Layout moved = layout;
     moved.p_W += 0.01 * uniform(rng, 3, n);
-    moved.p_WO += 0.01 * uniform(rng, 3, 1);
+    *moved.p_WO += 0.01 * uniform(rng, 3, 1);
     moved.members = grasp.members();
-    grasp.update(moved.p_W, moved.p_WO, *moved.z_W);
+    grasp.update(moved.p_W, *moved.p_WO, *moved.z_W);
     const Grasp fresh(moved);
     EXPECT_LT(relativeError(grasp.G(), fresh.G()), 1e-14) << "n = " << n;
   }
@@ -296,7 +296,7 @@ TEST(GraspMatrix, OctahedronMembersGeneralPath) {
   for (int k = 0; k < 12; ++k) members.col(k) << pairs[k].first, pairs[k].second;
   layout.members = members;
   const Grasp grasp(layout);
-  const auto ref = referenceGrasp(layout.p_W, layout.p_WO, pairs);
+  const auto ref = referenceGrasp(layout.p_W, layout.p_W.rowwise().mean(), pairs);  // default O: the centroid
   EXPECT_LT(relativeError(grasp.G(), ref.G), 1e-9);
   const Eigen::VectorXd f = uniform(rng, 18, 1);
   EXPECT_LT(relativeError(grasp.tensions(f), ref.Ebar * f), 1e-9);
@@ -420,9 +420,9 @@ TEST(GraspMatrixDegenerate, NonFinite) {
   bad.p_W(2, 1) = nan;
   EXPECT_EQ(faultOf([&] { GraspMatrix<3>{bad}; }), (std::vector<int>{2}));
   bad = layout;
-  bad.p_WO.x() = inf;
+  bad.p_WO = Eigen::Vector3d(inf, 0, 0);
   EXPECT_THROW(GraspMatrix<3>{bad}, GraspError);
-  EXPECT_THROW(grasp.update(bad.p_W, bad.p_WO), GraspError);
+  EXPECT_THROW(grasp.update(bad.p_W, *bad.p_WO), GraspError);
 
   Eigen::Matrix<double, 6, 1> F = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 3, 1> t = Eigen::Matrix<double, 3, 1>::Zero();

@@ -24,7 +24,7 @@ TEST(GraspProblem, ParsesTheSchema) {
   const GraspProblem p = parseGraspProblem(kTable, "table.yaml");
   EXPECT_EQ(p.names, (std::vector<std::string>{"alice", "bob", "carol"}));
   EXPECT_EQ(p.layout.p_W.col(1), Eigen::Vector3d(-1.0, 0.5, 0.0));
-  EXPECT_TRUE(p.reference_given);
+  EXPECT_EQ(p.layout.p_WO, Eigen::Vector3d::Zero());
   ASSERT_TRUE(p.layout.members.has_value());
   EXPECT_EQ(p.layout.members->col(2), Eigen::Vector2i(2, 1));  // 1-based in, 0-based out; order kept
   EXPECT_EQ(p.arm_dof, (std::vector<int>{7, 7, 7}));
@@ -40,8 +40,7 @@ grasps:
   - position: [0, 0.17, 0.4]
 )", "two.yaml");
   EXPECT_EQ(p.names, (std::vector<std::string>{"grasp1", "grasp2"}));
-  EXPECT_FALSE(p.reference_given);
-  EXPECT_TRUE(p.layout.p_WO.isApprox(Eigen::Vector3d(0, 0.005, 0.4)));
+  EXPECT_FALSE(p.layout.p_WO.has_value());
   EXPECT_FALSE(p.layout.members.has_value());
   EXPECT_FALSE(p.layout.z_W.has_value());
   EXPECT_TRUE(p.resultant.isZero());

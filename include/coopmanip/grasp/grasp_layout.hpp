@@ -42,7 +42,7 @@ struct GraspLayout {
   using Types = GraspTypes<N>;
 
   typename Types::Points p_W;                           // grasp points (m), one column per grasp
-  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();       // reference point O (m)
+  std::optional<Eigen::Vector3d> p_WO;                  // reference point O (m); default: centroid of p_W
   std::optional<typename Types::Points> z_W;            // grasp z axes, any length > 0; used for N = 2 only
   std::optional<typename Types::Members> members;       // explicit virtual members, 0-based; else defaultMembers()
 };

@@ -35,7 +35,8 @@ class GraspMatrix {
   using Members = typename Types::Members;
   using Wrench = typename Types::Wrench;
 
-  /// Builds the linkage of a layout: default members where none are given, then checks members and geometry.
+  /// Builds the linkage of a layout: default members where none are given, O at the centroid when not given,
+  /// then checks members and geometry.
   /// Throws GraspError naming the grasps at fault.
   explicit GraspMatrix(const GraspLayout<N>& layout);
 
