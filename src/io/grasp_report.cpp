@@ -152,6 +152,12 @@ std::string textReport(const GraspAnalysis& a) {
   // The symbolic form and the block dimensions.
   const std::string n3 = std::to_string(3 * n), n6 = std::to_string(6 * n), M = std::to_string(members),
                     K = std::to_string(moments);
+  auto stack = [&](const std::string& symbol) {  // [f₁ f₂ f₃], or [f₁ … f₁₂] for many grasps
+    if (n > 3) return "[" + symbol + "₁ … " + symbol + subscript(n) + "]";
+    std::string out = "[";
+    for (int i = 1; i <= n; ++i) out += (i > 1 ? " " : "") + symbol + subscript(i);
+    return out + "]";
+  };
   std::string ones_I, ones_0, hats;
   for (int i = 1; i <= n; ++i) {
     ones_I += " I₃ ";
@@ -159,9 +165,8 @@ std::string textReport(const GraspAnalysis& a) {
     hats += " r̂" + subscript(i) + " ";
   }
   os << "\nGrasp description matrix G (" << n6 << "×" << n6 << "):\n\n"
-     << "  ⎡F_r⎤   ⎡ W_f  W_m ⎤         f = [f₁ … f" << subscript(n) << "]: forces the arms apply (" << n3 << ")\n"
-     << "  ⎢M_r⎥ = ⎢ Ē    0   ⎥ ⎡f⎤     m = [m₁ … m" << subscript(n) << "]: moments the arms apply (" << n3
-     << ")\n"
+     << "  ⎡F_r⎤   ⎡ W_f  W_m ⎤         f = " << stack("f") << ": forces the arms apply (" << n3 << ")\n"
+     << "  ⎢M_r⎥ = ⎢ Ē    0   ⎥ ⎡f⎤     m = " << stack("m") << ": moments the arms apply (" << n3 << ")\n"
      << "  ⎢ t ⎥   ⎣ 0    Ĩ   ⎦ ⎣m⎦     F_r, M_r: resultant about O; t: member tensions (" << M
      << "); τ: internal moments (" << K << ")\n"
      << "  ⎣ τ ⎦\n\n"

@@ -60,6 +60,19 @@ TEST(GraspCommand, TableExampleJsonParsesBackAndAnswersTheHomework) {
   EXPECT_EQ(j["mobility"]["redundant"], 3);
 }
 
+// The reference scene's two-gripper grasp: 15 N squeeze, the box's weight, no internal moments.
+TEST(GraspCommand, TwoGraspBoxExample) {
+  const CommandResult r = coopmanip("grasp --json " + std::string(COOPMANIP_SOURCE_DIR) + "/examples/two_grasp_box.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["internal"]["tensions"][0].get<double>(), -15.0, 1e-9);
+  ASSERT_EQ(j["internal"]["moments"].size(), 5u);
+  for (const auto& tau : j["internal"]["moments"]) EXPECT_NEAR(tau.get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(j["wrenches"][0]["force"][2].get<double>() + j["wrenches"][1]["force"][2].get<double>(), 4.9, 1e-9);
+  EXPECT_EQ(j["G"].size(), 12u);
+  EXPECT_EQ(j["mobility"]["redundant"], 0);
+}
+
 TEST(GraspCommand, ManyGraspsJson) {
   std::string yaml = "grasps:\n";
   for (int i = 0; i < 12; ++i)
