@@ -41,11 +41,7 @@ void checkFiniteVector(const Eigen::MatrixBase<Derived>& v, const char* what) {
 template <int N>
 GraspMatrix<N>::GraspMatrix(const GraspLayout<N>& layout) : n_(static_cast<int>(layout.p_W.cols())) {
   if (n_ < 2) throw GraspError("a grasp layout needs at least 2 grasps, got " + str(n_));
-  checkFinite(layout.p_W, "position");
-  if (layout.z_W) {
-    if (layout.z_W->cols() != n_) throw GraspError("z axes: expected " + str(n_) + ", got " + str(layout.z_W->cols()));
-    checkFinite(*layout.z_W, "z_axis");
-  }
+  checkFinite(layout.p_W, "position");  // before the distance checks; updateGeometry() checks the rest
   detail::checkDistinct(layout.p_W);
 
   members_ = layout.members ? *layout.members : defaultMembers<N>(layout.p_W);
