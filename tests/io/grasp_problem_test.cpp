@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
+#include <typeinfo>
 
+#include "coopmanip/grasp/grasp_error.hpp"
+#include "io/grasp_report.hpp"
 #include "io/input_error.hpp"
 
 namespace coopmanip::io {
@@ -119,6 +123,47 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(GraspProblem, UnreadableFile) {
   EXPECT_THROW(loadGraspProblem("/nonexistent/file.yaml"), InputError);
+}
+
+}  // namespace
+}  // namespace coopmanip::io
+
+namespace coopmanip::io {
+namespace {
+
+// Mangled files (characters dropped, doubled, swapped for YAML punctuation or digits) are either accepted or
+// rejected with an InputError or a GraspError: no other exception, no crash, no NaN in what is accepted.
+TEST(GraspProblem, MangledFilesNeverEscapeAsOtherErrors) {
+  const std::string base = kTable;
+  std::mt19937_64 rng(99);
+  const std::string alphabet = "[]{}:,-#'\" \n0123456789.e+xyzNaN";
+  int accepted = 0, rejected = 0;
+  for (int c = 0; c < 3000; ++c) {
+    std::string text = base;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = rng() % text.size();
+      switch (rng() % 3) {
+        case 0: text.erase(at, 1 + rng() % 3); break;
+        case 1: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+        default: text[at] = alphabet[rng() % alphabet.size()]; break;
+      }
+    }
+    try {
+      const GraspProblem p = parseGraspProblem(text, "mangled.yaml");
+      const GraspAnalysis a = analyse(p);
+      ASSERT_TRUE(a.f_W.allFinite() && a.m_W.allFinite()) << text;
+      ++accepted;
+    } catch (const InputError&) {
+      ++rejected;
+    } catch (const grasp::GraspError&) {
+      ++rejected;
+    } catch (const std::exception& e) {
+      FAIL() << "escaped as " << typeid(e).name() << ": " << e.what() << "\n" << text;
+    }
+  }
+  EXPECT_GT(accepted, 100);
+  EXPECT_GT(rejected, 100);
 }
 
 }  // namespace
