@@ -63,8 +63,6 @@ namespace coopmanip::test {
 
 bool allocationCountingAvailable() { return COOPMANIP_COUNT_ALLOCATIONS != 0; }
 
-std::size_t allocationCount() { return g_allocations.load(); }
-
 AllocationCounter::AllocationCounter() : start_(g_allocations.load()) { g_counting.fetch_add(1); }
 AllocationCounter::~AllocationCounter() { g_counting.fetch_sub(1); }
 std::size_t AllocationCounter::count() const { return g_allocations.load() - start_; }

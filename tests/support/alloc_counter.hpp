@@ -10,9 +10,6 @@ namespace coopmanip::test {
 /// False in sanitizer builds, where the sanitizer owns malloc and nothing is counted.
 bool allocationCountingAvailable();
 
-/// Allocations counted since the process started, in all threads, while counting was on.
-std::size_t allocationCount();
-
 /// Counts operator new calls made while it lives.
 class AllocationCounter {
  public:
