@@ -40,7 +40,7 @@ TEST(GraspReport, JsonRecomputesInternalForcesFromTheWrenches) {
   EXPECT_NEAR(j["resultant"]["force"][2].get<double>(), 100.0, 1e-12);
   EXPECT_EQ(j["mobility"]["redundant"], 3);
   EXPECT_EQ(j["mobility"]["per_arm"], nlohmann::json({1, 1, 1}));
-  // Alice carries half the weight: she is twice as far from O as the others' line of support... and balanced.
+  // Alice, alone 1 m on one side of O, balances bob and carol 1 m on the other: 50 N against 25 + 25 N.
   EXPECT_NEAR(j["wrenches"][0]["force"][2].get<double>(), 50.0, 1e-12);
   EXPECT_NEAR(j["wrenches"][1]["force"][2].get<double>(), 25.0, 1e-12);
 }
