@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake          # compiler, CMake >= 3.25
   libeigen3-dev                  # linear algebra (the library core)
+  libmujoco-dev                  # physics and the arms' rigid-body models (MuJoCo 2.2.2)
+  libqhull-dev                   # named by Debian's MuJoCo CMake config (its include path), not pulled in by it
   libyaml-cpp-dev                # scenario and grasp-problem files
   libcli11-dev                   # the command line
   nlohmann-json3-dev             # JSON output
