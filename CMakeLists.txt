@@ -20,14 +20,22 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco 2.2 REQUIRED)
 
-# --- The library core: Eigen only (MuJoCo joins with the model/ and sim/ folders). ---------------------------
+# --- The library core: Eigen and MuJoCo only. ------------------------------------------------------------------
 add_library(coopmanip
   src/grasp/grasp_error.cpp
   src/grasp/grasp_layout.cpp
   src/grasp/grasp_matrix.cpp
   src/grasp/mobility.cpp
-  src/grasp/truss_diagnosis.cpp)
+  src/grasp/truss_diagnosis.cpp
+  src/model/robot_model.cpp
+  src/model/augmented_object.cpp
+  src/control/trajectory.cpp
+  src/control/cooperative_controller.cpp
+  src/control/safety_monitor.cpp
+  src/sim/world.cpp
+  src/sim/closed_loop.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
 target_compile_features(coopmanip PUBLIC cxx_std_20)
 target_include_directories(coopmanip
@@ -36,7 +44,7 @@ target_include_directories(coopmanip
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE
     ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(coopmanip PUBLIC Eigen3::Eigen)
+target_link_libraries(coopmanip PUBLIC Eigen3::Eigen mujoco::mujoco)
 target_compile_options(coopmanip PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 set_target_properties(coopmanip PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
 
@@ -47,9 +55,13 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   add_library(coopmanip_io STATIC
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
-    src/io/input_error.cpp)
+    src/io/input_error.cpp
+    src/io/run_log.cpp
+    src/io/run_summary.cpp
+    src/io/scenario.cpp)
   target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json)
+  find_package(Threads REQUIRED)
+  target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
@@ -57,12 +69,16 @@ if(COOPMANIP_BUILD_APPS)
   find_package(CLI11 2.1 REQUIRED)
   add_executable(coopmanip_app
     apps/coopmanip/main.cpp
-    apps/coopmanip/grasp_command.cpp)
+    apps/coopmanip/data_dir.cpp
+    apps/coopmanip/grasp_command.cpp
+    apps/coopmanip/run_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
   target_link_libraries(coopmanip_app PRIVATE coopmanip_io CLI11::CLI11)
-  target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}")
+  target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}"
+    COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(coopmanip_app PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   install(TARGETS coopmanip_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/coopmanip)
 endif()
 
 if(COOPMANIP_BUILD_EXAMPLES)

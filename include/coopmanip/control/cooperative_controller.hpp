@@ -1,0 +1,126 @@
+#pragma once
+
+// The cooperative controller (theory.md, "Augmented object model"): N arms carry one object.
+//
+//   stabilising:  Gamma_i = J_i^T (p_L / N) - A_i k_d qdot_i + g_i           until every gripper is still
+//   cooperative:  F* = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)        (orientation error from quaternions)
+//                 F_plus = Lambda_plus F* + mu_plus + p_L
+//                 [f; m] = G^-1 [F_plus; t_d; tau_d]                          (G rebuilt every cycle)
+//                 Gamma_i = J_Gi^T [f_i; m_i] + g_i                            (each arm's gravity in joint space)
+//   safe:         Gamma_i = g_i - A_i k_d qdot_i, clamped to the torque limit
+// plus the constant gripper force on every gripper joint. The controller sees only measured joint states and the
+// measured object state; it owns its own model of every arm.
+
+#include <Eigen/Core>
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "coopmanip/control/trajectory.hpp"
+#include "coopmanip/grasp/grasp_matrix.hpp"
+#include "coopmanip/model/augmented_object.hpp"
+#include "coopmanip/model/robot_model.hpp"
+
+namespace coopmanip::control {
+
+enum class Mode { kStabilising, kCooperative, kSafe };
+
+/// "stabilising", "cooperative", "safe".
+std::string_view modeName(Mode mode);
+
+/// Gains and constants, fixed for a run.
+struct ControllerGains {
+  double kp = 30.0;                 // 1/s^2, position and orientation
+  double kv = 10.0;                 // 1/s
+  double gripper_force = 15.0;      // N, added on every gripper joint in every mode
+  double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
+  double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
+  int stabilise_cycles = 40;        // ...for more than this many consecutive cycles
+  double velocity_filter = 0.005;   // s, time constant of the low-pass filter on the measured object twist (0: off)
+  double safe_damping = 10.0;       // 1/s, k_d of the safe controller
+  double torque_limit = 200.0;      // N m (N for slides): the safe controller's clamp
+};
+
+/// What the user may change while running: the trajectory and the internal force setpoints.
+template <int N>
+struct Setpoint {
+  using InternalMoments = typename grasp::GraspTypes<N>::InternalMoments;
+  TrajectoryConfig trajectory;
+  double internal_tension = -15.0;                              // N, every member (negative: compression)
+  InternalMoments internal_moments = InternalMoments::Zero();   // N m
+};
+
+/// Measured joint state of one arm.
+struct ArmState {
+  model::ArmVector q, qd;  // rad, m; rad/s, m/s
+};
+
+/// Everything the controller sees in one cycle.
+template <int N>
+struct Measurement {
+  double t = 0.0;  // s
+  std::array<ArmState, N> arms;
+  model::ObjectState object;
+};
+
+/// Const part: the arms' models, the object's mass properties and the gains.
+template <int N>
+struct ControllerModel {
+  std::vector<model::RobotModel> arms;  // N of them
+  model::ObjectInertia object;
+  ControllerGains gains;
+  Eigen::Vector3d g_W{0.0, 0.0, -9.8};  // gravity, world (m/s^2)
+};
+
+/// What one cycle computed; the torques are what is sent.
+template <int N>
+struct ControlOutput {
+  using Types = grasp::GraspTypes<N>;
+  Mode mode = Mode::kStabilising;
+  std::array<model::ArmVector, N> torques;  // N m (N for slides), per arm
+  DesiredState desired;
+  model::Vector6 F_plus = model::Vector6::Zero();            // commanded object wrench at the COM, world
+  typename Types::Stacked f_cmd, m_cmd;                      // commanded grasp wrenches, world
+  typename Types::Points p_WG;                               // grasp points from the arms' kinematics, world
+  typename Types::Points z_WG;                               // grasp frame z axes, world
+  bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
+};
+
+/// Per-thread part: the arms' data, the grasp matrix, the phase and its bookkeeping.
+template <int N>
+class ControllerData {
+ public:
+  explicit ControllerData(const ControllerModel<N>& model);
+
+  std::vector<model::RobotData> arms;
+  std::array<model::ArmShare, N> shares;
+  model::OperationalModel augmented;  // Lambda_plus, mu_plus, p_plus (p_plus with the arms' gravity), last cycle
+  grasp::GraspMatrix<N> grasp;
+  Mode mode = Mode::kStabilising;
+  int still_cycles = 0;               // consecutive cycles with every gripper still
+  double cooperative_start = 0.0;     // s, when the cooperative phase began (trajectory time zero)
+  std::array<ArmState, N> last_good;  // last finite measurement, for the safe controller
+  model::ArmJacobian J_G;             // scratch: Jacobian at a grasp point
+  model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
+  double last_t = -1.0;               // s, time of the last cooperative cycle
+};
+
+/// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and moves
+/// from stabilising to cooperative when the grasp is still. Allocates nothing.
+template <int N>
+void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+          const Setpoint<N>& setpoint, ControlOutput<N>& out);
+
+/// Latches the safe controller (the safety monitor calls this) and overwrites out.torques with safe torques for
+/// the measurement `in` (or the last finite one, where `in` is not finite).
+template <int N>
+void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+               ControlOutput<N>& out);
+
+extern template class ControllerData<2>;
+extern template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
+                             const Setpoint<2>&, ControlOutput<2>&);
+extern template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
+                                  ControlOutput<2>&);
+
+}  // namespace coopmanip::control

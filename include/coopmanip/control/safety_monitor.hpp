@@ -1,0 +1,60 @@
+#pragma once
+
+// The safety monitor: checked every cycle before torques are sent. On the first fault it latches; the caller then
+// switches the controller to its safe mode (latchSafe) and records the event.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "coopmanip/control/cooperative_controller.hpp"
+
+namespace coopmanip::control {
+
+enum class SafetyKind { kTorqueLimit, kDropped, kNonFinite, kSimulatorWarning, kModel };
+
+/// "torque_limit", "dropped", "non_finite", "simulator_warning", "model".
+std::string_view safetyKindName(SafetyKind kind);
+
+struct SafetyConfig {
+  double torque_limit = 200.0;   // N m (N for slides): any commanded |Gamma| above trips
+  double drop_gripper_q = 0.025; // m: a gripper closed past this has lost the object (half its thickness)
+  double max_slip = 0.02;        // m: a grasp point that moved this far on the object (object axes, since the
+                                 // cooperative phase began) has lost the object
+};
+
+/// One latched fault.
+struct SafetyEvent {
+  double t = 0.0;  // s, sim time
+  SafetyKind kind = SafetyKind::kTorqueLimit;
+  std::string message;  // one line: what and where
+};
+
+class SafetyMonitor {
+ public:
+  explicit SafetyMonitor(SafetyConfig config = {}) : config_(config) {}
+
+  /// Checks one cycle: the measurement, the torques about to be sent and whether the simulator (or a driver)
+  /// warned since the last cycle (`warning`: empty if not). Returns the fault that latched this cycle, if any;
+  /// once latched it returns nothing more. Allocates only when it trips.
+  template <int N>
+  std::optional<SafetyEvent> check(const ControllerModel<N>& model, const Measurement<N>& in,
+                                   const ControlOutput<N>& out, std::string_view warning);
+
+  bool latched() const { return latched_; }
+  const SafetyConfig& config() const { return config_; }
+
+ private:
+  static constexpr int kMaxGrasps = 8;
+
+  SafetyConfig config_;
+  bool latched_ = false;
+  bool slip_reference_set_ = false;
+  std::array<Eigen::Vector3d, kMaxGrasps> p_OG_start_;  // grasp points in object axes when cooperation began
+};
+
+extern template std::optional<SafetyEvent> SafetyMonitor::check<2>(const ControllerModel<2>&, const Measurement<2>&,
+                                                                   const ControlOutput<2>&, std::string_view);
+
+}  // namespace coopmanip::control

@@ -1,0 +1,107 @@
+#pragma once
+
+// The controller's model of one arm: its own MuJoCo model (loaded from the arm's MJCF alone, base at the origin)
+// and the base pose in the world. Updated from measured q, qdot only; everything it returns is in world axes.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace coopmanip::model {
+
+/// Most joints an arm may have (the arm's own joints plus its gripper). Matrices of arm size use this as their
+/// fixed maximum, so nothing in the control step allocates.
+inline constexpr int kMaxArmDof = 12;
+
+using ArmVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxArmDof, 1>;
+/// A 6 x n Jacobian [linear; angular], row-major like MuJoCo's (each row n contiguous numbers).
+using ArmJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor, 6, kMaxArmDof>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+struct MjModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct MjDataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using MjModelPtr = std::unique_ptr<mjModel, MjModelDeleter>;
+using MjDataPtr = std::unique_ptr<mjData, MjDataDeleter>;
+
+/// Thrown when an arm model cannot be loaded or does not have what the controller needs.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Names the controller looks up in an arm's MJCF.
+struct ArmNames {
+  std::string end_effector_body = "end_effector";
+  std::string grasp_site = "grasp";       // the grasp point and grasp frame, on the end-effector body
+  std::string gripper_joint = "gripper";  // empty: the arm has no gripper joint
+};
+
+/// Const part: the arm's MuJoCo model, its base pose and the indices the controller uses.
+class RobotModel {
+ public:
+  /// Loads an arm MJCF (one kinematic chain, fixed to its mount frame) and places it at X_WB in the world;
+  /// gravity g_W is given in world axes and turned into the arm's base axes. Throws ModelError.
+  RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W,
+             const ArmNames& names = {});
+
+  const mjModel* mj() const { return model_.get(); }
+  int dof() const { return model_->nv; }
+  int endEffectorBody() const { return ee_body_; }
+  int gripperDof() const { return gripper_dof_; }          // -1 without a gripper
+  const Eigen::Isometry3d& X_WB() const { return X_WB_; }  // base (mount) frame in world
+  const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
+  const Eigen::Matrix3d& R_EG() const { return R_EG_; }    // grasp frame axes in the end-effector frame
+
+ private:
+  MjModelPtr model_;
+  Eigen::Isometry3d X_WB_;
+  int ee_body_ = -1;
+  int gripper_dof_ = -1;
+  Eigen::Vector3d p_EG_;
+  Eigen::Matrix3d R_EG_;
+};
+
+/// Per-thread part: MuJoCo data and what update() computed from the last measured state.
+struct RobotData {
+  explicit RobotData(const RobotModel& model);
+
+  MjDataPtr mj;
+  ArmVector q, qd;  // measured joint positions (rad, m) and velocities
+  ArmVector g;      // gravity torques: what holds the arm still (N m, N)
+  ArmVector h;      // all bias torques, Coriolis + centrifugal + gravity (N m, N)
+  ArmVector zeros;  // a zero vector of arm size (scratch)
+};
+
+/// Brings data up to the measured state: kinematics, mass matrix and its factor, bias and gravity torques, the
+/// bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint solver).
+void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd);
+
+/// Pose of a link in world.
+Eigen::Isometry3d linkPose(const RobotModel& model, const RobotData& data, int body);
+
+/// Pose of the grasp frame (end-effector grasp site) in world.
+Eigen::Isometry3d graspPose(const RobotModel& model, const RobotData& data);
+
+/// World-frame basic Jacobian [v; w] (6 x n) of link `body` at the world point p_W (which moves with the link).
+void jacobian(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W,
+              ArmJacobian& J_W);
+
+/// Jdot qdot of the same point: its acceleration [a; alpha] (world) when qddot = 0, gravity left out.
+Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W);
+
+/// X = A^-1 Y^T row by row: each of the 6 rows of Y (a Jacobian) solved with the factored mass matrix A.
+void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X);
+
+/// A x (mass matrix times a joint vector).
+void multiplyMass(const RobotModel& model, const RobotData& data, const ArmVector& x, ArmVector& out);
+
+}  // namespace coopmanip::model

@@ -1,0 +1,83 @@
+#pragma once
+
+// The closed loop of the reference scene: the simulated world, the cooperative controller (with its own arm
+// models) and the safety monitor, stepped together. One cycle() is one control period: sense, control, check,
+// send torques, step the world, measure the grasp wrenches and the internal forces they make.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "coopmanip/control/cooperative_controller.hpp"
+#include "coopmanip/control/safety_monitor.hpp"
+#include "coopmanip/grasp/grasp_error.hpp"
+#include "coopmanip/grasp/grasp_matrix.hpp"
+#include "coopmanip/sim/world.hpp"
+
+namespace coopmanip::sim {
+
+inline constexpr int kArms = 2;
+
+struct LoopConfig {
+  WorldConfig world;
+  std::string arm_file;                      // the controller's arm model (MJCF), the same for every arm
+  std::vector<model::ArmVector> q0;          // initial joint positions per arm (rad, m)
+  model::ObjectInertia object;               // the controller's object model (mass overridden by the world's)
+  control::ControllerGains gains;
+  control::SafetyConfig safety;
+  double control_rate = 1000.0;              // Hz; a multiple of the sim rate's divisor
+};
+
+/// Const part: the world and the controller's models.
+struct LoopModel {
+  explicit LoopModel(const LoopConfig& config);
+
+  WorldModel world;
+  control::ControllerModel<kArms> controller;
+  control::SafetyConfig safety;
+  std::vector<model::ArmVector> q0;
+  int steps_per_cycle = 1;  // sim steps per control cycle
+  double control_period = 0.001;  // s
+};
+
+/// One control cycle's record: everything the log and the live views show.
+struct Sample {
+  using Types = grasp::GraspTypes<kArms>;
+  double t = 0.0;  // s, sim time at the start of the cycle
+  control::Mode mode = control::Mode::kStabilising;
+  model::ObjectState object;
+  control::DesiredState desired;
+  std::array<GraspWrench, kArms> grasp;            // measured, world, about each grasp point
+  double tension_cmd = 0.0, tension_meas = 0.0;    // N
+  Types::InternalMoments moments_cmd, moments_meas;  // N m
+  std::array<model::ArmVector, kArms> torques;     // sent this cycle
+  std::array<control::ArmState, kArms> arms;       // measured
+};
+
+/// Per-run part.
+struct LoopData {
+  explicit LoopData(const LoopModel& model);
+
+  WorldData world;
+  control::ControllerData<kArms> controller;
+  control::SafetyMonitor safety;
+  control::Setpoint<kArms> setpoint;
+  control::Measurement<kArms> measurement;
+  control::ControlOutput<kArms> output;
+  std::vector<GraspWrench> wrenches;
+  grasp::GraspMatrix<kArms> sensing;  // G from the measured grasp points, for the measured internal forces
+  std::string_view pending_warning;   // a simulator warning not yet handed to the safety monitor
+  std::vector<control::SafetyEvent> events;
+  Sample sample;
+  /// Called on every measurement before the controller sees it (fault injection, sensor models). May be empty.
+  std::function<void(control::Measurement<kArms>&)> measurement_hook;
+};
+
+/// Puts the world at the initial state and the controller in its stabilising phase.
+void reset(const LoopModel& model, LoopData& data);
+
+/// One control cycle; data.sample holds its record afterwards. Returns the safety event that latched in it,
+/// if any (also appended to data.events). Allocates nothing unless an event latches.
+const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data);
+
+}  // namespace coopmanip::sim

@@ -1,0 +1,83 @@
+#include "coopmanip/control/trajectory.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+namespace coopmanip::control {
+
+namespace {
+constexpr std::array<std::pair<TrajectoryType, std::string_view>, 5> kNames{{
+    {TrajectoryType::kSine, "sine"},
+    {TrajectoryType::kHold, "hold"},
+    {TrajectoryType::kCircleXY, "circle_xy"},
+    {TrajectoryType::kCircleYZ, "circle_yz"},
+    {TrajectoryType::kPointToPoint, "point_to_point"},
+}};
+}  // namespace
+
+std::string_view trajectoryName(TrajectoryType type) {
+  for (const auto& [t, name] : kNames)
+    if (t == type) return name;
+  return "?";
+}
+
+bool parseTrajectoryType(std::string_view name, TrajectoryType& type) {
+  for (const auto& [t, n] : kNames)
+    if (n == name) {
+      type = t;
+      return true;
+    }
+  return false;
+}
+
+DesiredState sample(const TrajectoryConfig& c, double t) {
+  t = std::max(t, 0.0);
+  DesiredState d;
+  d.p = c.center;
+  d.v.setZero();
+  d.a.setZero();
+  d.q_WO = c.orientation;
+  d.w.setZero();
+  d.alpha.setZero();
+  const double w = 2.0 * std::numbers::pi / c.period;  // rad/s
+  const double A = c.amplitude;
+  const double s = std::sin(w * t), co = std::cos(w * t);
+  switch (c.type) {
+    case TrajectoryType::kSine:
+      d.p.y() += A * s;
+      d.v.y() = A * w * co;
+      d.a.y() = -A * w * w * s;
+      break;
+    case TrajectoryType::kHold:
+      break;
+    case TrajectoryType::kCircleXY:  // center of the circle at center - A x
+      d.p += A * Eigen::Vector3d(co - 1.0, s, 0.0);
+      d.v = A * w * Eigen::Vector3d(-s, co, 0.0);
+      d.a = -A * w * w * Eigen::Vector3d(co, s, 0.0);
+      break;
+    case TrajectoryType::kCircleYZ:  // center of the circle at center + A z
+      d.p += A * Eigen::Vector3d(0.0, s, 1.0 - co);
+      d.v = A * w * Eigen::Vector3d(0.0, co, s);
+      d.a = A * w * w * Eigen::Vector3d(0.0, -s, co);
+      break;
+    case TrajectoryType::kPointToPoint: {
+      // Minimum jerk: s(u) = 10u^3 - 15u^4 + 6u^5, u = t / T.
+      const double T = c.period;
+      const double u = std::min(t / T, 1.0);
+      const double sp = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+      const double sd = u < 1.0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / T : 0.0;
+      const double sdd = u < 1.0 ? 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T) : 0.0;
+      const Eigen::Vector3d delta = c.target - c.center;
+      d.p = c.center + sp * delta;
+      d.v = sd * delta;
+      d.a = sdd * delta;
+      break;
+    }
+  }
+  return d;
+}
+
+}  // namespace coopmanip::control

@@ -1,0 +1,34 @@
+#include "coopmanip/model/augmented_object.hpp"
+
+#include <Eigen/Cholesky>
+
+namespace coopmanip::model {
+
+OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state, const Eigen::Vector3d& g_W) {
+  OperationalModel out;
+  const Eigen::Matrix3d R_WO = state.q_WO.normalized().toRotationMatrix();
+  const Eigen::Matrix3d I_W = R_WO * object.I_C * R_WO.transpose();
+  out.Lambda.topLeftCorner<3, 3>() = object.mass * Eigen::Matrix3d::Identity();
+  out.Lambda.bottomRightCorner<3, 3>() = I_W;
+  out.mu.tail<3>() = state.w_WO.cross(I_W * state.w_WO);
+  out.p.head<3>() = -object.mass * g_W;
+  return out;
+}
+
+bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share) {
+  const int body = model.endEffectorBody();
+  jacobian(model, data, body, p_WC, share.J_WC);
+  solveMassRows(model, data, share.J_WC, share.JAinv);
+  const Matrix6 LambdaInv = share.JAinv * share.J_WC.transpose();
+  const Eigen::LLT<Matrix6> llt(LambdaInv);
+  if (llt.info() != Eigen::Success) return false;
+  share.model.Lambda = llt.solve(Matrix6::Identity());
+  // Jbar^T = Lambda J A^-1.
+  const ArmVector b = data.h - data.g;
+  const Vector6 Jdot_qdot = biasAcceleration(model, data, body, p_WC);
+  share.model.mu = share.model.Lambda * (share.JAinv * b - Jdot_qdot);
+  share.model.p = share.model.Lambda * (share.JAinv * data.g);
+  return true;
+}
+
+}  // namespace coopmanip::model

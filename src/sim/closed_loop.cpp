@@ -1,0 +1,123 @@
+#include "coopmanip/sim/closed_loop.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace coopmanip::sim {
+
+namespace {
+
+control::ControllerModel<kArms> controllerModel(const LoopConfig& config, const WorldModel& world) {
+  control::ControllerModel<kArms> c;
+  WorldData scratch(world);
+  reset(world, scratch, config.q0);
+  const mjModel* m = world.mj.get();
+  const Eigen::Vector3d g_W(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  for (int i = 0; i < kArms; ++i) c.arms.emplace_back(config.arm_file, basePose(world, scratch, i), g_W);
+  c.object = config.object;
+  c.object.mass = m->body_mass[world.object_body];
+  c.gains = config.gains;
+  c.gains.torque_limit = config.safety.torque_limit;
+  if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze
+  c.g_W = g_W;
+  return c;
+}
+
+grasp::GraspLayout<kArms> lineLayout() {
+  grasp::GraspLayout<kArms> layout;
+  layout.p_W << 0, 0, -1, 1, 0, 0;
+  return layout;
+}
+
+}  // namespace
+
+LoopModel::LoopModel(const LoopConfig& config)
+    : world(config.world), controller(controllerModel(config, world)), safety(config.safety), q0(config.q0) {
+  // A welded object cannot drop; the free fingers must not be taken for a drop.
+  if (world.grasp == GraspType::kWeld) safety.drop_gripper_q = std::numeric_limits<double>::infinity();
+  if (static_cast<int>(world.arms.size()) != kArms)
+    throw SimError("the closed loop runs " + std::to_string(kArms) + " arms, the scene has " +
+                   std::to_string(world.arms.size()));
+  const double dt = world.mj->opt.timestep;
+  const double ratio = 1.0 / (config.control_rate * dt);
+  steps_per_cycle = static_cast<int>(std::lround(ratio));
+  if (steps_per_cycle < 1 || std::abs(ratio - steps_per_cycle) > 1e-6)
+    throw SimError("control rate " + std::to_string(config.control_rate) + " Hz must divide the sim rate " +
+                   std::to_string(1.0 / dt) + " Hz");
+  control_period = steps_per_cycle * dt;
+}
+
+LoopData::LoopData(const LoopModel& model)
+    : world(model.world), controller(model.controller), safety(model.safety),
+      wrenches(model.world.arms.size()), sensing(lineLayout()) {
+  events.reserve(8);
+}
+
+void reset(const LoopModel& model, LoopData& data) {
+  reset(model.world, data.world, model.q0);
+  data.controller = control::ControllerData<kArms>(model.controller);
+  data.safety = control::SafetyMonitor(model.safety);
+  data.events.clear();
+  data.pending_warning = {};
+}
+
+const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
+  const WorldModel& world = model.world;
+  control::Measurement<kArms>& in = data.measurement;
+  in.t = data.world.mj->time;
+  for (int i = 0; i < kArms; ++i) armState(world, data.world, i, in.arms[i]);
+  objectState(world, data.world, in.object);
+  if (data.measurement_hook) data.measurement_hook(in);
+
+  control::ControlOutput<kArms>& out = data.output;
+  control::step(model.controller, data.controller, in, data.setpoint, out);
+  const control::SafetyEvent* event = nullptr;
+  if (auto tripped = data.safety.check(model.controller, in, out, data.pending_warning)) {
+    control::latchSafe(model.controller, data.controller, in, out);
+    data.events.push_back(std::move(*tripped));
+    event = &data.events.back();
+  }
+  data.pending_warning = {};
+
+  for (int i = 0; i < kArms; ++i) setTorques(world, data.world, i, out.torques[i]);
+  for (int k = 0; k < model.steps_per_cycle; ++k) {
+    const std::string_view warning = step(world, data.world);
+    if (!warning.empty()) data.pending_warning = warning;
+  }
+
+  // Measured internal forces: the grasp wrenches of the last step through G at the measured grasp points.
+  graspWrenches(world, data.world, data.wrenches);
+  Sample& s = data.sample;
+  const mjData* d = data.world.mj.get();
+  grasp::GraspTypes<kArms>::Points p_WG, z_WG;
+  grasp::GraspTypes<kArms>::Stacked f, m;
+  for (int i = 0; i < kArms; ++i) {
+    s.grasp[i] = data.wrenches[i];
+    p_WG.col(i) = data.wrenches[i].p_WG;
+    const mjtNum* R = d->site_xmat + 9 * world.arms[i].grasp_site;
+    z_WG.col(i) = Eigen::Vector3d(R[2], R[5], R[8]);
+    f.segment<3>(3 * i) = data.wrenches[i].f_W;
+    m.segment<3>(3 * i) = data.wrenches[i].m_W;
+  }
+  const Eigen::Vector3d p_WC(d->xipos[3 * world.object_body], d->xipos[3 * world.object_body + 1],
+                             d->xipos[3 * world.object_body + 2]);
+  try {
+    data.sensing.update(p_WG, p_WC, z_WG);
+    s.tension_meas = data.sensing.tensions(f)[0];
+    s.moments_meas = data.sensing.internalMoments(m);
+  } catch (const grasp::GraspError&) {
+    s.tension_meas = 0.0;
+    s.moments_meas.setZero();
+  }
+  s.t = in.t;
+  s.mode = out.mode;
+  s.object = in.object;
+  s.desired = out.desired;
+  s.tension_cmd = data.setpoint.internal_tension;
+  s.moments_cmd = data.setpoint.internal_moments;
+  s.torques = out.torques;
+  s.arms = in.arms;
+  return event;
+}
+
+}  // namespace coopmanip::sim

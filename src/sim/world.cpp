@@ -1,0 +1,346 @@
+#include "coopmanip/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+
+namespace coopmanip::sim {
+
+namespace fs = std::filesystem;
+
+std::string_view graspTypeName(GraspType type) { return type == GraspType::kWeld ? "weld" : "friction"; }
+
+bool parseGraspType(std::string_view name, GraspType& type) {
+  if (name == "friction") type = GraspType::kFriction;
+  else if (name == "weld") type = GraspType::kWeld;
+  else return false;
+  return true;
+}
+
+namespace {
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SimError("cannot read " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The worldbody content of an included arm file, every name prefixed.
+std::string armContent(const fs::path& file, const std::string& prefix) {
+  const std::string text = readFile(file);
+  const auto begin = text.find("<worldbody>");
+  const auto end = text.find("</worldbody>");
+  if (begin == std::string::npos || end == std::string::npos || end < begin)
+    throw SimError(file.string() + ": an included arm file needs one <worldbody>...</worldbody>");
+  const std::string body = text.substr(begin + 11, end - begin - 11);
+  if (body.find("class=") != std::string::npos || body.find("childclass=") != std::string::npos)
+    throw SimError(file.string() + ": an included arm file may not use default classes");
+  static const std::regex name_attr(R"re(\bname="([^"]*)")re");
+  return std::regex_replace(body, name_attr, "name=\"" + prefix + "_$1\"");
+}
+
+}  // namespace
+
+std::string expandScene(const std::string& scene_file) {
+  const fs::path scene_path(scene_file);
+  std::string text = readFile(scene_path);
+  static const std::regex include(R"re(<include\s+file="([^"]+)"\s*/>)re");
+  static const std::regex body_name(R"re(<body\b[^>]*\bname="([^"]+)")re");
+  std::smatch match;
+  std::string out;
+  std::string rest = text;
+  while (std::regex_search(rest, match, include)) {
+    const std::string before = match.prefix().str();
+    const std::string done = out + before;
+    // The enclosing body: the last <body ...> opened before the include and not closed since.
+    const auto open = done.rfind("<body");
+    const auto close = done.rfind("</body>");
+    std::smatch name;
+    const std::string tag = open == std::string::npos ? "" : done.substr(open, done.find('>', open) - open + 1);
+    if (open == std::string::npos || (close != std::string::npos && close > open) ||
+        !std::regex_search(tag, name, body_name))
+      throw SimError(scene_file + ": <include file=\"" + match[1].str() +
+                     "\"/> must sit directly inside a named <body> (its name prefixes the included names)");
+    out += before + armContent(scene_path.parent_path() / match[1].str(), name[1].str());
+    rest = match.suffix().str();
+  }
+  return out + rest;
+}
+
+namespace {
+
+model::MjModelPtr loadFromString(const std::string& virtual_name, const std::string& xml) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), virtual_name.c_str(), static_cast<int>(xml.size())) != 0)
+    throw SimError("cannot stage " + virtual_name + " for MuJoCo");
+  const int file = mj_findFileVFS(vfs.get(), virtual_name.c_str());
+  std::copy(xml.begin(), xml.end(), static_cast<char*>(vfs->filedata[file]));
+  std::array<char, 1024> error{};
+  model::MjModelPtr model(mj_loadXML(virtual_name.c_str(), vfs.get(), error.data(), static_cast<int>(error.size())));
+  mj_deleteVFS(vfs.get());
+  if (!model) throw SimError(virtual_name + ": " + error.data());
+  return model;
+}
+
+int requireId(const mjModel* m, mjtObj type, const std::string& name, const std::string& file, const char* what) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw SimError(file + ": no " + what + " named '" + name + "'");
+  return id;
+}
+
+bool inSubtree(const mjModel* m, int body, int root) {
+  for (int b = body; b > 0; b = m->body_parentid[b])
+    if (b == root) return true;
+  return false;
+}
+
+}  // namespace
+
+WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
+  const std::string& file = config.scene_file;
+  mj = loadFromString(file, expandScene(file));
+  mjModel* m = mj.get();
+  object_body = requireId(m, mjOBJ_BODY, config.object_body, file, "body");
+  const int object_joint = m->body_jntadr[object_body];
+  if (m->body_jntnum[object_body] != 1 || m->jnt_type[object_joint] != mjJNT_FREE)
+    throw SimError(file + ": body '" + config.object_body + "' needs exactly one free joint");
+  object_qpos = m->jnt_qposadr[object_joint];
+  object_dof = m->jnt_dofadr[object_joint];
+  if (m->body_geomnum[object_body] < 1) throw SimError(file + ": the object has no geom");
+  const int object_geom = m->body_geomadr[object_body];
+  object_thickness = 2.0 * *std::min_element(m->geom_size + 3 * object_geom, m->geom_size + 3 * object_geom + 3);
+
+  if (config.arms.empty() || config.arms.size() > static_cast<std::size_t>(kMaxArms))
+    throw SimError(file + ": a world has 1 to " + std::to_string(kMaxArms) + " arms, " +
+                   std::to_string(config.arms.size()) + " were named");
+  for (const std::string& prefix : config.arms) {
+    ArmIndex arm;
+    arm.prefix = prefix;
+    arm.mount_body = requireId(m, mjOBJ_BODY, prefix, file, "mount body");
+    arm.ee_body = requireId(m, mjOBJ_BODY, prefix + "_end_effector", file, "body");
+    arm.grasp_site = requireId(m, mjOBJ_SITE, prefix + "_grasp", file, "site");
+    for (int j = 0; j < m->njnt; ++j) {
+      if (!inSubtree(m, m->jnt_bodyid[j], arm.mount_body)) continue;
+      if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)
+        throw SimError(file + ": arm '" + prefix + "' may have hinge and slide joints only");
+      const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+      if (name && std::string(name) == prefix + "_gripper") arm.gripper = static_cast<int>(arm.qpos.size());
+      arm.qpos.push_back(m->jnt_qposadr[j]);
+      arm.dof.push_back(m->jnt_dofadr[j]);
+    }
+    if (arm.qpos.empty() || arm.qpos.size() > static_cast<std::size_t>(model::kMaxArmDof))
+      throw SimError(file + ": arm '" + prefix + "' has " + std::to_string(arm.qpos.size()) + " joints (1 to " +
+                     std::to_string(model::kMaxArmDof) + " allowed)");
+    for (int g = 0; g < m->ngeom; ++g)
+      if (inSubtree(m, m->geom_bodyid[g], arm.mount_body) && (m->geom_contype[g] || m->geom_conaffinity[g]))
+        arm.pad_geoms.push_back(g);
+    arm.weld = mj_name2id(m, mjOBJ_EQUALITY, (prefix + "_grasp").c_str());
+    if (config.grasp == GraspType::kWeld) {
+      if (arm.weld < 0 || m->eq_type[arm.weld] != mjEQ_WELD)
+        throw SimError(file + ": the weld grasp needs a <weld name=\"" + prefix + "_grasp\"> equality");
+      m->eq_active[arm.weld] = 1;
+      for (int g : arm.pad_geoms) m->geom_contype[g] = m->geom_conaffinity[g] = 0;
+    } else if (arm.weld >= 0) {
+      m->eq_active[arm.weld] = 0;
+    }
+    arms.push_back(std::move(arm));
+  }
+
+  if (config.friction) {
+    std::vector<int> geoms;
+    for (const ArmIndex& arm : arms) geoms.insert(geoms.end(), arm.pad_geoms.begin(), arm.pad_geoms.end());
+    for (int g = 0; g < m->body_geomnum[object_body]; ++g) geoms.push_back(m->body_geomadr[object_body] + g);
+    for (int g : geoms) m->geom_friction[3 * g] = *config.friction;
+  }
+  if (config.object_mass) {
+    const double scale = *config.object_mass / m->body_mass[object_body];
+    m->body_mass[object_body] = *config.object_mass;
+    for (int k = 0; k < 3; ++k) m->body_inertia[3 * object_body + k] *= scale;
+  }
+  if (config.timestep) m->opt.timestep = *config.timestep;
+  if (config.impratio) m->opt.impratio = *config.impratio;
+  // Derived constants (subtree masses, ...) after the overrides.
+  model::MjDataPtr scratch(mj_makeData(m));
+  mj_setConst(m, scratch.get());
+}
+
+WorldData::WorldData(const WorldModel& model) : mj(mj_makeData(model.mj.get())) {
+  if (!mj) throw SimError("MuJoCo could not allocate the world's data");
+}
+
+void reset(const WorldModel& model, WorldData& data, const std::vector<model::ArmVector>& q0) {
+  const mjModel* m = model.mj.get();
+  mjData* d = data.mj.get();
+  mj_resetData(m, d);
+  data.warnings_seen.fill(0);
+  for (std::size_t i = 0; i < model.arms.size() && i < q0.size(); ++i) {
+    const ArmIndex& arm = model.arms[i];
+    for (std::size_t j = 0; j < arm.qpos.size() && j < static_cast<std::size_t>(q0[i].size()); ++j)
+      d->qpos[arm.qpos[j]] = q0[i][static_cast<int>(j)];
+  }
+  mj_forward(m, d);
+  if (model.grasp == GraspType::kWeld) {
+    // MuJoCo fixed the weld's relative pose at compile time (q = 0): take it from this placement instead.
+    mjModel* mm = model.mj.get();
+    for (const ArmIndex& arm : model.arms) {
+      const int b1 = arm.ee_body, b2 = model.object_body;
+      mjtNum* eq = mm->eq_data + mjNEQDATA * arm.weld;
+      mjtNum dp[3], q1inv[4];
+      mju_sub3(dp, d->xpos + 3 * b2, d->xpos + 3 * b1);
+      mju_rotVecMatT(eq + 3, dp, d->xmat + 9 * b1);  // body2 position in body1 axes
+      mju_negQuat(q1inv, d->xquat + 4 * b1);
+      mju_mulQuat(eq + 6, q1inv, d->xquat + 4 * b2);  // body2 orientation relative to body1
+      mju_zero3(eq);                                   // anchor at body2's origin
+    }
+    mj_forward(m, d);
+  }
+}
+
+void setTorques(const WorldModel& model, WorldData& data, int arm, const model::ArmVector& tau) {
+  const ArmIndex& a = model.arms[arm];
+  for (std::size_t j = 0; j < a.dof.size(); ++j) data.mj->qfrc_applied[a.dof[j]] = tau[static_cast<int>(j)];
+}
+
+std::string_view step(const WorldModel& model, WorldData& data) {
+  mjData* d = data.mj.get();
+  mj_step(model.mj.get(), d);
+  std::string_view warning;
+  for (int k = 0; k < mjNWARNING; ++k) {
+    if (d->warning[k].number == data.warnings_seen[k]) continue;
+    data.warnings_seen[k] = d->warning[k].number;
+    switch (k) {
+      case mjWARN_BADQACC: warning = "MuJoCo: bad number in qacc, the simulator reset its state"; break;
+      case mjWARN_BADQVEL: warning = "MuJoCo: bad number in qvel, the simulator reset its state"; break;
+      case mjWARN_BADQPOS: warning = "MuJoCo: bad number in qpos, the simulator reset its state"; break;
+      case mjWARN_BADCTRL: warning = "MuJoCo: bad number in ctrl"; break;
+      case mjWARN_CONTACTFULL: warning = "MuJoCo: contact buffer full"; break;
+      case mjWARN_CNSTRFULL: warning = "MuJoCo: constraint buffer full"; break;
+      case mjWARN_INERTIA: warning = "MuJoCo: bad inertia"; break;
+      default: warning = "MuJoCo: warning"; break;
+    }
+  }
+  return warning;
+}
+
+void armState(const WorldModel& model, const WorldData& data, int arm, control::ArmState& state) {
+  const ArmIndex& a = model.arms[arm];
+  const int n = static_cast<int>(a.qpos.size());
+  state.q.resize(n);
+  state.qd.resize(n);
+  for (int j = 0; j < n; ++j) {
+    state.q[j] = data.mj->qpos[a.qpos[j]];
+    state.qd[j] = data.mj->qvel[a.dof[j]];
+  }
+}
+
+void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state) {
+  const mjtNum* qpos = data.mj->qpos + model.object_qpos;
+  const mjtNum* qvel = data.mj->qvel + model.object_dof;
+  state.p_WC = Eigen::Vector3d(qpos[0], qpos[1], qpos[2]);
+  state.q_WO = Eigen::Quaterniond(qpos[3], qpos[4], qpos[5], qpos[6]);
+  state.v_WC = Eigen::Vector3d(qvel[0], qvel[1], qvel[2]);
+  const Eigen::Quaterniond q = state.q_WO.norm() > 0 ? state.q_WO.normalized() : state.q_WO;
+  state.w_WO = q * Eigen::Vector3d(qvel[3], qvel[4], qvel[5]);  // free joint: angular velocity in body axes
+}
+
+Eigen::Isometry3d basePose(const WorldModel& model, const WorldData& data, int arm) {
+  const int b = model.arms[arm].mount_body;
+  const mjtNum* q = data.mj->xquat + 4 * b;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(data.mj->xpos[3 * b], data.mj->xpos[3 * b + 1], data.mj->xpos[3 * b + 2]);
+  return X;
+}
+
+namespace {
+
+int armOfBody(const WorldModel& model, int body) {
+  const mjModel* m = model.mj.get();
+  for (std::size_t i = 0; i < model.arms.size(); ++i)
+    if (inSubtree(m, body, model.arms[i].mount_body)) return static_cast<int>(i);
+  return -1;
+}
+
+Eigen::Map<const Eigen::Vector3d> vec3(const mjtNum* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
+
+}  // namespace
+
+void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<GraspWrench>& wrenches) {
+  const mjModel* m = model.mj.get();
+  const mjData* d = data.mj.get();
+  for (std::size_t i = 0; i < model.arms.size(); ++i) {
+    GraspWrench& w = wrenches[i];
+    w = GraspWrench{};
+    w.p_WG = vec3(d->site_xpos + 3 * model.arms[i].grasp_site);
+  }
+  if (model.grasp == GraspType::kFriction) {
+    std::array<Eigen::Vector3d, kMaxArms> tangential;  // per arm, world (N)
+    for (auto& t : tangential) t.setZero();
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+      double sign;  // MuJoCo's contact force acts on geom2, along the normal from geom1 to geom2
+      int arm;
+      if (b2 == model.object_body) {
+        sign = 1.0;
+        arm = armOfBody(model, b1);
+      } else if (b1 == model.object_body) {
+        sign = -1.0;
+        arm = armOfBody(model, b2);
+      } else {
+        continue;
+      }
+      if (arm < 0) continue;
+      mjtNum local[6];
+      mj_contactForce(m, d, c, local);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);  // rows: n, t1, t2
+      const Eigen::Vector3d f_W = sign * (frame.transpose() * Eigen::Vector3d(local[0], local[1], local[2]));
+      GraspWrench& w = wrenches[arm];
+      w.f_W += f_W;
+      w.m_W += (vec3(con.pos) - w.p_WG).cross(f_W);
+      ++w.contacts;
+      // Friction use, aggregated per grasp: |sum of tangential forces| / sum of mu * normal force. Per contact
+      // point it means little: box-box contacts split their load among 2 to 8 points arbitrarily.
+      const Eigen::Vector3d n_W(con.frame[0], con.frame[1], con.frame[2]);
+      w.friction_use += con.friction[0] * std::max(local[0], 0.0);  // capacity, summed (finished below)
+      tangential[arm] += f_W - f_W.dot(n_W) * n_W;
+    }
+    for (std::size_t i = 0; i < model.arms.size(); ++i) {
+      GraspWrench& w = wrenches[i];
+      w.friction_use = w.friction_use > 1e-9 ? tangential[i].norm() / w.friction_use : 0.0;
+    }
+    return;
+  }
+  // Weld: the constraint rows' generalized force on the object's free joint, per weld.
+  const Eigen::Vector3d p_WO = vec3(d->xpos + 3 * model.object_body);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
+  const bool sparse = mj_isSparse(m);
+  for (std::size_t i = 0; i < model.arms.size(); ++i) {
+    double qf[6] = {0, 0, 0, 0, 0, 0};
+    for (int r = 0; r < d->nefc; ++r) {
+      if (d->efc_type[r] != mjCNSTR_EQUALITY || d->efc_id[r] != model.arms[i].weld) continue;
+      if (sparse) {
+        for (int k = 0; k < d->efc_J_rownnz[r]; ++k) {
+          const int col = d->efc_J_colind[d->efc_J_rowadr[r] + k] - model.object_dof;
+          if (col >= 0 && col < 6) qf[col] += d->efc_J[d->efc_J_rowadr[r] + k] * d->efc_force[r];
+        }
+      } else {
+        for (int k = 0; k < 6; ++k) qf[k] += d->efc_J[r * m->nv + model.object_dof + k] * d->efc_force[r];
+      }
+    }
+    GraspWrench& w = wrenches[i];
+    w.f_W = Eigen::Vector3d(qf[0], qf[1], qf[2]);
+    const Eigen::Vector3d m_O = R_WO * Eigen::Vector3d(qf[3], qf[4], qf[5]);  // about the body origin
+    w.m_W = m_O + (p_WO - w.p_WG).cross(w.f_W);
+    w.contacts = 0;
+  }
+}
+
+}  // namespace coopmanip::sim
