@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "grasp_command.hpp"
+#include "run_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"coopmanip: cooperative manipulation with several arms"};
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   coopmanip::app::addGraspCommand(app, exit_code);
+  coopmanip::app::addRunCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

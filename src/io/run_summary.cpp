@@ -1,0 +1,89 @@
+#include "io/run_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+namespace coopmanip::io {
+
+void RunSummary::add(const sim::Sample& s) {
+  ++steps_;
+  dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
+  last_t_ = s.t;
+  tension_cmd_ = s.tension_cmd;
+  if (s.mode != control::Mode::kCooperative) return;
+  if (coop_start_ < 0.0) coop_start_ = s.t;
+  if (s.t < coop_start_ + settle_s_) return;
+  ++n_;
+  const double err = (s.desired.p - s.object.p_WC).norm();
+  sq_sum_ += err * err;
+  max_err_ = std::max(max_err_, err);
+  const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
+  max_angle_ = std::max(max_angle_, angle);
+  const double delta = s.tension_meas - t_mean_;  // Welford
+  t_mean_ += delta / static_cast<double>(n_);
+  t_m2_ += delta * (s.tension_meas - t_mean_);
+  moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
+  const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
+  for (int i = 0; i < sim::kArms; ++i) {
+    friction_max_ = std::max(friction_max_, s.grasp[i].friction_use);
+    const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
+    if (!slip_ref_set_) slip_ref_[i] = p_OG;
+    slip_max_ = std::max(slip_max_, (p_OG - slip_ref_[i]).norm());
+  }
+  slip_ref_set_ = true;
+}
+
+RunSummary::Figures RunSummary::figures() const {
+  Figures f;
+  f.control_steps = steps_;
+  f.duration_s = steps_ > 0 ? last_t_ + dt_ : 0.0;
+  f.cooperative_start_s = coop_start_;
+  f.window_steps = n_;
+  f.tension_cmd_N = tension_cmd_;
+  if (n_ > 0) {
+    f.tracking_rms_m = std::sqrt(sq_sum_ / static_cast<double>(n_));
+    f.tracking_max_m = max_err_;
+    f.orientation_max_deg = max_angle_;
+    f.tension_meas_mean_N = t_mean_;
+    f.tension_meas_std_N = n_ > 1 ? std::sqrt(t_m2_ / static_cast<double>(n_ - 1)) : 0.0;
+    f.internal_moment_meas_max_Nm = moment_max_;
+    f.friction_use_max = friction_max_;
+    f.grasp_slip_max_m = slip_max_;
+  }
+  return f;
+}
+
+std::string RunSummary::json(double wall_s, const std::string& scenario, const std::string& grasp_type) const {
+  const Figures f = figures();
+  nlohmann::ordered_json j;
+  j["scenario"] = scenario;
+  j["grasp_type"] = grasp_type;
+  j["duration_s"] = f.duration_s;
+  j["control_steps"] = f.control_steps;
+  j["wall_s"] = wall_s;
+  j["realtime_factor"] = wall_s > 0.0 ? f.duration_s / wall_s : 0.0;
+  j["cooperative_start_s"] = f.cooperative_start_s;
+  j["window_steps"] = f.window_steps;
+  j["tracking_rms_m"] = f.tracking_rms_m;
+  j["tracking_max_m"] = f.tracking_max_m;
+  j["orientation_max_deg"] = f.orientation_max_deg;
+  j["tension_cmd_N"] = f.tension_cmd_N;
+  j["tension_meas_mean_N"] = f.tension_meas_mean_N;
+  j["tension_meas_std_N"] = f.tension_meas_std_N;
+  j["internal_moment_meas_max_Nm"] = f.internal_moment_meas_max_Nm;
+  j["friction_use_max"] = f.friction_use_max;
+  j["grasp_slip_max_m"] = f.grasp_slip_max_m;
+  bool dropped = false;
+  nlohmann::ordered_json events = nlohmann::ordered_json::array();
+  for (const control::SafetyEvent& e : events_) {
+    dropped = dropped || e.kind == control::SafetyKind::kDropped;
+    events.push_back({{"t", e.t}, {"kind", std::string(control::safetyKindName(e.kind))}, {"message", e.message}});
+  }
+  j["dropped"] = dropped;
+  j["safety_events"] = events;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace coopmanip::io

@@ -1,0 +1,57 @@
+#pragma once
+
+// summary.json of a run: the figures that say whether it tracked, held the grasp and kept the internal forces,
+// accumulated cycle by cycle (no history kept).
+
+#include <string>
+#include <vector>
+
+#include "coopmanip/control/safety_monitor.hpp"
+#include "coopmanip/sim/closed_loop.hpp"
+
+namespace coopmanip::io {
+
+class RunSummary {
+ public:
+  /// `settle_s`: how long after the cooperative phase starts the tracking and force figures begin (1 s).
+  explicit RunSummary(double settle_s = 1.0) : settle_s_(settle_s) {}
+
+  /// Adds one cycle. Allocates nothing.
+  void add(const sim::Sample& sample);
+
+  /// Records a latched safety event.
+  void addEvent(const control::SafetyEvent& event) { events_.push_back(event); }
+
+  struct Figures {
+    double duration_s = 0.0;
+    long control_steps = 0;
+    double cooperative_start_s = -1.0;  // -1: never cooperative
+    long window_steps = 0;              // cycles the figures below are over
+    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
+    double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;
+    double internal_moment_meas_max_Nm = 0.0;
+    double friction_use_max = 0.0;
+    double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
+  };
+  Figures figures() const;
+
+  const std::vector<control::SafetyEvent>& events() const { return events_; }
+
+  /// The JSON text of summary.json; `extra` fields (wall time, scenario, ...) are added by the caller.
+  std::string json(double wall_s, const std::string& scenario, const std::string& grasp_type) const;
+
+ private:
+  double settle_s_;
+  long steps_ = 0;
+  double last_t_ = 0.0, dt_ = 0.0;
+  double coop_start_ = -1.0;
+  long n_ = 0;
+  double sq_sum_ = 0.0, max_err_ = 0.0, max_angle_ = 0.0;
+  double tension_cmd_ = 0.0, t_mean_ = 0.0, t_m2_ = 0.0;
+  double moment_max_ = 0.0, friction_max_ = 0.0, slip_max_ = 0.0;
+  bool slip_ref_set_ = false;
+  std::array<Eigen::Vector3d, sim::kArms> slip_ref_;  // grasp points in object axes at the window start
+  std::vector<control::SafetyEvent> events_;
+};
+
+}  // namespace coopmanip::io
