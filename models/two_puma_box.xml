@@ -1,6 +1,6 @@
 <!--
   The reference scene (coopmanip): two PUMA 560 arms with prismatic grippers carry a 0.5 kg box.
-  Load it through coopmanip (sim::WorldModel): the two <include>s are expanded with the mount body's name as a
+  Load it through coopmanip (sim::WorldModel): the two include elements are expanded with the mount body name as a
   prefix (robot1_end_effector, ...), which MuJoCo 2.2's own include cannot do.
 
   Contacts: the friction grasp holds only with elliptic cones, impratio 10, the Newton solver and stiff

@@ -8,6 +8,7 @@ function(coopmanip_add_test_binary name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  target_compile_definitions(${name} PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -23,16 +24,40 @@ coopmanip_add_test_binary(coopmanip_io_tests
   SOURCES
     io/grasp_problem_test.cpp
     io/grasp_report_test.cpp
+    io/run_log_test.cpp
+    io/run_summary_test.cpp
+    io/scenario_test.cpp
+    support/run_command.cpp
+  LIBS coopmanip_io)
+
+# model/, control/ and sim/ run the real MuJoCo scene (loaded through the default scenario file).
+coopmanip_add_test_binary(coopmanip_model_tests
+  SOURCES
+    model/robot_model_test.cpp
+    model/augmented_object_test.cpp
+  LIBS coopmanip_io)
+
+coopmanip_add_test_binary(coopmanip_control_tests
+  SOURCES
+    control/trajectory_test.cpp
+    control/cooperative_controller_test.cpp
+    control/safety_monitor_test.cpp
+    support/alloc_counter.cpp
+  LIBS coopmanip_io)
+
+coopmanip_add_test_binary(coopmanip_sim_tests
+  SOURCES
+    sim/world_test.cpp
+    sim/closed_loop_test.cpp
+    support/run_command.cpp
   LIBS coopmanip_io)
 
 if(TARGET coopmanip_app)
   coopmanip_add_test_binary(coopmanip_app_tests
-    SOURCES apps/grasp_command_test.cpp support/run_command.cpp
+    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp support/run_command.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(coopmanip_app_tests coopmanip_app)
-  target_compile_definitions(coopmanip_app_tests PRIVATE
-    COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>"
-    COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")
 endif()
 
 # Packaging is tested too: install, then find_package(coopmanip) from a separate project.

@@ -16,9 +16,16 @@ int main(int argc, char** argv) {
   coopmanip::app::addRunCommand(app, exit_code);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints help, version or the error
-    return code == 0 ? 0 : 2;
+    // One line, like every other input error; --help says the rest.
+    std::cerr << "coopmanip: " << e.what() << " (see --help)\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "coopmanip: internal error: " << e.what() << "\n";
     return 1;

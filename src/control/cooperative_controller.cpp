@@ -122,16 +122,18 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     }
     data.still_cycles = (all_still && in_finite) ? data.still_cycles + 1 : 0;
     if (data.still_cycles > model.gains.stabilise_cycles) {
+      // This cycle's torques are stabilising ones; the next cycle is the first cooperative one and starts the
+      // trajectory clock.
       data.mode = Mode::kCooperative;
       data.twist_filtered << obj.v_WC, obj.w_WO;
       data.last_t = in.t;
-      data.cooperative_start = in.t;
-      out.mode = data.mode;
+      data.cooperative_start = std::numeric_limits<double>::quiet_NaN();
     }
     return;
   }
 
   // Cooperative: object motion through the augmented object, internal forces through the grasp matrix.
+  if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   const DesiredState& d = out.desired;
   data.augmented = object;

@@ -80,6 +80,9 @@ void update(const RobotModel& model, RobotData& data, const ArmVector& q, const 
   mju_copy(d->qvel, qd.data(), m->nv);
   mj_comVel(m, d);
   mj_rne(m, d, 0, data.h.data());
+  // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also overcome.
+  mj_passive(m, d);
+  for (int j = 0; j < m->nv; ++j) data.h[j] -= d->qfrc_passive[j];
   mj_rnePostConstraint(m, d);
 }
 

@@ -98,7 +98,7 @@ class ControllerData {
   grasp::GraspMatrix<N> grasp;
   Mode mode = Mode::kStabilising;
   int still_cycles = 0;               // consecutive cycles with every gripper still
-  double cooperative_start = 0.0;     // s, when the cooperative phase began (trajectory time zero)
+  double cooperative_start = 0.0;     // s, the first cooperative cycle (trajectory time zero)
   std::array<ArmState, N> last_good;  // last finite measurement, for the safe controller
   model::ArmJacobian J_G;             // scratch: Jacobian at a grasp point
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world

@@ -77,12 +77,12 @@ struct RobotData {
   MjDataPtr mj;
   ArmVector q, qd;  // measured joint positions (rad, m) and velocities
   ArmVector g;      // gravity torques: what holds the arm still (N m, N)
-  ArmVector h;      // all bias torques, Coriolis + centrifugal + gravity (N m, N)
+  ArmVector h;      // all bias torques: Coriolis + centrifugal + gravity - passive (joint damping, springs)
   ArmVector zeros;  // a zero vector of arm size (scratch)
 };
 
-/// Brings data up to the measured state: kinematics, mass matrix and its factor, bias and gravity torques, the
-/// bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint solver).
+/// Brings data up to the measured state: kinematics, mass matrix and its factor, bias, passive and gravity
+/// torques, the bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint solver).
 void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd);
 
 /// Pose of a link in world.

@@ -1,0 +1,129 @@
+// `coopmanip run` as a user runs it: the files it writes, its exit codes, its error lines, Ctrl-C.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "support/run_command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using coopmanip::test::CommandResult;
+using coopmanip::test::runCommand;
+
+CommandResult coopmanip(const std::string& args) { return runCommand(std::string(COOPMANIP_BIN) + " " + args); }
+
+std::string freshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("coopmanip_run_test_" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::vector<std::string> lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
+  const std::string out = freshDir("default");
+  const CommandResult r = coopmanip("run --headless --duration 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("mode cooperative"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("results: " + out), std::string::npos) << r.out;
+  const auto rows = lines(out + "/log.csv");
+  ASSERT_EQ(rows.size(), 2001u) << "a header and one row per 1 kHz control cycle";
+  EXPECT_EQ(rows[0].rfind("t,mode,obj_x,obj_y,obj_z,obj_qw,obj_qx,obj_qy,obj_qz,des_x,des_y,des_z,g1_x", 0), 0u);
+  const auto j = readJson(out + "/summary.json");
+  EXPECT_EQ(j["control_steps"], 2000);
+  EXPECT_NEAR(j["duration_s"].get<double>(), 2.0, 1e-9);
+  EXPECT_GT(j["realtime_factor"].get<double>(), 1.0);
+  EXPECT_LE(j["tracking_rms_m"].get<double>(), 1e-3);
+  EXPECT_FALSE(j["dropped"].get<bool>());
+  EXPECT_TRUE(j["safety_events"].empty());
+}
+
+TEST(RunCommand, ATorqueTripExits3AndIsInTheSummary) {
+  const std::string out = freshDir("trip");
+  const CommandResult r = coopmanip("run --headless --duration 1 --set controller.kp=1e6 --out " + out);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("safety: torque_limit: robot"), std::string::npos) << r.out;
+  const auto j = readJson(out + "/summary.json");
+  ASSERT_EQ(j["safety_events"].size(), 1u);
+  EXPECT_EQ(j["safety_events"][0]["kind"], "torque_limit");
+  // The log goes on to the end, in the safe mode, with finite numbers only.
+  const auto rows = lines(out + "/log.csv");
+  ASSERT_EQ(rows.size(), 1001u);
+  EXPECT_NE(rows.back().find(",safe,"), std::string::npos);
+  for (const std::string& row : rows) EXPECT_EQ(row.find("nan"), std::string::npos) << row;
+}
+
+TEST(RunCommand, ADropIsReported) {
+  const std::string out = freshDir("drop");
+  const CommandResult r = coopmanip("run --headless --duration 2 --set gripper.force=0 --out " + out);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_TRUE(readJson(out + "/summary.json")["dropped"].get<bool>());
+}
+
+TEST(RunCommand, BadInputIsOneLineAndExit2) {
+  for (const std::string& args : {std::string("run --set controller.kq=1"), std::string("run --set grasp.type=glue"),
+                                   std::string("run --set controller.kp=-5"), std::string("run --duration -1"),
+                                   std::string("run /nonexistent.yaml")}) {
+    const CommandResult r = coopmanip(args + " --headless --out " + freshDir("bad"));
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_FALSE(r.err.empty()) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
+  const std::string scenario = coopmanip::test::writeTempFile("bad_scenario.yaml", "controller:\n  kp: fast\n");
+  const CommandResult r = coopmanip("run " + scenario + " --headless --out " + freshDir("bad2"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad_scenario.yaml:2: controller.kp: expected a number"), std::string::npos) << r.err;
+}
+
+TEST(RunCommand, RealTimeRunStopsOnCtrlCAndKeepsWhatItComputed) {
+  const std::string out = freshDir("sigint");
+  const std::string log = out + ".stdout";
+  fs::create_directories(fs::path(out).parent_path());
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string(COOPMANIP_BIN) + " run --duration 30 --out " + out + " > " + log;
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // paced to real time: ~2.5 s of sim time
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(log);
+  const std::string printed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(printed.find("stopped at t ="), std::string::npos) << printed;
+  EXPECT_NE(printed.find("x real time"), std::string::npos) << "a status line each second:\n" << printed;
+  const auto j = readJson(out + "/summary.json");
+  const long steps = j["control_steps"].get<long>();
+  EXPECT_GT(steps, 1000);
+  EXPECT_LT(steps, 10000);
+  EXPECT_NEAR(j["realtime_factor"].get<double>(), 1.0, 0.2) << "paced to real time";
+  EXPECT_EQ(lines(out + "/log.csv").size(), static_cast<std::size_t>(steps + 1)) << "no row lost";
+}
+
+}  // namespace

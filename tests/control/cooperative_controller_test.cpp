@@ -1,0 +1,155 @@
+// The cooperative controller: its phase switch rule, its torques against the naive twin, the internal forces it
+// commands, and no allocation in the control step.
+
+#include "coopmanip/control/cooperative_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include "coopmanip/sim/closed_loop.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/naive_controller.hpp"
+#include "support/reference_scene.hpp"
+
+namespace {
+
+using namespace coopmanip;
+
+struct Scene {
+  explicit Scene(const std::vector<std::string>& overrides = {})
+      : scenario(test::referenceScenario(overrides)), model(scenario.loop), data(model) {
+    data.setpoint = scenario.setpoint;
+    sim::reset(model, data);
+  }
+  void runUntil(double t) {
+    while (data.world.mj->time < t - 1e-9) sim::cycle(model, data);
+  }
+  io::Scenario scenario;
+  sim::LoopModel model;
+  sim::LoopData data;
+};
+
+TEST(CooperativeController, SwitchesAfterMoreThan40StillCycles) {
+  Scene s;
+  control::Measurement<2> in;
+  for (int i = 0; i < 2; ++i) sim::armState(s.model.world, s.data.world, i, in.arms[i]);
+  sim::objectState(s.model.world, s.data.world, in.object);
+  for (int i = 0; i < 2; ++i) in.arms[i].qd.setZero();
+  control::ControlOutput<2> out;
+  auto steps = [&](int n) {
+    for (int k = 0; k < n; ++k) {
+      control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
+      in.t += 0.001;
+    }
+  };
+  steps(40);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kStabilising);
+  steps(1);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kCooperative);
+  EXPECT_EQ(out.mode, control::Mode::kStabilising) << "the switching cycle still sends stabilising torques";
+  steps(1);
+  EXPECT_EQ(out.mode, control::Mode::kCooperative);
+  EXPECT_DOUBLE_EQ(s.data.controller.cooperative_start, in.t - 0.001) << "the trajectory starts with it";
+
+  // A gripper still moving keeps it stabilising; a blip restarts the count.
+  s.data.controller = control::ControllerData<2>(s.model.controller);
+  in.arms[1].qd[6] = 0.2;
+  steps(100);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kStabilising);
+  in.arms[1].qd[6] = 0.0;
+  steps(30);
+  in.arms[0].qd[6] = -0.15;
+  steps(1);
+  in.arms[0].qd[6] = 0.0;
+  steps(40);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kStabilising);
+  steps(1);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kCooperative);
+}
+
+TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
+  Scene s;
+  int compared = 0;
+  for (double t : {0.5, 1.1, 2.3, 3.7}) {
+    s.runUntil(t);
+    ASSERT_EQ(s.data.controller.mode, control::Mode::kCooperative);
+    control::Measurement<2> in;
+    for (int i = 0; i < 2; ++i) sim::armState(s.model.world, s.data.world, i, in.arms[i]);
+    sim::objectState(s.model.world, s.data.world, in.object);
+    in.t = s.data.world.mj->time;
+    control::ControlOutput<2> out;
+    control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
+    const auto naive = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
+                                                     s.data.controller.twist_filtered,
+                                                     in.t - s.data.controller.cooperative_start);
+    for (int i = 0; i < 2; ++i) {
+      const double scale = 1.0 + Eigen::VectorXd(out.torques[i]).cwiseAbs().maxCoeff();
+      EXPECT_LT((Eigen::VectorXd(out.torques[i]) - naive[i]).cwiseAbs().maxCoeff(), 1e-8 * scale)
+          << "arm " << i + 1 << " at t = " << t;
+      ++compared;
+    }
+    // The grasp wrenches carry the asked internal forces and the object's own dynamics, nothing of the arms'.
+    EXPECT_NEAR(s.data.controller.grasp.tensions(out.f_cmd)[0], -15.0, 1e-9);
+    EXPECT_LT(s.data.controller.grasp.internalMoments(out.m_cmd).cwiseAbs().maxCoeff(), 1e-9);
+    const model::Vector6 resultant = s.data.controller.grasp.resultant(out.f_cmd, out.m_cmd);
+    EXPECT_NEAR(resultant[2], 0.5 * 9.8, 1.0) << "the grasps hold the object's weight (plus its acceleration)";
+  }
+  EXPECT_EQ(compared, 8);
+}
+
+TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) {
+  if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocations are not counted in sanitizer builds";
+  Scene s;
+  s.runUntil(0.5);
+  ASSERT_EQ(s.data.controller.mode, control::Mode::kCooperative);
+  control::ControlOutput<2> out;
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 200; ++k) {
+      s.data.measurement.t += 0.001;
+      control::step(s.model.controller, s.data.controller, s.data.measurement, s.data.setpoint, out);
+    }
+    EXPECT_EQ(counter.count(), 0u) << "control::step allocated";
+  }
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 200; ++k) sim::cycle(s.model, s.data);
+    EXPECT_EQ(counter.count(), 0u) << "sim::cycle allocated";
+  }
+  // The stabilising and safe modes too.
+  Scene fresh;
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 20; ++k) sim::cycle(fresh.model, fresh.data);
+    EXPECT_EQ(counter.count(), 0u) << "stabilising cycles allocated";
+  }
+  control::latchSafe(fresh.model.controller, fresh.data.controller, fresh.data.measurement, fresh.data.output);
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 20; ++k) sim::cycle(fresh.model, fresh.data);
+    EXPECT_EQ(counter.count(), 0u) << "safe cycles allocated";
+  }
+}
+
+TEST(CooperativeController, SafeTorquesAreGravityMinusDampingClampedAndNeverNaN) {
+  Scene s;
+  s.runUntil(0.3);
+  control::Measurement<2> in = s.data.measurement;
+  in.arms[0].q[2] = std::numeric_limits<double>::quiet_NaN();  // a broken sensor
+  control::ControlOutput<2> out;
+  control::latchSafe(s.model.controller, s.data.controller, in, out);
+  EXPECT_EQ(s.data.controller.mode, control::Mode::kSafe);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_TRUE(Eigen::VectorXd(out.torques[i]).allFinite()) << "arm " << i + 1;
+    EXPECT_LE(Eigen::VectorXd(out.torques[i]).head(6).cwiseAbs().maxCoeff(), s.model.controller.gains.torque_limit);
+  }
+  // Arm 2's measurement was fine: its torques are g - A k_d qdot for it, plus the gripper force.
+  model::RobotData rd(s.model.controller.arms[1]);
+  model::update(s.model.controller.arms[1], rd, in.arms[1].q, in.arms[1].qd);
+  model::ArmVector Mqd;
+  model::multiplyMass(s.model.controller.arms[1], rd, rd.qd, Mqd);
+  model::ArmVector expected = rd.g - s.model.controller.gains.safe_damping * Mqd;
+  expected[6] += s.model.controller.gains.gripper_force;
+  EXPECT_LT((Eigen::VectorXd(out.torques[1]) - Eigen::VectorXd(expected)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace

@@ -1,0 +1,119 @@
+// The safety monitor on hand-made cycles: each fault trips with a message that says what and where, the first
+// one latches, and a clean cycle passes.
+
+#include "coopmanip/control/safety_monitor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "support/reference_scene.hpp"
+
+namespace {
+
+using namespace coopmanip;
+using control::SafetyKind;
+
+class SafetyMonitorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const io::Scenario s = test::referenceScenario();
+    model.arms.emplace_back(s.loop.arm_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+    model.arms.emplace_back(s.loop.arm_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+    for (int i = 0; i < 2; ++i) {
+      in.arms[i].q = model::ArmVector::Zero(7);
+      in.arms[i].qd = model::ArmVector::Zero(7);
+      in.arms[i].q[6] = 0.015;  // closed on the box
+      out.torques[i] = model::ArmVector::Constant(7, 10.0);
+    }
+    in.t = 1.25;
+    out.mode = control::Mode::kCooperative;
+    out.p_WG << 0, 0, -0.16, 0.16, 0.4, 0.4;
+    in.object.p_WC = Eigen::Vector3d(0, 0, 0.4);
+  }
+  control::ControllerModel<2> model;
+  control::Measurement<2> in;
+  control::ControlOutput<2> out;
+};
+
+TEST_F(SafetyMonitorTest, CleanCyclesPass) {
+  control::SafetyMonitor monitor;
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());
+  EXPECT_FALSE(monitor.latched());
+}
+
+TEST_F(SafetyMonitorTest, TorqueOverTheLimitTripsAndLatches) {
+  control::SafetyMonitor monitor({.torque_limit = 200.0});
+  out.torques[1][2] = -200.5;
+  const auto e = monitor.check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kTorqueLimit);
+  EXPECT_DOUBLE_EQ(e->t, 1.25);
+  EXPECT_NE(e->message.find("robot 2 joint 3"), std::string::npos) << e->message;
+  EXPECT_TRUE(monitor.latched());
+  out.torques[1][2] = 0.0;
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());  // latched: reported once
+}
+
+TEST_F(SafetyMonitorTest, NonFiniteMeasurementOrTorqueTrips) {
+  {
+    control::SafetyMonitor monitor;
+    in.arms[0].qd[4] = std::numeric_limits<double>::quiet_NaN();
+    const auto e = monitor.check(model, in, out, {});
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->kind, SafetyKind::kNonFinite);
+    EXPECT_NE(e->message.find("robot 1 joint 5"), std::string::npos) << e->message;
+    in.arms[0].qd[4] = 0.0;
+  }
+  {
+    control::SafetyMonitor monitor;
+    in.object.q_WO.x() = std::numeric_limits<double>::infinity();
+    const auto e = monitor.check(model, in, out, {});
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->kind, SafetyKind::kNonFinite);
+    in.object.q_WO = Eigen::Quaterniond::Identity();
+  }
+  {
+    control::SafetyMonitor monitor;
+    out.torques[0][0] = std::numeric_limits<double>::quiet_NaN();
+    const auto e = monitor.check(model, in, out, {});
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->kind, SafetyKind::kNonFinite);
+  }
+}
+
+TEST_F(SafetyMonitorTest, GripperClosedPastHalfTheObjectIsADrop) {
+  control::SafetyMonitor monitor({.drop_gripper_q = 0.025});
+  in.arms[1].q[6] = 0.0251;
+  const auto e = monitor.check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kDropped);
+  EXPECT_NE(e->message.find("robot 2"), std::string::npos) << e->message;
+}
+
+TEST_F(SafetyMonitorTest, AGraspSlidingOnTheObjectIsADrop) {
+  control::SafetyMonitor monitor({.max_slip = 0.02});
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());  // takes the reference
+  out.p_WG(1, 0) += 0.015;
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());
+  in.object.p_WC.y() -= 0.006;  // the object moves away under grasp 1 too: 21 mm in all
+  const auto e = monitor.check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kDropped);
+  EXPECT_NE(e->message.find("robot 1"), std::string::npos) << e->message;
+}
+
+TEST_F(SafetyMonitorTest, SimulatorWarningsAndModelFaultsTrip) {
+  control::SafetyMonitor a;
+  const auto e = a.check(model, in, out, "MuJoCo: bad number in qacc");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kSimulatorWarning);
+  EXPECT_EQ(e->message, "MuJoCo: bad number in qacc");
+  control::SafetyMonitor b;
+  out.model_ok = false;
+  const auto f = b.check(model, in, out, {});
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->kind, SafetyKind::kModel);
+}
+
+}  // namespace

@@ -1,0 +1,86 @@
+// summary.json figures against hand-computed ones on synthetic samples.
+
+#include "io/run_summary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using namespace coopmanip;
+
+sim::Sample sampleAt(double t, control::Mode mode) {
+  sim::Sample s;
+  s.t = t;
+  s.mode = mode;
+  s.desired.p = Eigen::Vector3d(0, 0, 0.4);
+  s.desired.q_WO = Eigen::Quaterniond::Identity();
+  s.object.p_WC = s.desired.p;
+  s.moments_meas.setZero();
+  s.tension_cmd = -15.0;
+  for (int i = 0; i < sim::kArms; ++i) s.grasp[i].p_WG = Eigen::Vector3d(0, i ? 0.16 : -0.16, 0.4);
+  return s;
+}
+
+TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
+  io::RunSummary summary(1.0);
+  // 0.1 s stabilising (ignored), 1 s settling with large errors (ignored), then 2 s measured.
+  const double dt = 0.001;
+  long k = 0;
+  for (; k < 100; ++k) summary.add(sampleAt(k * dt, control::Mode::kStabilising));
+  double sq = 0, mx = 0, tsum = 0, tsq = 0;
+  long n = 0;
+  for (; k < 3100; ++k) {
+    sim::Sample s = sampleAt(k * dt, control::Mode::kCooperative);
+    const bool window = s.t >= 0.1 + 1.0 - 1e-12;
+    const double e = window ? 1e-3 * std::sin(0.37 * k) : 0.05;
+    s.object.p_WC.y() += e;
+    s.tension_meas = -15.0 + (window ? 0.2 * std::cos(0.11 * k) : 5.0);
+    s.object.q_WO = Eigen::Quaterniond(Eigen::AngleAxisd((window ? 0.1 : 3.0) * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+    s.grasp[0].friction_use = window ? 0.5 + 0.4 * (k == 2000) : 1.0;
+    summary.add(s);
+    if (window) {
+      sq += e * e;
+      mx = std::max(mx, std::abs(e));
+      tsum += s.tension_meas;
+      tsq += s.tension_meas * s.tension_meas;
+      ++n;
+    }
+  }
+  const auto f = summary.figures();
+  EXPECT_EQ(f.control_steps, 3100);
+  EXPECT_NEAR(f.duration_s, 3.1, 1e-9);
+  EXPECT_NEAR(f.cooperative_start_s, 0.1, 1e-12);
+  EXPECT_EQ(f.window_steps, n);
+  EXPECT_NEAR(f.tracking_rms_m, std::sqrt(sq / n), 1e-12);
+  EXPECT_NEAR(f.tracking_max_m, mx, 1e-9);  // the object also tilts: the COM error is the y offset only
+  EXPECT_NEAR(f.orientation_max_deg, 0.1, 1e-9);
+  const double mean = tsum / n;
+  EXPECT_NEAR(f.tension_meas_mean_N, mean, 1e-9);
+  EXPECT_NEAR(f.tension_meas_std_N, std::sqrt((tsq - n * mean * mean) / (n - 1)), 1e-6);
+  EXPECT_NEAR(f.friction_use_max, 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(f.tension_cmd_N, -15.0);
+}
+
+TEST(RunSummary, JsonHasTheIssuesKeysAndTheEvents) {
+  io::RunSummary summary;
+  for (int k = 0; k < 10; ++k) summary.add(sampleAt(0.001 * k, control::Mode::kStabilising));
+  summary.addEvent({0.0042, control::SafetyKind::kDropped, "robot 1 dropped the object"});
+  const auto j = nlohmann::json::parse(summary.json(0.5, "two_puma_box", "friction"));
+  for (const char* key : {"duration_s", "control_steps", "wall_s", "realtime_factor", "tracking_rms_m",
+                          "tracking_max_m", "orientation_max_deg", "tension_cmd_N", "tension_meas_mean_N",
+                          "tension_meas_std_N", "internal_moment_meas_max_Nm", "friction_use_max", "dropped",
+                          "safety_events"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["control_steps"], 10);
+  EXPECT_NEAR(j["realtime_factor"].get<double>(), 0.01 / 0.5, 1e-12);
+  EXPECT_TRUE(j["dropped"].get<bool>());
+  ASSERT_EQ(j["safety_events"].size(), 1u);
+  EXPECT_EQ(j["safety_events"][0]["kind"], "dropped");
+  EXPECT_DOUBLE_EQ(j["safety_events"][0]["t"].get<double>(), 0.0042);
+  EXPECT_EQ(j["safety_events"][0]["message"], "robot 1 dropped the object");
+}
+
+}  // namespace

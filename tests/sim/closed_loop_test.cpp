@@ -1,0 +1,121 @@
+// The whole closed loop on the real simulation: what the issue asks the reference scene to show, for the
+// friction grasp and the weld grasp, and the safety monitor's trips.
+
+#include "coopmanip/sim/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "io/run_summary.hpp"
+#include "support/reference_scene.hpp"
+
+namespace {
+
+using namespace coopmanip;
+
+struct LoopRun {
+  io::RunSummary::Figures figures;
+  std::vector<control::SafetyEvent> events;
+  bool finite = true;
+  double last_t = 0.0;
+  double last_stabilising_t = -1.0;  // the last cycle that sent stabilising torques
+};
+
+LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
+        std::function<void(control::Measurement<sim::kArms>&)> hook = {}) {
+  const io::Scenario scenario = test::referenceScenario(overrides);
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  data.measurement_hook = std::move(hook);
+  sim::reset(model, data);
+  io::RunSummary summary;
+  LoopRun r;
+  const long cycles = std::lround(duration / model.control_period);
+  for (long k = 0; k < cycles; ++k) {
+    if (const control::SafetyEvent* e = sim::cycle(model, data)) summary.addEvent(*e);
+    summary.add(data.sample);
+    const sim::Sample& s = data.sample;
+    r.finite = r.finite && s.object.p_WC.allFinite() && s.object.q_WO.coeffs().allFinite() &&
+               std::isfinite(s.tension_meas);
+    for (int i = 0; i < sim::kArms; ++i) r.finite = r.finite && Eigen::VectorXd(s.torques[i]).allFinite();
+    r.last_t = s.t;
+    if (s.mode == control::Mode::kStabilising) r.last_stabilising_t = s.t;
+  }
+  r.figures = summary.figures();
+  r.events = summary.events();
+  return r;
+}
+
+void expectTheReferenceFigures(const LoopRun& r) {
+  const auto& f = r.figures;
+  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
+  EXPECT_GT(f.window_steps, 8000);
+  EXPECT_LE(f.tracking_rms_m, 1e-3);
+  EXPECT_LE(f.tracking_max_m, 3e-3);
+  EXPECT_LE(f.orientation_max_deg, 0.5);
+  EXPECT_NEAR(f.tension_meas_mean_N, -15.0, 0.5);
+  EXPECT_LE(f.tension_meas_std_N, 0.5);
+  EXPECT_LE(f.internal_moment_meas_max_Nm, 0.5);
+  EXPECT_TRUE(r.finite);
+}
+
+TEST(ClosedLoop, FrictionGraspCarriesTheBoxAsAsked) {
+  const LoopRun r = runLoop({}, 10.0);
+  expectTheReferenceFigures(r);
+  EXPECT_LT(r.figures.friction_use_max, 1.0) << "no grasp reached its friction limit";
+  EXPECT_LT(r.figures.grasp_slip_max_m, 5e-3);
+}
+
+TEST(ClosedLoop, WeldGraspCarriesTheBoxAsAsked) {
+  const LoopRun r = runLoop({"grasp.type=weld"}, 10.0);
+  expectTheReferenceFigures(r);
+  EXPECT_EQ(r.figures.friction_use_max, 0.0);
+}
+
+TEST(ClosedLoop, OtherTrajectoriesAndSetpointsAreTracked) {
+  for (const char* type : {"hold", "circle_xy", "circle_yz", "point_to_point"}) {
+    const LoopRun r = runLoop({std::string("trajectory.type=") + type, "trajectory.amplitude=0.08", "trajectory.period=4",
+                       "controller.internal_tension=-10"},
+                      5.0);
+    EXPECT_TRUE(r.events.empty()) << type << ": " << r.events.front().message;
+    EXPECT_LE(r.figures.tracking_rms_m, 2e-3) << type;
+    EXPECT_NEAR(r.figures.tension_meas_mean_N, -10.0, 0.5) << type;
+  }
+}
+
+TEST(ClosedLoop, ATorqueTripLatchesWithinOneCycleAndTheRunStaysFinite) {
+  const LoopRun r = runLoop({"controller.kp=1e6"}, 2.0);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kTorqueLimit);
+  // The first cooperative cycle computes the torque and is the one that latches: it is never sent.
+  EXPECT_NEAR(r.events[0].t, r.last_stabilising_t + 0.001, 1e-9);
+  EXPECT_LT(r.figures.cooperative_start_s, 0.0) << "no cycle sent cooperative torques";
+  EXPECT_TRUE(r.finite);
+  EXPECT_NEAR(r.last_t, 2.0 - 0.001, 1e-9) << "the run goes on to the end";
+}
+
+TEST(ClosedLoop, ADropIsDetected) {
+  const LoopRun r = runLoop({"gripper.force=0"}, 3.0);
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kDropped);
+  EXPECT_TRUE(r.finite);
+}
+
+TEST(ClosedLoop, ANaNInAMeasurementLatches) {
+  double injected_at = -1.0;
+  const LoopRun r = runLoop({}, 2.0, [&](control::Measurement<sim::kArms>& m) {
+    if (m.t >= 1.0 && injected_at < 0.0) {
+      injected_at = m.t;
+      m.arms[1].q[3] = std::numeric_limits<double>::quiet_NaN();
+    }
+  });
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kNonFinite);
+  EXPECT_DOUBLE_EQ(r.events[0].t, injected_at);
+  EXPECT_TRUE(r.finite);
+}
+
+}  // namespace

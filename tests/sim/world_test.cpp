@@ -1,0 +1,167 @@
+// The simulated world: scene expansion, grasp kinds, the sign and size of the measured grasp wrenches, the weld's
+// relative pose, and MuJoCo's silent reset surfacing as a warning.
+
+#include "coopmanip/sim/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "support/reference_scene.hpp"
+#include "support/run_command.hpp"
+
+namespace {
+
+using namespace coopmanip;
+
+sim::WorldConfig referenceWorld(sim::GraspType grasp) {
+  sim::WorldConfig c = test::referenceScenario().loop.world;
+  c.grasp = grasp;
+  return c;
+}
+
+std::vector<model::ArmVector> initialQ() { return test::referenceScenario().loop.q0; }
+
+TEST(World, IncludesArePrefixedWithTheMountBody) {
+  const std::string xml = sim::expandScene(test::sourcePath("models/two_puma_box.xml"));
+  EXPECT_EQ(xml.find("<include"), std::string::npos);
+  EXPECT_NE(xml.find("name=\"robot1_end_effector\""), std::string::npos);
+  EXPECT_NE(xml.find("name=\"robot2_gripper\""), std::string::npos);
+  EXPECT_EQ(xml.find("name=\"end_effector\""), std::string::npos);
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  ASSERT_EQ(world.arms.size(), 2u);
+  for (const sim::ArmIndex& arm : world.arms) {
+    EXPECT_EQ(arm.qpos.size(), 7u);
+    EXPECT_EQ(arm.gripper, 6);
+    EXPECT_EQ(arm.pad_geoms.size(), 2u);  // palm and finger
+  }
+  EXPECT_NEAR(world.object_thickness, 0.05, 1e-12);
+}
+
+TEST(World, BadScenesAreClearErrors) {
+  const std::string arm = test::sourcePath("models/puma560_gripper.xml");
+  const std::string loose = test::writeTempFile(
+      "loose.xml", "<mujoco><worldbody><include file=\"" + arm + "\"/></worldbody></mujoco>");
+  try {
+    sim::expandScene(loose);
+    FAIL() << "expected SimError";
+  } catch (const sim::SimError& e) {
+    EXPECT_NE(std::string(e.what()).find("inside a named <body>"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(sim::expandScene("/nonexistent/scene.xml"), sim::SimError);
+  sim::WorldConfig c = referenceWorld(sim::GraspType::kFriction);
+  c.arms = {"robot1", "robot7"};
+  try {
+    sim::WorldModel world(c);
+    FAIL() << "expected SimError";
+  } catch (const sim::SimError& e) {
+    EXPECT_NE(std::string(e.what()).find("'robot7'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
+  // Hold both arms with their gravity torques (from a MuJoCo-independent source: the controller's arm model)
+  // and the gripper force; after settling, the grasps carry the object's weight and nothing else.
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  sim::WorldData data(world);
+  sim::reset(world, data, initialQ());
+  const Eigen::Vector3d g_W(0, 0, -9.8);
+  std::vector<model::RobotModel> arms;
+  std::vector<model::RobotData> arm_data;
+  for (int i = 0; i < 2; ++i) arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
+  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
+  std::vector<sim::GraspWrench> w(2);
+  for (int k = 0; k < 300; ++k) {
+    for (int i = 0; i < 2; ++i) {
+      control::ArmState s;
+      sim::armState(world, data, i, s);
+      model::update(arms[i], arm_data[i], s.q, s.qd);
+      model::ArmVector tau;
+      model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
+      tau = arm_data[i].g - 20.0 * tau;
+      tau[6] += 15.0;
+      sim::setTorques(world, data, i, tau);
+    }
+    ASSERT_TRUE(sim::step(world, data).empty());
+  }
+  sim::graspWrenches(world, data, w);
+  const double m = world.mj->body_mass[world.object_body];
+  const Eigen::Vector3d total = w[0].f_W + w[1].f_W;
+  EXPECT_NEAR(total.z(), m * 9.8, 0.05 * m * 9.8) << "the grasps push the object up with its weight";
+  EXPECT_LT(total.head<2>().norm(), 0.2);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GE(w[i].contacts, 3) << "a face contact on each pad";
+    EXPECT_GT(w[i].f_W.z(), 0.0);
+    EXPECT_LT(w[i].friction_use, 0.5);
+  }
+}
+
+TEST(World, WeldGraspKeepsThePlacedPoseAndMeasuresTheConstraintWrench) {
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kWeld));
+  sim::WorldData data(world);
+  sim::reset(world, data, initialQ());
+  const mjData* d = data.mj.get();
+  for (const sim::ArmIndex& arm : world.arms) {
+    EXPECT_EQ(world.mj->eq_active[arm.weld], 1);
+    for (int g : arm.pad_geoms) EXPECT_EQ(world.mj->geom_contype[g], 0);
+  }
+  // The welds hold the object where the scene put it: no constraint violation at the start.
+  for (int r = 0; r < d->nefc; ++r)
+    if (d->efc_type[r] == mjCNSTR_EQUALITY) {
+      EXPECT_LT(std::abs(d->efc_pos[r]), 1e-9);
+    }
+  // Arms held by gravity torques, no squeeze: the welds carry the weight.
+  const Eigen::Vector3d g_W(0, 0, -9.8);
+  std::vector<model::RobotModel> arms;
+  std::vector<model::RobotData> arm_data;
+  for (int i = 0; i < 2; ++i) arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
+  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
+  for (int k = 0; k < 200; ++k) {
+    for (int i = 0; i < 2; ++i) {
+      control::ArmState s;
+      sim::armState(world, data, i, s);
+      model::update(arms[i], arm_data[i], s.q, s.qd);
+      model::ArmVector tau;
+      model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
+      sim::setTorques(world, data, i, model::ArmVector(arm_data[i].g - 20.0 * tau));
+    }
+    ASSERT_TRUE(sim::step(world, data).empty());
+  }
+  std::vector<sim::GraspWrench> w(2);
+  sim::graspWrenches(world, data, w);
+  const double m = world.mj->body_mass[world.object_body];
+  EXPECT_NEAR((w[0].f_W + w[1].f_W).z(), m * 9.8, 0.05 * m * 9.8);
+  EXPECT_EQ(w[0].contacts, 0);
+}
+
+TEST(World, OverridesReachTheModel) {
+  sim::WorldConfig c = referenceWorld(sim::GraspType::kFriction);
+  c.friction = 0.8;
+  c.object_mass = 1.0;
+  c.timestep = 0.0005;
+  const sim::WorldModel world(c);
+  EXPECT_DOUBLE_EQ(world.mj->opt.timestep, 0.0005);
+  EXPECT_DOUBLE_EQ(world.mj->body_mass[world.object_body], 1.0);
+  EXPECT_NEAR(world.mj->body_inertia[3 * world.object_body], 0.0024, 1e-12);  // scaled with the mass
+  EXPECT_DOUBLE_EQ(world.mj->geom_friction[3 * world.arms[0].pad_geoms[0]], 0.8);
+}
+
+TEST(World, ABadNumberSurfacesAsAWarningInsteadOfASilentReset) {
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  sim::WorldData data(world);
+  sim::reset(world, data, initialQ());
+  EXPECT_TRUE(sim::step(world, data).empty());
+  model::ArmVector tau = model::ArmVector::Zero(7);
+  tau[1] = std::numeric_limits<double>::quiet_NaN();
+  sim::setTorques(world, data, 0, tau);
+  const std::string_view warning = sim::step(world, data);
+  EXPECT_NE(warning.find("bad number"), std::string_view::npos) << warning;
+  // MuJoCo reset the state: everything is finite again.
+  control::ArmState s;
+  sim::armState(world, data, 0, s);
+  EXPECT_TRUE(Eigen::VectorXd(s.q).allFinite());
+}
+
+}  // namespace

@@ -1,0 +1,90 @@
+#pragma once
+
+// The cooperative control law computed the way the course code did: dynamic-size matrices, explicit inverses
+// of M and of each Lambda^-1, the dense 12 x 12 G factored by LU. It is the independent twin of control::step
+// in the tests and the baseline of BM_ControlStepNaive. Header-only, test/bench support: not library code.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+#include <array>
+
+#include "coopmanip/control/cooperative_controller.hpp"
+
+namespace coopmanip::test {
+
+struct NaiveArm {
+  Eigen::MatrixXd M, Minv, J_C, J_G, Lambda, Jbar;
+  Eigen::VectorXd mu, g, b;
+};
+
+/// Torques of the cooperative phase for `in`, given the twist the controller used (its filtered estimate) and
+/// the time since the cooperative phase began. Uses `data` only as scratch for MuJoCo's kinematics.
+inline std::array<Eigen::VectorXd, 2> naiveCooperativeTorques(const control::ControllerModel<2>& model,
+                                                              control::ControllerData<2>& data,
+                                                              const control::Measurement<2>& in,
+                                                              const control::Setpoint<2>& setpoint,
+                                                              const model::Vector6& twist, double t_traj) {
+  std::array<NaiveArm, 2> arm;
+  const model::ObjectState& obj = in.object;
+  Eigen::MatrixXd Lambda_plus = Eigen::MatrixXd::Zero(6, 6);
+  Eigen::VectorXd mu_plus = Eigen::VectorXd::Zero(6);
+  Eigen::MatrixXd p_W(3, 2), z_W(3, 2);
+  for (int i = 0; i < 2; ++i) {
+    const model::RobotModel& robot = model.arms[i];
+    model::RobotData& rd = data.arms[i];
+    model::update(robot, rd, in.arms[i].q, in.arms[i].qd);
+    const int n = robot.dof();
+    NaiveArm& a = arm[i];
+    a.M.resize(n, n);
+    mj_fullM(robot.mj(), a.M.data(), rd.mj->qM);
+    a.Minv = a.M.inverse();
+    model::ArmJacobian J;
+    model::jacobian(robot, rd, robot.endEffectorBody(), obj.p_WC, J);
+    a.J_C = J;
+    const Eigen::Isometry3d X_WG = model::graspPose(robot, rd);
+    p_W.col(i) = X_WG.translation();
+    z_W.col(i) = X_WG.linear().col(2);
+    model::jacobian(robot, rd, robot.endEffectorBody(), X_WG.translation(), J);
+    a.J_G = J;
+    const Eigen::MatrixXd LambdaInv = a.J_C * a.Minv * a.J_C.transpose();
+    a.Lambda = LambdaInv.inverse();
+    a.Jbar = a.Minv * a.J_C.transpose() * a.Lambda;
+    a.g = rd.g;
+    a.b = rd.h - rd.g;
+    const Eigen::VectorXd Jdot_qdot = model::biasAcceleration(robot, rd, robot.endEffectorBody(), obj.p_WC);
+    a.mu = a.Jbar.transpose() * a.b - a.Lambda * Jdot_qdot;
+    Lambda_plus += a.Lambda;
+    mu_plus += a.mu;
+  }
+  const model::OperationalModel L = model::objectModel(model.object, obj, model.g_W);
+  const control::DesiredState d = control::sample(setpoint.trajectory, t_traj);
+  Eigen::Quaterniond q_err = d.q_WO * obj.q_WO.normalized().conjugate();
+  if (q_err.w() < 0) q_err.coeffs() *= -1.0;
+  const Eigen::AngleAxisd aa(q_err);
+  const Eigen::Vector3d e_o = aa.angle() * aa.axis();
+  Eigen::VectorXd F_star(6);
+  F_star << d.a + model.gains.kv * (d.v - twist.head<3>()) + model.gains.kp * (d.p - obj.p_WC),
+      d.alpha + model.gains.kv * (d.w - twist.tail<3>()) + model.gains.kp * e_o;
+  // The object's share through the dense G.
+  grasp::GraspLayout<2> layout;
+  layout.p_W = p_W;
+  layout.p_WO = obj.p_WC;
+  layout.z_W = z_W;
+  const Eigen::MatrixXd G = grasp::GraspMatrix<2>(layout).G();
+  Eigen::VectorXd rhs(12);
+  rhs << Eigen::VectorXd(Eigen::MatrixXd(L.Lambda) * F_star + L.mu + L.p), setpoint.internal_tension,
+      setpoint.internal_moments;
+  const Eigen::VectorXd fm = G.fullPivLu().solve(rhs);  // [f_1; f_2; m_1; m_2]
+  std::array<Eigen::VectorXd, 2> tau;
+  for (int i = 0; i < 2; ++i) {
+    Eigen::VectorXd F_i(6);
+    F_i << fm.segment<3>(3 * i), fm.segment<3>(6 + 3 * i);
+    tau[i] = arm[i].J_G.transpose() * F_i + arm[i].J_C.transpose() * (arm[i].Lambda * F_star + arm[i].mu) + arm[i].g;
+    const int gripper = model.arms[i].gripperDof();
+    if (gripper >= 0) tau[i][gripper] += model.gains.gripper_force;
+  }
+  return tau;
+}
+
+}  // namespace coopmanip::test
