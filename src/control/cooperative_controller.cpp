@@ -136,10 +136,21 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   const DesiredState& d = out.desired;
-  data.augmented = object;
+  // Each arm at the object COM: J_i, J_i A_i^-1 (MuJoCo's sparse factor) and Lambda_i^-1 = J_i A_i^-1 J_i^T,
+  // factored; Lambda_i itself is never formed, only applied to vectors.
   for (int i = 0; i < N; ++i) {
-    if (!model::armShare(model.arms[i], data.arms[i], obj.p_WC, data.shares[i])) out.model_ok = false;
-    model::accumulate(data.augmented, data.shares[i].model);
+    const model::RobotModel& robot = model.arms[i];
+    const model::RobotData& arm = data.arms[i];
+    model::ArmShare& share = data.shares[i];
+    model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, share.J_WC);
+    model::solveMassRows(robot, arm, share.J_WC, share.JAinv);
+    model::Matrix6 LambdaInv;
+    LambdaInv.noalias() = share.JAinv * share.J_WC.transpose();
+    data.LambdaInv[i].compute(LambdaInv);
+    if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
+    // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.
+    data.arm_bias[i].noalias() = share.JAinv * (arm.h - arm.g);
+    data.arm_bias[i] -= model::biasAcceleration(robot, arm, robot.endEffectorBody(), obj.p_WC);
   }
   // The measured twist, low-pass filtered: a friction-held object rocks in its pads at high frequency, and
   // Lambda_plus (mostly the arms' inertia) times K_v would feed that rocking back as grasp forces.
@@ -156,16 +167,20 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   Vector6 F_star;
   F_star.head<3>() = d.a + kv * (d.v - v_WC) + kp * (d.p - obj.p_WC);
   F_star.tail<3>() = d.alpha + kv * (d.w - w_WO) + kp * orientationError(d.q_WO, obj.q_WO);
+
   // F_plus = Lambda_plus F* + mu_plus + p_L (each arm's gravity is compensated in joint space below). It is
   // split by who has to produce it: each arm its own share Lambda_i F* + mu_i, at the object COM; the grasps
   // the object's share Lambda_L F* + mu_L + p_L, through G^-1. Sending all of F_plus through G^-1 (the course's
   // form) splits the arms' inertia evenly between the grasps: with unequal arms the difference is squeezed
   // through the object as an internal force error.
-  out.F_plus.noalias() = data.augmented.Lambda * F_star;
-  out.F_plus += data.augmented.mu + object.p;
   Vector6 F_object;
   F_object.noalias() = object.Lambda * F_star;
   F_object += object.mu + object.p;
+  out.F_plus = F_object;
+  for (int i = 0; i < N; ++i) {
+    data.F_arm[i] = data.LambdaInv[i].solve(F_star + data.arm_bias[i]);
+    out.F_plus += data.F_arm[i];
+  }
 
   try {
     data.grasp.update(out.p_WG, obj.p_WC, out.z_WG);
@@ -179,18 +194,18 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     for (ArmVector& tau : out.torques) tau.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
+  // Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_arm_i + g_i, with the grasp wrench moved to the COM point so one
+  // Jacobian serves both: J_G^T [f; m] = J_C^T [f; m + (p_G - p_C) x f].
   for (int i = 0; i < N; ++i) {
     const model::RobotModel& robot = model.arms[i];
-    model::RobotData& arm = data.arms[i];
-    model::jacobian(robot, arm, robot.endEffectorBody(), out.p_WG.col(i), data.J_G);
-    Vector6 F_i;
-    F_i << out.f_cmd.template segment<3>(3 * i), out.m_cmd.template segment<3>(3 * i);
+    const model::RobotData& arm = data.arms[i];
+    const Eigen::Vector3d f = out.f_cmd.template segment<3>(3 * i);
+    const Eigen::Vector3d m = out.m_cmd.template segment<3>(3 * i);
+    Vector6 F_i = data.F_arm[i];
+    F_i.head<3>() += f;
+    F_i.tail<3>() += m + (out.p_WG.col(i) - obj.p_WC).cross(f);
     ArmVector& tau = out.torques[i];
-    tau.noalias() = data.J_G.transpose() * F_i;
-    Vector6 F_arm;  // the arm's own share, at the object COM
-    F_arm.noalias() = data.shares[i].model.Lambda * F_star;
-    F_arm += data.shares[i].model.mu;
-    tau.noalias() += data.shares[i].J_WC.transpose() * F_arm;
+    tau.noalias() = data.shares[i].J_WC.transpose() * F_i;
     tau += arm.g;
     addGripperForce(model.gains, robot, tau);
   }

@@ -1,7 +1,12 @@
 #include "coopmanip/model/robot_model.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 namespace coopmanip::model {
 
@@ -20,12 +25,71 @@ Eigen::Matrix3d rotationOfXmat(const mjtNum* xmat) {
 
 }  // namespace
 
+namespace {
+
+// The arm's MJCF without its geoms: the controller needs the kinematic tree, the inertias and the sites, not
+// collision or visual shapes, and mj_kinematics would place every geom every cycle. Masses come from the
+// explicit <inertial> elements, so dropping the geoms changes no dynamics (checked: a body without an
+// <inertial> would lose its geom-derived mass, so such files are refused).
+std::string withoutGeoms(const std::string& mjcf_path) {
+  std::ifstream in(mjcf_path, std::ios::binary);
+  if (!in) throw ModelError("cannot read arm model " + mjcf_path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  static const std::regex geom(R"re(<geom\b[^>]*/>)re");
+  return std::regex_replace(text.str(), geom, "");
+}
+
+MjModelPtr loadWithoutGeoms(const std::string& mjcf_path) {
+  const std::string xml = withoutGeoms(mjcf_path);
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), mjcf_path.c_str(), static_cast<int>(xml.size())) != 0)
+    throw ModelError("cannot stage arm model " + mjcf_path + " for MuJoCo");
+  const int file = mj_findFileVFS(vfs.get(), mjcf_path.c_str());
+  std::copy(xml.begin(), xml.end(), static_cast<char*>(vfs->filedata[file]));
+  std::array<char, 1024> error{};
+  MjModelPtr model(mj_loadXML(mjcf_path.c_str(), vfs.get(), error.data(), static_cast<int>(error.size())));
+  mj_deleteVFS(vfs.get());
+  if (!model) throw ModelError("cannot load arm model " + mjcf_path + ": " + error.data());
+  return model;
+}
+
+// A = L L^T for the arm's (dense, small) joint-space inertia; L row-major n x n, lower, with 1 / L_jj stored on
+// the diagonal.
+void factorDense(const mjModel* m, const mjData* d, double* L) {
+  const int n = m->nv;
+  mj_fullM(m, L, d->qM);  // the full symmetric matrix, then factored in place (lower triangle)
+  for (int j = 0; j < n; ++j) {
+    double diag = L[j * n + j];
+    for (int k = 0; k < j; ++k) diag -= L[j * n + k] * L[j * n + k];
+    assert(diag > 0.0 && "the mass matrix is positive definite");
+    const double inv = 1.0 / std::sqrt(diag);
+    L[j * n + j] = inv;  // the diagonal holds 1 / L_jj: the solves multiply instead of dividing
+    for (int i = j + 1; i < n; ++i) {
+      double v = L[i * n + j];
+      for (int k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = v * inv;
+    }
+  }
+}
+
+}  // namespace
+
 RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W,
                        const ArmNames& names)
-    : X_WB_(X_WB) {
-  std::array<char, 1024> error{};
-  model_.reset(mj_loadXML(mjcf_path.c_str(), nullptr, error.data(), static_cast<int>(error.size())));
-  if (!model_) throw ModelError("cannot load arm model " + mjcf_path + ": " + error.data());
+    : X_WB_(X_WB), X_BW_(X_WB.inverse()) {
+  model_ = loadWithoutGeoms(mjcf_path);
+  {
+    // Every body must carry its own <inertial>: without geoms MuJoCo would otherwise see a massless body.
+    std::array<char, 1024> error{};
+    MjModelPtr full(mj_loadXML(mjcf_path.c_str(), nullptr, error.data(), static_cast<int>(error.size())));
+    if (!full) throw ModelError("cannot load arm model " + mjcf_path + ": " + error.data());
+    for (int b = 1; b < full->nbody; ++b)
+      if (std::abs(full->body_mass[b] - model_->body_mass[b]) > 1e-12 * (1.0 + full->body_mass[b]))
+        throw ModelError(mjcf_path + ": body '" + mj_id2name(full.get(), mjOBJ_BODY, b) +
+                         "' takes its mass from its geoms; give it an <inertial>");
+  }
   const mjModel* m = model_.get();
   if (m->nv < 1 || m->nv > kMaxArmDof)
     throw ModelError(mjcf_path + ": an arm needs 1 to " + std::to_string(kMaxArmDof) + " joints, this one has " +
@@ -58,7 +122,6 @@ RobotData::RobotData(const RobotModel& model) : mj(mj_makeData(model.mj())) {
   qd.setZero(n);
   g.setZero(n);
   h.setZero(n);
-  zeros.setZero(n);
 }
 
 void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd) {
@@ -68,22 +131,31 @@ void update(const RobotModel& model, RobotData& data, const ArmVector& q, const 
   data.q = q;
   data.qd = qd;
   mju_copy(d->qpos, q.data(), m->nq);
+  mju_copy(d->qvel, qd.data(), m->nv);
   mj_kinematics(m, d);
   mj_comPos(m, d);
   mj_crb(m, d);
-  mj_factorM(m, d);
-  // Gravity alone: the bias torques at zero velocity.
-  mju_zero(d->qvel, m->nv);
-  mj_comVel(m, d);
-  mj_rne(m, d, 0, data.g.data());
-  // Everything at the measured velocity, and the bias accelerations (qacc stays zero in this data).
-  mju_copy(d->qvel, qd.data(), m->nv);
+  factorDense(m, d, data.L.data());
   mj_comVel(m, d);
   mj_rne(m, d, 0, data.h.data());
   // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also overcome.
   mj_passive(m, d);
   for (int j = 0; j < m->nv; ++j) data.h[j] -= d->qfrc_passive[j];
-  mj_rnePostConstraint(m, d);
+  // Gravity alone, from the subtree masses and COMs (no second RNE pass): the torque that holds joint j's
+  // subtree up is axis . ((c_subtree - anchor) x (-m_subtree g)) for a hinge, axis . (-m_subtree g) for a slide.
+  const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
+  for (int j = 0; j < m->njnt; ++j) {
+    const int body = m->jnt_bodyid[j];
+    const Eigen::Vector3d lift = -m->body_subtreemass[body] * gravity;
+    const Eigen::Map<const Eigen::Vector3d> axis(d->xaxis + 3 * j);
+    const int dof = m->jnt_dofadr[j];
+    if (m->jnt_type[j] == mjJNT_SLIDE) {
+      data.g[dof] = axis.dot(lift);
+    } else {
+      const Eigen::Vector3d lever = vec3(d->subtree_com + 3 * body) - vec3(d->xanchor + 3 * j);
+      data.g[dof] = axis.dot(lever.cross(lift));
+    }
+  }
 }
 
 Eigen::Isometry3d linkPose(const RobotModel& model, const RobotData& data, int body) {
@@ -105,13 +177,16 @@ void jacobian(const RobotModel& model, const RobotData& data, int body, const Ei
               ArmJacobian& J_W) {
   const mjModel* m = model.mj();
   const int n = m->nv;
-  const Eigen::Vector3d p_B = model.X_WB().inverse() * p_W;
-  ArmJacobian J_B(6, n);
-  mj_jac(m, data.mj.get(), J_B.data(), J_B.data() + 3 * n, p_B.data(), body);
-  const Eigen::Matrix3d& R_WB = model.X_WB().linear();
+  const Eigen::Vector3d p_B = model.X_BW() * p_W;
   J_W.resize(6, n);
-  J_W.topRows<3>().noalias() = R_WB * J_B.topRows<3>();
-  J_W.bottomRows<3>().noalias() = R_WB * J_B.bottomRows<3>();
+  mj_jac(m, data.mj.get(), J_W.data(), J_W.data() + 3 * n, p_B.data(), body);
+  // Base axes to world axes, column by column (in place).
+  const Eigen::Matrix3d& R_WB = model.X_WB().linear();
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d v(J_W(0, j), J_W(1, j), J_W(2, j)), w(J_W(3, j), J_W(4, j), J_W(5, j));
+    J_W.block<3, 1>(0, j) = R_WB * v;
+    J_W.block<3, 1>(3, j) = R_WB * w;
+  }
 }
 
 Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W) {
@@ -119,11 +194,15 @@ Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int bod
   const mjData* d = data.mj.get();
   // MuJoCo's com-based spatial quantities [angular; linear] about the subtree COM of the body's root.
   const Eigen::Vector3d c_B = vec3(d->subtree_com + 3 * m->body_rootid[body]);
-  const Eigen::Vector3d p_B = model.X_WB().inverse() * p_W;
+  const Eigen::Vector3d p_B = model.X_BW() * p_W;
   const Eigen::Vector3d r = p_B - c_B;
-  // The world's cacc carries -gravity (MuJoCo's trick for gravity in the recursion): take it out.
-  const Eigen::Vector3d alpha = vec3(d->cacc + 6 * body) - vec3(d->cacc);
-  const Eigen::Vector3d a_c = vec3(d->cacc + 6 * body + 3) - vec3(d->cacc + 3);
+  // The body's spatial acceleration at qddot = 0: the sum of cdof_dot qdot over every joint up the chain.
+  Vector6 cacc = Vector6::Zero();  // [angular; linear], com-based
+  for (int b = body; b > 0; b = m->body_parentid[b])
+    for (int k = m->body_dofadr[b]; k < m->body_dofadr[b] + m->body_dofnum[b]; ++k)
+      cacc += Eigen::Map<const Vector6>(d->cdof_dot + 6 * k) * d->qvel[k];
+  const Eigen::Vector3d alpha = cacc.head<3>();
+  const Eigen::Vector3d a_c = cacc.tail<3>();
   const Eigen::Vector3d w = vec3(d->cvel + 6 * body);
   const Eigen::Vector3d v_p = vec3(d->cvel + 6 * body + 3) + w.cross(r);
   const Eigen::Vector3d a_p = a_c + alpha.cross(r) + w.cross(v_p);  // spatial to classical
@@ -134,9 +213,30 @@ Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int bod
 }
 
 void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X) {
-  const mjModel* m = model.mj();
-  X.resize(6, m->nv);
-  mj_solveM(m, data.mj.get(), X.data(), Y.data(), 6);
+  const int n = model.dof();
+  X.resize(6, n);
+  const double* L = data.L.data();
+  // All six right-hand sides at once: six independent multiply-add chains instead of one long one.
+  const double* y = Y.data();
+  double* x = X.data();
+  for (int i = 0; i < n; ++i) {  // L z = y
+    double v[6];
+    for (int r = 0; r < 6; ++r) v[r] = y[r * n + i];
+    for (int k = 0; k < i; ++k) {
+      const double l = L[i * n + k];
+      for (int r = 0; r < 6; ++r) v[r] -= l * x[r * n + k];
+    }
+    for (int r = 0; r < 6; ++r) x[r * n + i] = v[r] * L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = z
+    double v[6];
+    for (int r = 0; r < 6; ++r) v[r] = x[r * n + i];
+    for (int k = i + 1; k < n; ++k) {
+      const double l = L[k * n + i];
+      for (int r = 0; r < 6; ++r) v[r] -= l * x[r * n + k];
+    }
+    for (int r = 0; r < 6; ++r) x[r * n + i] = v[r] * L[i * n + i];
+  }
 }
 
 void multiplyMass(const RobotModel& model, const RobotData& data, const ArmVector& x, ArmVector& out) {

@@ -11,6 +11,7 @@
 // plus the constant gripper force on every gripper joint. The controller sees only measured joint states and the
 // measured object state; it owns its own model of every arm.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 #include <string_view>
@@ -79,7 +80,7 @@ struct ControlOutput {
   Mode mode = Mode::kStabilising;
   std::array<model::ArmVector, N> torques;  // N m (N for slides), per arm
   DesiredState desired;
-  model::Vector6 F_plus = model::Vector6::Zero();            // commanded object wrench at the COM, world
+  model::Vector6 F_plus = model::Vector6::Zero();            // Lambda_plus F* + mu_plus + p_L at the COM, world
   typename Types::Stacked f_cmd, m_cmd;                      // commanded grasp wrenches, world
   typename Types::Points p_WG;                               // grasp points from the arms' kinematics, world
   typename Types::Points z_WG;                               // grasp frame z axes, world
@@ -93,14 +94,16 @@ class ControllerData {
   explicit ControllerData(const ControllerModel<N>& model);
 
   std::vector<model::RobotData> arms;
-  std::array<model::ArmShare, N> shares;
-  model::OperationalModel augmented;  // Lambda_plus, mu_plus, p_plus (p_plus with the arms' gravity), last cycle
+  std::array<model::ArmShare, N> shares;           // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
+  std::array<Eigen::LLT<model::Matrix6>, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
+  std::array<model::Vector6, N> arm_bias;          // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
+  std::array<model::Vector6, N> F_arm;             // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
   grasp::GraspMatrix<N> grasp;
   Mode mode = Mode::kStabilising;
   int still_cycles = 0;               // consecutive cycles with every gripper still
   double cooperative_start = 0.0;     // s, the first cooperative cycle (trajectory time zero)
   std::array<ArmState, N> last_good;  // last finite measurement, for the safe controller
-  model::ArmJacobian J_G;             // scratch: Jacobian at a grasp point
+  model::ArmJacobian J_G;             // scratch: a Jacobian (stabilising phase)
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;               // s, time of the last cooperative cycle
 };

@@ -5,8 +5,10 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -18,6 +20,7 @@ namespace coopmanip::model {
 inline constexpr int kMaxArmDof = 12;
 
 using ArmVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxArmDof, 1>;
+using ArmMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxArmDof, kMaxArmDof>;
 /// A 6 x n Jacobian [linear; angular], row-major like MuJoCo's (each row n contiguous numbers).
 using ArmJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor, 6, kMaxArmDof>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -58,12 +61,13 @@ class RobotModel {
   int endEffectorBody() const { return ee_body_; }
   int gripperDof() const { return gripper_dof_; }          // -1 without a gripper
   const Eigen::Isometry3d& X_WB() const { return X_WB_; }  // base (mount) frame in world
+  const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
   const Eigen::Matrix3d& R_EG() const { return R_EG_; }    // grasp frame axes in the end-effector frame
 
  private:
   MjModelPtr model_;
-  Eigen::Isometry3d X_WB_;
+  Eigen::Isometry3d X_WB_, X_BW_;
   int ee_body_ = -1;
   int gripper_dof_ = -1;
   Eigen::Vector3d p_EG_;
@@ -78,7 +82,10 @@ struct RobotData {
   ArmVector q, qd;  // measured joint positions (rad, m) and velocities
   ArmVector g;      // gravity torques: what holds the arm still (N m, N)
   ArmVector h;      // all bias torques: Coriolis + centrifugal + gravity - passive (joint damping, springs)
-  ArmVector zeros;  // a zero vector of arm size (scratch)
+  /// Dense Cholesky factor of A (row-major, lower, 1 / L_jj on the diagonal). For a 6-12 joint chain, solving
+  /// with it beats MuJoCo's sparse LD solve, and Eigen's LLT at these sizes was slower than both
+  /// (BM_ControlStep, measured).
+  std::array<double, kMaxArmDof * kMaxArmDof> L{};
 };
 
 /// Brings data up to the measured state: kinematics, mass matrix and its factor, bias, passive and gravity
@@ -98,7 +105,7 @@ void jacobian(const RobotModel& model, const RobotData& data, int body, const Ei
 /// Jdot qdot of the same point: its acceleration [a; alpha] (world) when qddot = 0, gravity left out.
 Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W);
 
-/// X = A^-1 Y^T row by row: each of the 6 rows of Y (a Jacobian) solved with the factored mass matrix A.
+/// X = Y A^-1: each of the 6 rows of Y (a Jacobian) solved with MuJoCo's factor of the mass matrix A.
 void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X);
 
 /// A x (mass matrix times a joint vector).
