@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "io/input_error.hpp"
 #include "support/reference_scene.hpp"
@@ -115,6 +116,18 @@ TEST(Scenario, BadFilesPointAtTheLine) {
   // An empty file is the default scenario.
   const std::string empty = test::writeTempFile("empty.yaml", "");
   EXPECT_DOUBLE_EQ(io::loadScenario(empty, {}, models).loop.gains.kp, 30.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Scenario, TheReadmeDocumentsEverySetting) {
+  std::ifstream in(coopmanip::test::sourcePath("README.md"));
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(readme.empty());
+  for (const coopmanip::io::ScenarioField& f : coopmanip::io::scenarioFields())
+    EXPECT_NE(readme.find("`" + f.path + "`"), std::string::npos) << f.path << " is not in README's settings table";
 }
 
 }  // namespace
