@@ -104,6 +104,7 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     throw ModelError(mjcf_path + ": site '" + names.grasp_site + "' must sit on body '" + names.end_effector_body +
                      "'");
   p_EG_ = vec3(m->site_pos + 3 * site);
+  joint_passive_only_ = m->ntendon == 0 && m->opt.density == 0.0 && m->opt.viscosity == 0.0;
   R_EG_ = rotationOfQuat(m->site_quat + 4 * site);
   if (!names.gripper_joint.empty()) {
     const int joint = mj_name2id(m, mjOBJ_JOINT, names.gripper_joint.c_str());
@@ -139,8 +140,15 @@ void update(const RobotModel& model, RobotData& data, const ArmVector& q, const 
   mj_comVel(m, d);
   mj_rne(m, d, 0, data.h.data());
   // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also overcome.
-  mj_passive(m, d);
-  for (int j = 0; j < m->nv; ++j) data.h[j] -= d->qfrc_passive[j];
+  if (model.jointPassiveOnly()) {  // what mj_passive computes for a chain without tendons or fluid, directly
+    for (int j = 0; j < m->njnt; ++j) {
+      const int dof = m->jnt_dofadr[j], adr = m->jnt_qposadr[j];
+      data.h[dof] += m->dof_damping[dof] * d->qvel[dof] + m->jnt_stiffness[j] * (d->qpos[adr] - m->qpos_spring[adr]);
+    }
+  } else {
+    mj_passive(m, d);
+    for (int j = 0; j < m->nv; ++j) data.h[j] -= d->qfrc_passive[j];
+  }
   // Gravity alone, from the subtree masses and COMs (no second RNE pass): the torque that holds joint j's
   // subtree up is axis . ((c_subtree - anchor) x (-m_subtree g)) for a hinge, axis . (-m_subtree g) for a slide.
   const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
@@ -167,10 +175,13 @@ Eigen::Isometry3d linkPose(const RobotModel& model, const RobotData& data, int b
 }
 
 Eigen::Isometry3d graspPose(const RobotModel& model, const RobotData& data) {
-  Eigen::Isometry3d X_EG = Eigen::Isometry3d::Identity();
-  X_EG.linear() = model.R_EG();
-  X_EG.translation() = model.p_EG();
-  return linkPose(model, data, model.endEffectorBody()) * X_EG;
+  const mjData* d = data.mj.get();
+  const int ee = model.endEffectorBody();
+  const Eigen::Matrix3d R_WE = model.X_WB().linear() * rotationOfXmat(d->xmat + 9 * ee);
+  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
+  X_WG.linear() = R_WE * model.R_EG();
+  X_WG.translation() = model.X_WB() * vec3(d->xpos + 3 * ee) + R_WE * model.p_EG();
+  return X_WG;
 }
 
 void jacobian(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W,

@@ -64,6 +64,7 @@ class RobotModel {
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
   const Eigen::Matrix3d& R_EG() const { return R_EG_; }    // grasp frame axes in the end-effector frame
+  bool jointPassiveOnly() const { return joint_passive_only_; }  // passive forces are joint damping and springs
 
  private:
   MjModelPtr model_;
@@ -72,6 +73,7 @@ class RobotModel {
   int gripper_dof_ = -1;
   Eigen::Vector3d p_EG_;
   Eigen::Matrix3d R_EG_;
+  bool joint_passive_only_ = true;
 };
 
 /// Per-thread part: MuJoCo data and what update() computed from the last measured state.
