@@ -29,6 +29,7 @@ add_library(coopmanip
   src/grasp/grasp_matrix.cpp
   src/grasp/mobility.cpp
   src/grasp/truss_diagnosis.cpp
+  src/model/mjcf_loading.cpp
   src/model/robot_model.cpp
   src/model/augmented_object.cpp
   src/control/trajectory.cpp

@@ -1,12 +1,12 @@
 #include "coopmanip/model/robot_model.hpp"
 
+#include "model/mjcf_loading.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 namespace coopmanip::model {
 
@@ -32,26 +32,16 @@ namespace {
 // explicit <inertial> elements, so dropping the geoms changes no dynamics (checked: a body without an
 // <inertial> would lose its geom-derived mass, so such files are refused).
 std::string withoutGeoms(const std::string& mjcf_path) {
-  std::ifstream in(mjcf_path, std::ios::binary);
-  if (!in) throw ModelError("cannot read arm model " + mjcf_path);
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::optional<std::string> text = detail::readText(mjcf_path);
+  if (!text) throw ModelError("cannot read arm model " + mjcf_path);
   static const std::regex geom(R"re(<geom\b[^>]*/>)re");
-  return std::regex_replace(text.str(), geom, "");
+  return std::regex_replace(*text, geom, "");
 }
 
 MjModelPtr loadWithoutGeoms(const std::string& mjcf_path) {
-  const std::string xml = withoutGeoms(mjcf_path);
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), mjcf_path.c_str(), static_cast<int>(xml.size())) != 0)
-    throw ModelError("cannot stage arm model " + mjcf_path + " for MuJoCo");
-  const int file = mj_findFileVFS(vfs.get(), mjcf_path.c_str());
-  std::copy(xml.begin(), xml.end(), static_cast<char*>(vfs->filedata[file]));
-  std::array<char, 1024> error{};
-  MjModelPtr model(mj_loadXML(mjcf_path.c_str(), vfs.get(), error.data(), static_cast<int>(error.size())));
-  mj_deleteVFS(vfs.get());
-  if (!model) throw ModelError("cannot load arm model " + mjcf_path + ": " + error.data());
+  std::string error;
+  MjModelPtr model = detail::loadMjcfText(mjcf_path, withoutGeoms(mjcf_path), error);
+  if (!model) throw ModelError("cannot load arm model " + mjcf_path + ": " + error);
   return model;
 }
 

@@ -1,12 +1,12 @@
 #include "coopmanip/sim/world.hpp"
 
+#include "model/mjcf_loading.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <regex>
-#include <sstream>
 
 namespace coopmanip::sim {
 
@@ -24,11 +24,9 @@ bool parseGraspType(std::string_view name, GraspType& type) {
 namespace {
 
 std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SimError("cannot read " + path.string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  std::optional<std::string> text = model::detail::readText(path.string());
+  if (!text) throw SimError("cannot read " + path.string());
+  return std::move(*text);
 }
 
 // The worldbody content of an included arm file, every name prefixed.
@@ -76,16 +74,9 @@ std::string expandScene(const std::string& scene_file) {
 namespace {
 
 model::MjModelPtr loadFromString(const std::string& virtual_name, const std::string& xml) {
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), virtual_name.c_str(), static_cast<int>(xml.size())) != 0)
-    throw SimError("cannot stage " + virtual_name + " for MuJoCo");
-  const int file = mj_findFileVFS(vfs.get(), virtual_name.c_str());
-  std::copy(xml.begin(), xml.end(), static_cast<char*>(vfs->filedata[file]));
-  std::array<char, 1024> error{};
-  model::MjModelPtr model(mj_loadXML(virtual_name.c_str(), vfs.get(), error.data(), static_cast<int>(error.size())));
-  mj_deleteVFS(vfs.get());
-  if (!model) throw SimError(virtual_name + ": " + error.data());
+  std::string error;
+  model::MjModelPtr model = model::detail::loadMjcfText(virtual_name, xml, error);
+  if (!model) throw SimError(virtual_name + ": " + error);
   return model;
 }
 
