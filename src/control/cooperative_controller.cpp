@@ -136,7 +136,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   const DesiredState& d = out.desired;
-  // Each arm at the object COM: J_i, J_i A_i^-1 (MuJoCo's sparse factor) and Lambda_i^-1 = J_i A_i^-1 J_i^T,
+  // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i A_i^-1 J_i^T,
   // factored; Lambda_i itself is never formed, only applied to vectors.
   for (int i = 0; i < N; ++i) {
     const model::RobotModel& robot = model.arms[i];

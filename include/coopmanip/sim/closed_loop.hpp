@@ -25,7 +25,7 @@ struct LoopConfig {
   model::ObjectInertia object;               // the controller's object model (mass overridden by the world's)
   control::ControllerGains gains;
   control::SafetyConfig safety;
-  double control_rate = 1000.0;              // Hz; a multiple of the sim rate's divisor
+  double control_rate = 1000.0;              // Hz; must divide the sim rate (1 / timestep)
 };
 
 /// Const part: the world and the controller's models.
