@@ -54,16 +54,17 @@ std::string timestamp() {
 void progress(double fraction, double t, bool tty) {
   if (!tty) return;
   const int width = 30, filled = static_cast<int>(fraction * width);
-  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################", width - filled, "",
-               static_cast<int>(fraction * 100.0), t);
+  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
+               width - filled, "", static_cast<int>(fraction * 100.0), t);
   std::fflush(stderr);
 }
 
 int runScenario(const RunOptions& options) {
   const std::string data = dataDir();
   const std::string models = (fs::path(data) / "models").string();
-  const std::string scenario_file =
-      options.scenario.empty() ? (fs::path(data) / "scenarios" / "two_puma_box.yaml").string() : options.scenario;
+  const std::string scenario_file = options.scenario.empty()
+                                        ? (fs::path(data) / "scenarios" / "two_puma_box.yaml").string()
+                                        : options.scenario;
 
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
@@ -142,14 +143,16 @@ int runScenario(const RunOptions& options) {
       }
     } else {
       const double t_next = (k + 1) * model->control_period * options.slowdown;
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(t_next)));
+      std::this_thread::sleep_until(
+          start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_next)));
       if (Clock::now() >= next_status) {
         next_status += std::chrono::seconds(1);
         const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-        std::printf("t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N  %.2fx real time\n",
-                    s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
-                    s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas, s.t / wall);
+        std::printf(
+            "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N  %.2fx real "
+            "time\n",
+            s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
+            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas, s.t / wall);
         std::fflush(stdout);
       }
     }
@@ -161,14 +164,16 @@ int runScenario(const RunOptions& options) {
   if (g_stop) std::printf("stopped at t = %.3f s; writing what was computed\n", k * model->control_period);
 
   log.reset();  // flush and close
-  const std::string json = summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
+  const std::string json =
+      summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
   std::ofstream(out / "summary.json") << json;
 
   const io::RunSummary::Figures f = summary.figures();
-  std::printf("tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
-              "friction use %.2f max\n",
-              1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
-              f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
+  std::printf(
+      "tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
+      "friction use %.2f max\n",
+      1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
+      f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
   std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
@@ -184,13 +189,20 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("scenario", options->scenario, "Scenario (YAML); default: scenarios/two_puma_box.yaml")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--headless", options->headless, "Run as fast as possible, with a progress bar");
-  cmd->add_option("--duration", options->duration, "Sim time to run (s); default: the scenario's sim.duration")
+  cmd->add_option("--duration", options->duration,
+                  "Sim time to run (s); default: the scenario's sim.duration")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--slowdown", options->slowdown, "Without --headless: run this many times slower than real time")
+  cmd->add_option("--slowdown", options->slowdown,
+                  "Without --headless: run this many times slower than real time")
       ->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
-  cmd->add_option("--set", options->settings, "Override a scenario value by its dotted path (key=value); repeatable")
+  cmd->add_option("--set", options->settings,
+                  "Override a scenario value by its dotted path (key=value); repeatable")
       ->allow_extra_args(false);
+  std::string settings = "Settings for --set (and scenario files):\n";
+  for (const io::ScenarioField& f : io::scenarioFields())
+    settings.append("  ").append(f.path).append(": ").append(f.expected).append("\n");
+  cmd->footer(settings);
   cmd->callback([options, &exit_code] { exit_code = runScenario(*options); });
 }
 

@@ -127,3 +127,15 @@ TEST(RunCommand, RealTimeRunStopsOnCtrlCAndKeepsWhatItComputed) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RunCommand, HelpListsEverySetting) {
+  const CommandResult r = coopmanip("run --help");
+  ASSERT_EQ(r.exit_code, 0);
+  for (const char* path : {"trajectory.type: one of: sine, hold, circle_xy, circle_yz, point_to_point",
+                           "controller.kp: a number from 0 to 1e+09", "safety.torque_limit", "grasp.type"})
+    EXPECT_NE(r.out.find(path), std::string::npos) << path;
+}
+
+}  // namespace
