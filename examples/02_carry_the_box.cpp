@@ -1,11 +1,11 @@
 // 02: the closed loop from C++, without the command line or a scenario file: two PUMAs carry the box for 3 s
-// with the weld grasp, then the same again with the internal tension raised to -25 N, and the measured tension
-// of both runs is printed beside the commanded one.
+// with the weld grasp, then the same again with the internal tension raised to -25 N, and the measured
+// tension of both runs is printed beside the commanded one.
 //
 //   build/bin/02_carry_the_box [MODELS_DIR]
 
-#include <coopmanip/sim/closed_loop.hpp>
 #include <cmath>
+#include <coopmanip/sim/closed_loop.hpp>
 #include <cstdio>
 #include <string>
 
@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
     double sum = 0.0, worst_mm = 0.0;
     int n = 0;
     for (int k = 0; k < 3000; ++k) {
-      if (const control::SafetyEvent* e = sim::cycle(model, data)) std::printf("safety: %s\n", e->message.c_str());
+      if (const control::SafetyEvent* e = sim::cycle(model, data))
+        std::printf("safety: %s\n", e->message.c_str());
       const sim::Sample& s = data.sample;
       if (s.mode == control::Mode::kCooperative && s.t > 1.0) {
         sum += s.tension_meas;
@@ -43,8 +44,8 @@ int main(int argc, char** argv) {
         ++n;
       }
     }
-    std::printf("tension asked %6.1f N, measured %7.2f N on average; tracking error at most %.2f mm\n", tension,
-                sum / n, worst_mm);
+    std::printf("tension asked %6.1f N, measured %7.2f N on average; tracking error at most %.2f mm\n",
+                tension, sum / n, worst_mm);
     if (n == 0 || std::abs(sum / n - tension) > 0.5 || worst_mm > 3.0) return 1;
   }
   return 0;

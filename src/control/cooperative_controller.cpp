@@ -13,9 +13,12 @@ using model::Vector6;
 
 std::string_view modeName(Mode mode) {
   switch (mode) {
-    case Mode::kStabilising: return "stabilising";
-    case Mode::kCooperative: return "cooperative";
-    case Mode::kSafe: return "safe";
+    case Mode::kStabilising:
+      return "stabilising";
+    case Mode::kCooperative:
+      return "cooperative";
+    case Mode::kSafe:
+      return "safe";
   }
   return "?";
 }
@@ -136,8 +139,8 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   const DesiredState& d = out.desired;
-  // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i A_i^-1 J_i^T,
-  // factored; Lambda_i itself is never formed, only applied to vectors.
+  // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i
+  // A_i^-1 J_i^T, factored; Lambda_i itself is never formed, only applied to vectors.
   for (int i = 0; i < N; ++i) {
     const model::RobotModel& robot = model.arms[i];
     const model::RobotData& arm = data.arms[i];
@@ -170,9 +173,9 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
 
   // F_plus = Lambda_plus F* + mu_plus + p_L (each arm's gravity is compensated in joint space below). It is
   // split by who has to produce it: each arm its own share Lambda_i F* + mu_i, at the object COM; the grasps
-  // the object's share Lambda_L F* + mu_L + p_L, through G^-1. Sending all of F_plus through G^-1 (the course's
-  // form) splits the arms' inertia evenly between the grasps: with unequal arms the difference is squeezed
-  // through the object as an internal force error.
+  // the object's share Lambda_L F* + mu_L + p_L, through G^-1. Sending all of F_plus through G^-1 (the
+  // course's form) splits the arms' inertia evenly between the grasps: with unequal arms the difference is
+  // squeezed through the object as an internal force error.
   Vector6 F_object;
   F_object.noalias() = object.Lambda * F_star;
   F_object += object.mu + object.p;
@@ -227,8 +230,8 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
 }
 
 template class ControllerData<2>;
-template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&, const Setpoint<2>&,
-                      ControlOutput<2>&);
+template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
+                      const Setpoint<2>&, ControlOutput<2>&);
 template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                            ControlOutput<2>&);
 

@@ -17,8 +17,8 @@ std::string col(const char* prefix, int i, const std::string& suffix) {
 }
 
 std::vector<std::string> makeColumns() {
-  std::vector<std::string> c = {"t", "mode", "obj_x", "obj_y", "obj_z", "obj_qw", "obj_qx", "obj_qy", "obj_qz",
-                                "des_x", "des_y", "des_z"};
+  std::vector<std::string> c = {"t",      "mode",   "obj_x",  "obj_y", "obj_z", "obj_qw",
+                                "obj_qx", "obj_qy", "obj_qz", "des_x", "des_y", "des_z"};
   for (int i = 1; i <= sim::kArms; ++i)
     for (const char* a : {"_x", "_y", "_z"}) c.push_back(col("g", i, a));
   for (int i = 1; i <= sim::kArms; ++i) {

@@ -55,7 +55,8 @@ RunSummary::Figures RunSummary::figures() const {
   return f;
 }
 
-std::string RunSummary::json(double wall_s, const std::string& scenario, const std::string& grasp_type) const {
+std::string RunSummary::json(double wall_s, const std::string& scenario,
+                             const std::string& grasp_type) const {
   const Figures f = figures();
   nlohmann::ordered_json j;
   j["scenario"] = scenario;
@@ -79,7 +80,8 @@ std::string RunSummary::json(double wall_s, const std::string& scenario, const s
   nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const control::SafetyEvent& e : events_) {
     dropped = dropped || e.kind == control::SafetyKind::kDropped;
-    events.push_back({{"t", e.t}, {"kind", std::string(control::safetyKindName(e.kind))}, {"message", e.message}});
+    events.push_back(
+        {{"t", e.t}, {"kind", std::string(control::safetyKindName(e.kind))}, {"message", e.message}});
   }
   j["dropped"] = dropped;
   j["safety_events"] = events;

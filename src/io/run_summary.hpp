@@ -1,7 +1,7 @@
 #pragma once
 
-// summary.json of a run: the figures that say whether it tracked, held the grasp and kept the internal forces,
-// accumulated cycle by cycle (no history kept).
+// summary.json of a run: the figures that say whether it tracked, held the grasp and kept the internal
+// forces, accumulated cycle by cycle (no history kept).
 
 #include <string>
 #include <vector>

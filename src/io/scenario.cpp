@@ -36,7 +36,8 @@ struct Origin {
   bool lines = true;     // false: the value did not come from a file (no line to point at)
 };
 
-[[noreturn]] void fail(const Origin& at, const YAML::Node& node, const std::string& field, const std::string& problem) {
+[[noreturn]] void fail(const Origin& at, const YAML::Node& node, const std::string& field,
+                       const std::string& problem) {
   const int line = at.lines && node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
   throw InputError(at.source, line, field, problem);
 }
@@ -52,7 +53,8 @@ double number(const Origin& at, const YAML::Node& node, const std::string& field
       ok = false;
     }
   }
-  if (!ok || !std::isfinite(v) || v < lo || v > hi) fail(at, node, field, "expected " + expected + ", got " + describe(node));
+  if (!ok || !std::isfinite(v) || v < lo || v > hi)
+    fail(at, node, field, "expected " + expected + ", got " + describe(node));
   return v;
 }
 
@@ -72,8 +74,10 @@ struct Field {
   Setter set;
 };
 
-Field numberField(std::string path, double lo, double hi, std::string unit, std::function<void(Scenario&, double)> apply) {
-  std::string expected = "a number from " + num(lo) + " to " + num(hi) + (unit.empty() ? "" : " (" + unit + ")");
+Field numberField(std::string path, double lo, double hi, std::string unit,
+                  std::function<void(Scenario&, double)> apply) {
+  std::string expected =
+      "a number from " + num(lo) + " to " + num(hi) + (unit.empty() ? "" : " (" + unit + ")");
   return {{path, expected}, [=](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
             apply(s, number(at, n, f, lo, hi, expected));
           }};
@@ -90,7 +94,8 @@ Field integerField(std::string path, long lo, long hi, std::function<void(Scenar
 
 Field vectorField(std::string path, int size, double lo, double hi, std::string what,
                   std::function<void(Scenario&, const Eigen::VectorXd&)> apply) {
-  std::string expected = std::to_string(size) + " numbers " + what + ", each from " + num(lo) + " to " + num(hi);
+  std::string expected =
+      std::to_string(size) + " numbers " + what + ", each from " + num(lo) + " to " + num(hi);
   return {{path, expected}, [=](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
             apply(s, numbers(at, n, f, size, lo, hi, expected));
           }};
@@ -111,7 +116,8 @@ Field choiceField(std::string path, std::vector<std::string> choices,
 Field fileField(std::string path, std::function<void(Scenario&, const std::string&)> apply) {
   std::string expected = "a path to an MJCF file (relative to the scenario file)";
   return {{path, expected}, [=](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
-            if (!n.IsScalar() || n.Scalar().empty()) fail(at, n, f, "expected " + expected + ", got " + describe(n));
+            if (!n.IsScalar() || n.Scalar().empty())
+              fail(at, n, f, "expected " + expected + ", got " + describe(n));
             fs::path p(n.Scalar());
             if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
             if (!fs::is_regular_file(p)) fail(at, n, f, "no such file: " + p.string());
@@ -131,9 +137,8 @@ Field armField(int arm) {
 
 Field gripperField(int arm) {
   const std::string name = "robot" + std::to_string(arm + 1);
-  return numberField("arms." + name + ".initial_gripper", -0.005, 0.068, "m", [arm](Scenario& s, double v) {
-    s.loop.q0[arm][6] = v;
-  });
+  return numberField("arms." + name + ".initial_gripper", -0.005, 0.068, "m",
+                     [arm](Scenario& s, double v) { s.loop.q0[arm][6] = v; });
 }
 
 const std::vector<Field>& fields() {
@@ -160,52 +165,52 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.world.friction = v; }));
     f.push_back(numberField("contact.impratio", 0.1, 100, "friction-to-normal impedance ratio of the solver",
                             [](Scenario& s, double v) { s.loop.world.impratio = v; }));
-    f.push_back(numberField("gripper.force", 0, 200, "N", [](Scenario& s, double v) { s.loop.gains.gripper_force = v; }));
-    f.push_back(numberField("sim.timestep", 1e-5, 0.01, "s", [](Scenario& s, double v) { s.loop.world.timestep = v; }));
-    f.push_back(numberField("sim.duration", 0.001, 86400, "s", [](Scenario& s, double v) { s.duration = v; }));
-    f.push_back(numberField("control.rate", 1, 100000, "Hz", [](Scenario& s, double v) { s.loop.control_rate = v; }));
-    f.push_back(numberField("controller.kp", 0, 1e9, "1/s^2", [](Scenario& s, double v) { s.loop.gains.kp = v; }));
-    f.push_back(numberField("controller.kv", 0, 1e6, "1/s", [](Scenario& s, double v) { s.loop.gains.kv = v; }));
+    f.push_back(numberField("gripper.force", 0, 200, "N",
+                            [](Scenario& s, double v) { s.loop.gains.gripper_force = v; }));
+    f.push_back(numberField("sim.timestep", 1e-5, 0.01, "s",
+                            [](Scenario& s, double v) { s.loop.world.timestep = v; }));
+    f.push_back(
+        numberField("sim.duration", 0.001, 86400, "s", [](Scenario& s, double v) { s.duration = v; }));
+    f.push_back(
+        numberField("control.rate", 1, 100000, "Hz", [](Scenario& s, double v) { s.loop.control_rate = v; }));
+    f.push_back(
+        numberField("controller.kp", 0, 1e9, "1/s^2", [](Scenario& s, double v) { s.loop.gains.kp = v; }));
+    f.push_back(
+        numberField("controller.kv", 0, 1e6, "1/s", [](Scenario& s, double v) { s.loop.gains.kv = v; }));
     f.push_back(numberField("controller.internal_tension", -1000, 1000, "N, negative is compression",
                             [](Scenario& s, double v) { s.setpoint.internal_tension = v; }));
     f.push_back(vectorField("controller.internal_moments", 5, -1000, 1000,
-                            "(N m: twist, then bending y1, z1, y2, z2)", [](Scenario& s, const Eigen::VectorXd& v) {
-                              s.setpoint.internal_moments = v;
-                            }));
+                            "(N m: twist, then bending y1, z1, y2, z2)",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.internal_moments = v; }));
     f.push_back(numberField("controller.velocity_filter", 0, 1, "s, time constant",
                             [](Scenario& s, double v) { s.loop.gains.velocity_filter = v; }));
     f.push_back(numberField("stabilise.damping", 0, 1000, "1/s",
                             [](Scenario& s, double v) { s.loop.gains.stabilise_damping = v; }));
     f.push_back(numberField("stabilise.speed", 0, 10, "m/s, gripper",
                             [](Scenario& s, double v) { s.loop.gains.stabilise_speed = v; }));
-    f.push_back(integerField("stabilise.cycles", 0, 1000000,
-                             [](Scenario& s, long v) { s.loop.gains.stabilise_cycles = static_cast<int>(v); }));
+    f.push_back(integerField("stabilise.cycles", 0, 1000000, [](Scenario& s, long v) {
+      s.loop.gains.stabilise_cycles = static_cast<int>(v);
+    }));
     f.push_back(choiceField("trajectory.type", {"sine", "hold", "circle_xy", "circle_yz", "point_to_point"},
                             [](Scenario& s, const std::string& v) {
                               control::parseTrajectoryType(v, s.setpoint.trajectory.type);
                             }));
     f.push_back(vectorField("trajectory.center", 3, -5, 5, "[x, y, z] (m, world)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.center = v; }));
-    f.push_back(numberField("trajectory.amplitude", 0, 2, "m", [](Scenario& s, double v) {
-      s.setpoint.trajectory.amplitude = v;
-    }));
-    f.push_back(numberField("trajectory.period", 0.1, 3600, "s", [](Scenario& s, double v) {
-      s.setpoint.trajectory.period = v;
-    }));
+    f.push_back(numberField("trajectory.amplitude", 0, 2, "m",
+                            [](Scenario& s, double v) { s.setpoint.trajectory.amplitude = v; }));
+    f.push_back(numberField("trajectory.period", 0.1, 3600, "s",
+                            [](Scenario& s, double v) { s.setpoint.trajectory.period = v; }));
     f.push_back(vectorField("trajectory.target", 3, -5, 5, "[x, y, z] (m, world; point_to_point)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.target = v; }));
-    f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m", [](Scenario& s, double v) {
-      s.loop.safety.torque_limit = v;
-    }));
-    f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s", [](Scenario& s, double v) {
-      s.loop.gains.safe_damping = v;
-    }));
-    f.push_back(numberField("safety.drop_gripper_q", -0.005, 0.068, "m", [](Scenario& s, double v) {
-      s.loop.safety.drop_gripper_q = v;
-    }));
-    f.push_back(numberField("safety.max_slip", 0.0001, 1, "m, of a grasp point on the object", [](Scenario& s, double v) {
-      s.loop.safety.max_slip = v;
-    }));
+    f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",
+                            [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
+    f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",
+                            [](Scenario& s, double v) { s.loop.gains.safe_damping = v; }));
+    f.push_back(numberField("safety.drop_gripper_q", -0.005, 0.068, "m",
+                            [](Scenario& s, double v) { s.loop.safety.drop_gripper_q = v; }));
+    f.push_back(numberField("safety.max_slip", 0.0001, 1, "m, of a grasp point on the object",
+                            [](Scenario& s, double v) { s.loop.safety.max_slip = v; }));
     return f;
   }();
   return table;
@@ -224,8 +229,8 @@ const Field* findField(const std::string& path) {
 }
 
 // Every leaf of a YAML map (a scalar or a list), with its dotted path.
-void leaves(const YAML::Node& node, const std::string& prefix, std::vector<std::pair<std::string, YAML::Node>>& out,
-            const Origin& at) {
+void leaves(const YAML::Node& node, const std::string& prefix,
+            std::vector<std::pair<std::string, YAML::Node>>& out, const Origin& at) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
       if (!kv.first.IsScalar()) fail(at, kv.first, prefix, "expected a key, got " + describe(kv.first));
@@ -275,7 +280,8 @@ void applySetting(Scenario& scenario, const std::string& assignment, const std::
   try {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw InputError(source, 0, path, "expected " + field->info.expected + ", got '" + assignment.substr(eq + 1) + "'");
+    throw InputError(source, 0, path,
+                     "expected " + field->info.expected + ", got '" + assignment.substr(eq + 1) + "'");
   }
   field->set(scenario, at, value, path);
 }

@@ -1,8 +1,8 @@
 #pragma once
 
-// Scenarios: the YAML description of one run of the closed loop, and `--set key=value` overrides by dotted path.
-// Every settable value is one field of a table (scenario.cpp) with its type, range and unit; files, the command
-// line and (later) the web page and Redis all go through the same checks.
+// Scenarios: the YAML description of one run of the closed loop, and `--set key=value` overrides by dotted
+// path. Every settable value is one field of a table (scenario.cpp) with its type, range and unit; files, the
+// command line and (later) the web page and Redis all go through the same checks.
 
 #include <string>
 #include <vector>
@@ -16,7 +16,7 @@ struct Scenario {
   std::string source;                 // the file it came from
   sim::LoopConfig loop;               // world, arm model, initial state, gains, safety
   control::Setpoint<sim::kArms> setpoint;
-  double duration = 10.0;             // s of sim time
+  double duration = 10.0;  // s of sim time
 };
 
 /// One settable field: its dotted path, what it takes, and its unit.
@@ -32,8 +32,8 @@ const std::vector<ScenarioField>& scenarioFields();
 Scenario defaultScenario(const std::string& models_dir);
 
 /// Reads a scenario file (values not given keep the defaults; paths in it are relative to the file), then
-/// applies `overrides` ("path=value", value in YAML: 0.2, weld, [0, 0, 0.4]). Throws InputError naming the file
-/// and line (or "--set"), the field and what it expected; an unknown path lists every allowed one.
+/// applies `overrides` ("path=value", value in YAML: 0.2, weld, [0, 0, 0.4]). Throws InputError naming the
+/// file and line (or "--set"), the field and what it expected; an unknown path lists every allowed one.
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides,
                       const std::string& models_dir);
 

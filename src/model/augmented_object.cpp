@@ -4,7 +4,8 @@
 
 namespace coopmanip::model {
 
-OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state, const Eigen::Vector3d& g_W) {
+OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state,
+                             const Eigen::Vector3d& g_W) {
   OperationalModel out;
   const Eigen::Matrix3d R_WO = state.q_WO.normalized().toRotationMatrix();
   const Eigen::Matrix3d I_W = R_WO * object.I_C * R_WO.transpose();

@@ -1,7 +1,7 @@
 #pragma once
 
-// Loading MJCF text that is not a file on disk (a scene with its includes expanded, an arm without its geoms):
-// shared by model/ and sim/, private to the library.
+// Loading MJCF text that is not a file on disk (a scene with its includes expanded, an arm without its
+// geoms): shared by model/ and sim/, private to the library.
 
 #include <optional>
 #include <string>

@@ -1,19 +1,21 @@
 #include "coopmanip/model/robot_model.hpp"
 
-#include "model/mjcf_loading.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
 #include <regex>
 
+#include "model/mjcf_loading.hpp"
+
 namespace coopmanip::model {
 
 namespace {
 
 Eigen::Matrix3d rotationOfQuat(const mjtNum* quat_wxyz) {
-  return Eigen::Quaterniond(quat_wxyz[0], quat_wxyz[1], quat_wxyz[2], quat_wxyz[3]).normalized().toRotationMatrix();
+  return Eigen::Quaterniond(quat_wxyz[0], quat_wxyz[1], quat_wxyz[2], quat_wxyz[3])
+      .normalized()
+      .toRotationMatrix();
 }
 
 Eigen::Map<const Eigen::Vector3d> vec3(const mjtNum* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
@@ -45,8 +47,8 @@ MjModelPtr loadWithoutGeoms(const std::string& mjcf_path) {
   return model;
 }
 
-// A = L L^T for the arm's (dense, small) joint-space inertia; L row-major n x n, lower, with 1 / L_jj stored on
-// the diagonal.
+// A = L L^T for the arm's (dense, small) joint-space inertia; L row-major n x n, lower, with 1 / L_jj stored
+// on the diagonal.
 void factorDense(const mjModel* m, const mjData* d, double* L) {
   const int n = m->nv;
   mj_fullM(m, L, d->qM);  // the full symmetric matrix, then factored in place (lower triangle)
@@ -66,8 +68,8 @@ void factorDense(const mjModel* m, const mjData* d, double* L) {
 
 }  // namespace
 
-RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W,
-                       const ArmNames& names)
+RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB,
+                       const Eigen::Vector3d& g_W, const ArmNames& names)
     : X_WB_(X_WB), X_BW_(X_WB.inverse()) {
   model_ = loadWithoutGeoms(mjcf_path);
   {
@@ -82,8 +84,8 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
   }
   const mjModel* m = model_.get();
   if (m->nv < 1 || m->nv > kMaxArmDof)
-    throw ModelError(mjcf_path + ": an arm needs 1 to " + std::to_string(kMaxArmDof) + " joints, this one has " +
-                     std::to_string(m->nv));
+    throw ModelError(mjcf_path + ": an arm needs 1 to " + std::to_string(kMaxArmDof) +
+                     " joints, this one has " + std::to_string(m->nv));
   if (m->nq != m->nv)
     throw ModelError(mjcf_path + ": an arm may have hinge and slide joints only (no ball or free joints)");
   ee_body_ = mj_name2id(m, mjOBJ_BODY, names.end_effector_body.c_str());
@@ -91,8 +93,8 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
   const int site = mj_name2id(m, mjOBJ_SITE, names.grasp_site.c_str());
   if (site < 0) throw ModelError(mjcf_path + ": no site named '" + names.grasp_site + "'");
   if (m->site_bodyid[site] != ee_body_)
-    throw ModelError(mjcf_path + ": site '" + names.grasp_site + "' must sit on body '" + names.end_effector_body +
-                     "'");
+    throw ModelError(mjcf_path + ": site '" + names.grasp_site + "' must sit on body '" +
+                     names.end_effector_body + "'");
   p_EG_ = vec3(m->site_pos + 3 * site);
   joint_passive_only_ = m->ntendon == 0 && m->opt.density == 0.0 && m->opt.viscosity == 0.0;
   R_EG_ = rotationOfQuat(m->site_quat + 4 * site);
@@ -129,18 +131,21 @@ void update(const RobotModel& model, RobotData& data, const ArmVector& q, const 
   factorDense(m, d, data.L.data());
   mj_comVel(m, d);
   mj_rne(m, d, 0, data.h.data());
-  // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also overcome.
+  // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also
+  // overcome.
   if (model.jointPassiveOnly()) {  // what mj_passive computes for a chain without tendons or fluid, directly
     for (int j = 0; j < m->njnt; ++j) {
       const int dof = m->jnt_dofadr[j], adr = m->jnt_qposadr[j];
-      data.h[dof] += m->dof_damping[dof] * d->qvel[dof] + m->jnt_stiffness[j] * (d->qpos[adr] - m->qpos_spring[adr]);
+      data.h[dof] +=
+          m->dof_damping[dof] * d->qvel[dof] + m->jnt_stiffness[j] * (d->qpos[adr] - m->qpos_spring[adr]);
     }
   } else {
     mj_passive(m, d);
     for (int j = 0; j < m->nv; ++j) data.h[j] -= d->qfrc_passive[j];
   }
   // Gravity alone, from the subtree masses and COMs (no second RNE pass): the torque that holds joint j's
-  // subtree up is axis . ((c_subtree - anchor) x (-m_subtree g)) for a hinge, axis . (-m_subtree g) for a slide.
+  // subtree up is axis . ((c_subtree - anchor) x (-m_subtree g)) for a hinge, axis . (-m_subtree g) for a
+  // slide.
   const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
   for (int j = 0; j < m->njnt; ++j) {
     const int body = m->jnt_bodyid[j];
@@ -190,7 +195,8 @@ void jacobian(const RobotModel& model, const RobotData& data, int body, const Ei
   }
 }
 
-Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W) {
+Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body,
+                         const Eigen::Vector3d& p_W) {
   const mjModel* m = model.mj();
   const mjData* d = data.mj.get();
   // MuJoCo's com-based spatial quantities [angular; linear] about the subtree COM of the body's root.

@@ -48,8 +48,11 @@ LoopModel::LoopModel(const LoopConfig& config)
 }
 
 LoopData::LoopData(const LoopModel& model)
-    : world(model.world), controller(model.controller), safety(model.safety),
-      wrenches(model.world.arms.size()), sensing(lineLayout()) {
+    : world(model.world),
+      controller(model.controller),
+      safety(model.safety),
+      wrenches(model.world.arms.size()),
+      sensing(lineLayout()) {
   events.reserve(8);
 }
 

@@ -1,12 +1,12 @@
 #include "coopmanip/sim/world.hpp"
 
-#include "model/mjcf_loading.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <regex>
+
+#include "model/mjcf_loading.hpp"
 
 namespace coopmanip::sim {
 
@@ -15,9 +15,12 @@ namespace fs = std::filesystem;
 std::string_view graspTypeName(GraspType type) { return type == GraspType::kWeld ? "weld" : "friction"; }
 
 bool parseGraspType(std::string_view name, GraspType& type) {
-  if (name == "friction") type = GraspType::kFriction;
-  else if (name == "weld") type = GraspType::kWeld;
-  else return false;
+  if (name == "friction")
+    type = GraspType::kFriction;
+  else if (name == "weld")
+    type = GraspType::kWeld;
+  else
+    return false;
   return true;
 }
 
@@ -60,7 +63,8 @@ std::string expandScene(const std::string& scene_file) {
     const auto open = done.rfind("<body");
     const auto close = done.rfind("</body>");
     std::smatch name;
-    const std::string tag = open == std::string::npos ? "" : done.substr(open, done.find('>', open) - open + 1);
+    const std::string tag =
+        open == std::string::npos ? "" : done.substr(open, done.find('>', open) - open + 1);
     if (open == std::string::npos || (close != std::string::npos && close > open) ||
         !std::regex_search(tag, name, body_name))
       throw SimError(scene_file + ": <include file=\"" + match[1].str() +
@@ -80,7 +84,8 @@ model::MjModelPtr loadFromString(const std::string& virtual_name, const std::str
   return model;
 }
 
-int requireId(const mjModel* m, mjtObj type, const std::string& name, const std::string& file, const char* what) {
+int requireId(const mjModel* m, mjtObj type, const std::string& name, const std::string& file,
+              const char* what) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0) throw SimError(file + ": no " + what + " named '" + name + "'");
   return id;
@@ -106,7 +111,8 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   object_dof = m->jnt_dofadr[object_joint];
   if (m->body_geomnum[object_body] < 1) throw SimError(file + ": the object has no geom");
   const int object_geom = m->body_geomadr[object_body];
-  object_thickness = 2.0 * *std::min_element(m->geom_size + 3 * object_geom, m->geom_size + 3 * object_geom + 3);
+  object_thickness =
+      2.0 * *std::min_element(m->geom_size + 3 * object_geom, m->geom_size + 3 * object_geom + 3);
 
   if (config.arms.empty() || config.arms.size() > static_cast<std::size_t>(kMaxArms))
     throw SimError(file + ": a world has 1 to " + std::to_string(kMaxArms) + " arms, " +
@@ -127,8 +133,8 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
       arm.dof.push_back(m->jnt_dofadr[j]);
     }
     if (arm.qpos.empty() || arm.qpos.size() > static_cast<std::size_t>(model::kMaxArmDof))
-      throw SimError(file + ": arm '" + prefix + "' has " + std::to_string(arm.qpos.size()) + " joints (1 to " +
-                     std::to_string(model::kMaxArmDof) + " allowed)");
+      throw SimError(file + ": arm '" + prefix + "' has " + std::to_string(arm.qpos.size()) +
+                     " joints (1 to " + std::to_string(model::kMaxArmDof) + " allowed)");
     for (int g = 0; g < m->ngeom; ++g)
       if (inSubtree(m, m->geom_bodyid[g], arm.mount_body) && (m->geom_contype[g] || m->geom_conaffinity[g]))
         arm.pad_geoms.push_back(g);
@@ -188,7 +194,7 @@ void reset(const WorldModel& model, WorldData& data, const std::vector<model::Ar
       mju_rotVecMatT(eq + 3, dp, d->xmat + 9 * b1);  // body2 position in body1 axes
       mju_negQuat(q1inv, d->xquat + 4 * b1);
       mju_mulQuat(eq + 6, q1inv, d->xquat + 4 * b2);  // body2 orientation relative to body1
-      mju_zero3(eq);                                   // anchor at body2's origin
+      mju_zero3(eq);                                  // anchor at body2's origin
     }
     mj_forward(m, d);
   }
@@ -207,14 +213,30 @@ std::string_view step(const WorldModel& model, WorldData& data) {
     if (d->warning[k].number == data.warnings_seen[k]) continue;
     data.warnings_seen[k] = d->warning[k].number;
     switch (k) {
-      case mjWARN_BADQACC: warning = "MuJoCo: bad number in qacc, the simulator reset its state"; break;
-      case mjWARN_BADQVEL: warning = "MuJoCo: bad number in qvel, the simulator reset its state"; break;
-      case mjWARN_BADQPOS: warning = "MuJoCo: bad number in qpos, the simulator reset its state"; break;
-      case mjWARN_BADCTRL: warning = "MuJoCo: bad number in ctrl"; break;
-      case mjWARN_CONTACTFULL: warning = "MuJoCo: contact buffer full"; break;
-      case mjWARN_CNSTRFULL: warning = "MuJoCo: constraint buffer full"; break;
-      case mjWARN_INERTIA: warning = "MuJoCo: bad inertia"; break;
-      default: warning = "MuJoCo: warning"; break;
+      case mjWARN_BADQACC:
+        warning = "MuJoCo: bad number in qacc, the simulator reset its state";
+        break;
+      case mjWARN_BADQVEL:
+        warning = "MuJoCo: bad number in qvel, the simulator reset its state";
+        break;
+      case mjWARN_BADQPOS:
+        warning = "MuJoCo: bad number in qpos, the simulator reset its state";
+        break;
+      case mjWARN_BADCTRL:
+        warning = "MuJoCo: bad number in ctrl";
+        break;
+      case mjWARN_CONTACTFULL:
+        warning = "MuJoCo: contact buffer full";
+        break;
+      case mjWARN_CNSTRFULL:
+        warning = "MuJoCo: constraint buffer full";
+        break;
+      case mjWARN_INERTIA:
+        warning = "MuJoCo: bad inertia";
+        break;
+      default:
+        warning = "MuJoCo: warning";
+        break;
     }
   }
   return warning;
@@ -291,14 +313,15 @@ void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<G
       if (arm < 0) continue;
       mjtNum local[6];
       mj_contactForce(m, d, c, local);
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);  // rows: n, t1, t2
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(
+          con.frame);  // rows: n, t1, t2
       const Eigen::Vector3d f_W = sign * (frame.transpose() * Eigen::Vector3d(local[0], local[1], local[2]));
       GraspWrench& w = wrenches[arm];
       w.f_W += f_W;
       w.m_W += (vec3(con.pos) - w.p_WG).cross(f_W);
       ++w.contacts;
-      // Friction use, aggregated per grasp: |sum of tangential forces| / sum of mu * normal force. Per contact
-      // point it means little: box-box contacts split their load among 2 to 8 points arbitrarily.
+      // Friction use, aggregated per grasp: |sum of tangential forces| / sum of mu * normal force. Per
+      // contact point it means little: box-box contacts split their load among 2 to 8 points arbitrarily.
       const Eigen::Vector3d n_W(con.frame[0], con.frame[1], con.frame[2]);
       w.friction_use += con.friction[0] * std::max(local[0], 0.0);  // capacity, summed (finished below)
       tangential[arm] += f_W - f_W.dot(n_W) * n_W;

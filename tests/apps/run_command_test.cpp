@@ -1,5 +1,7 @@
 // `coopmanip run` as a user runs it: the files it writes, its exit codes, its error lines, Ctrl-C.
 
+#include "support/run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -14,15 +16,15 @@
 #include <string>
 #include <thread>
 
-#include "support/run_command.hpp"
-
 namespace {
 
 namespace fs = std::filesystem;
 using coopmanip::test::CommandResult;
 using coopmanip::test::runCommand;
 
-CommandResult coopmanip(const std::string& args) { return runCommand(std::string(COOPMANIP_BIN) + " " + args); }
+CommandResult coopmanip(const std::string& args) {
+  return runCommand(std::string(COOPMANIP_BIN) + " " + args);
+}
 
 std::string freshDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("coopmanip_run_test_" + std::to_string(getpid())) / name;
@@ -50,7 +52,8 @@ TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
   EXPECT_NE(r.out.find("results: " + out), std::string::npos) << r.out;
   const auto rows = lines(out + "/log.csv");
   ASSERT_EQ(rows.size(), 2001u) << "a header and one row per 1 kHz control cycle";
-  EXPECT_EQ(rows[0].rfind("t,mode,obj_x,obj_y,obj_z,obj_qw,obj_qx,obj_qy,obj_qz,des_x,des_y,des_z,g1_x", 0), 0u);
+  EXPECT_EQ(rows[0].rfind("t,mode,obj_x,obj_y,obj_z,obj_qw,obj_qx,obj_qy,obj_qz,des_x,des_y,des_z,g1_x", 0),
+            0u);
   const auto j = readJson(out + "/summary.json");
   EXPECT_EQ(j["control_steps"], 2000);
   EXPECT_NEAR(j["duration_s"].get<double>(), 2.0, 1e-9);
@@ -83,15 +86,17 @@ TEST(RunCommand, ADropIsReported) {
 }
 
 TEST(RunCommand, BadInputIsOneLineAndExit2) {
-  for (const std::string& args : {std::string("run --set controller.kq=1"), std::string("run --set grasp.type=glue"),
-                                   std::string("run --set controller.kp=-5"), std::string("run --duration -1"),
-                                   std::string("run /nonexistent.yaml")}) {
+  for (const std::string& args :
+       {std::string("run --set controller.kq=1"), std::string("run --set grasp.type=glue"),
+        std::string("run --set controller.kp=-5"), std::string("run --duration -1"),
+        std::string("run /nonexistent.yaml")}) {
     const CommandResult r = coopmanip(args + " --headless --out " + freshDir("bad"));
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out << r.err;
     EXPECT_FALSE(r.err.empty()) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
   }
-  const std::string scenario = coopmanip::test::writeTempFile("bad_scenario.yaml", "controller:\n  kp: fast\n");
+  const std::string scenario =
+      coopmanip::test::writeTempFile("bad_scenario.yaml", "controller:\n  kp: fast\n");
   const CommandResult r = coopmanip("run " + scenario + " --headless --out " + freshDir("bad2"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad_scenario.yaml:2: controller.kp: expected a number"), std::string::npos) << r.err;

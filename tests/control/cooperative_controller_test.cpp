@@ -1,5 +1,5 @@
-// The cooperative controller: its phase switch rule, its torques against the naive twin, the internal forces it
-// commands, and no allocation in the control step.
+// The cooperative controller: its phase switch rule, its torques against the naive twin, the internal forces
+// it commands, and no allocation in the control step.
 
 #include "coopmanip/control/cooperative_controller.hpp"
 
@@ -78,8 +78,8 @@ TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
     in.t = s.data.world.mj->time;
     control::ControlOutput<2> out;
     control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
-    const auto naive = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
-                                                     s.data.controller.twist_filtered,
+    const auto naive = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in,
+                                                     s.data.setpoint, s.data.controller.twist_filtered,
                                                      in.t - s.data.controller.cooperative_start);
     for (int i = 0; i < 2; ++i) {
       const double scale = 1.0 + Eigen::VectorXd(out.torques[i]).cwiseAbs().maxCoeff();
@@ -91,7 +91,8 @@ TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
     EXPECT_NEAR(s.data.controller.grasp.tensions(out.f_cmd)[0], -15.0, 1e-9);
     EXPECT_LT(s.data.controller.grasp.internalMoments(out.m_cmd).cwiseAbs().maxCoeff(), 1e-9);
     const model::Vector6 resultant = s.data.controller.grasp.resultant(out.f_cmd, out.m_cmd);
-    EXPECT_NEAR(resultant[2], 0.5 * 9.8, 1.0) << "the grasps hold the object's weight (plus its acceleration)";
+    EXPECT_NEAR(resultant[2], 0.5 * 9.8, 1.0)
+        << "the grasps hold the object's weight (plus its acceleration)";
   }
   EXPECT_EQ(compared, 8);
 }
@@ -122,7 +123,8 @@ TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) 
     for (int k = 0; k < 20; ++k) sim::cycle(fresh.model, fresh.data);
     EXPECT_EQ(counter.count(), 0u) << "stabilising cycles allocated";
   }
-  control::latchSafe(fresh.model.controller, fresh.data.controller, fresh.data.measurement, fresh.data.output);
+  control::latchSafe(fresh.model.controller, fresh.data.controller, fresh.data.measurement,
+                     fresh.data.output);
   {
     test::AllocationCounter counter;
     for (int k = 0; k < 20; ++k) sim::cycle(fresh.model, fresh.data);
@@ -140,7 +142,8 @@ TEST(CooperativeController, SafeTorquesAreGravityMinusDampingClampedAndNeverNaN)
   EXPECT_EQ(s.data.controller.mode, control::Mode::kSafe);
   for (int i = 0; i < 2; ++i) {
     ASSERT_TRUE(Eigen::VectorXd(out.torques[i]).allFinite()) << "arm " << i + 1;
-    EXPECT_LE(Eigen::VectorXd(out.torques[i]).head(6).cwiseAbs().maxCoeff(), s.model.controller.gains.torque_limit);
+    EXPECT_LE(Eigen::VectorXd(out.torques[i]).head(6).cwiseAbs().maxCoeff(),
+              s.model.controller.gains.torque_limit);
   }
   // Arm 2's measurement was fine: its torques are g - A k_d qdot for it, plus the gripper force.
   model::RobotData rd(s.model.controller.arms[1]);

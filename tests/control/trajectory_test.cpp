@@ -37,8 +37,9 @@ TEST_P(EveryTrajectory, StartsAtTheCenterAndNamesRoundTrip) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Trajectory, EveryTrajectory,
-                         ::testing::Values(TrajectoryType::kSine, TrajectoryType::kHold, TrajectoryType::kCircleXY,
-                                           TrajectoryType::kCircleYZ, TrajectoryType::kPointToPoint));
+                         ::testing::Values(TrajectoryType::kSine, TrajectoryType::kHold,
+                                           TrajectoryType::kCircleXY, TrajectoryType::kCircleYZ,
+                                           TrajectoryType::kPointToPoint));
 
 TEST(Trajectory, SineIsTheHomeworks) {
   const TrajectoryConfig c;  // defaults: y = 0.15 sin(2 pi t / 3) at z = 0.4

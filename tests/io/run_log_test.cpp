@@ -24,10 +24,11 @@ std::vector<std::string> split(const std::string& line) {
 TEST(RunLog, HasTheColumnsTheIssueNames) {
   const auto& c = io::logColumns();
   for (const char* name :
-       {"t", "mode", "obj_x", "obj_y", "obj_z", "obj_qw", "obj_qx", "obj_qy", "obj_qz", "des_x", "des_y", "des_z",
-        "g1_x", "g1_y", "g1_z", "g2_x", "g2_y", "g2_z", "f1_x", "f1_y", "f1_z", "m1_x", "m1_y", "m1_z", "f2_x",
-        "m2_z", "tension_cmd", "tension_meas", "tau1_1", "tau1_7", "tau2_1", "tau2_7", "friction_use_1",
-        "friction_use_2"})
+       {"t",      "mode",   "obj_x",  "obj_y",  "obj_z",          "obj_qw",        "obj_qx",
+        "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",          "g1_x",          "g1_y",
+        "g1_z",   "g2_x",   "g2_y",   "g2_z",   "f1_x",           "f1_y",          "f1_z",
+        "m1_x",   "m1_y",   "m1_z",   "f2_x",   "m2_z",           "tension_cmd",   "tension_meas",
+        "tau1_1", "tau1_7", "tau2_1", "tau2_7", "friction_use_1", "friction_use_2"})
     EXPECT_NE(std::find(c.begin(), c.end(), name), c.end()) << name;
   EXPECT_EQ(c[0], "t");
   EXPECT_EQ(c[1], "mode");
@@ -61,7 +62,9 @@ TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
   std::getline(in, line);
   const std::vector<std::string> header = split(line);
   ASSERT_EQ(header.size(), io::logColumns().size());
-  const auto col = [&](const char* name) { return std::find(header.begin(), header.end(), name) - header.begin(); };
+  const auto col = [&](const char* name) {
+    return std::find(header.begin(), header.end(), name) - header.begin();
+  };
   long count = 0;
   while (std::getline(in, line)) {
     const std::vector<std::string> cells = split(line);

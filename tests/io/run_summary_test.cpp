@@ -38,7 +38,8 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
     const double e = window ? 1e-3 * std::sin(0.37 * k) : 0.05;
     s.object.p_WC.y() += e;
     s.tension_meas = -15.0 + (window ? 0.2 * std::cos(0.11 * k) : 5.0);
-    s.object.q_WO = Eigen::Quaterniond(Eigen::AngleAxisd((window ? 0.1 : 3.0) * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+    s.object.q_WO =
+        Eigen::Quaterniond(Eigen::AngleAxisd((window ? 0.1 : 3.0) * M_PI / 180.0, Eigen::Vector3d::UnitX()));
     s.grasp[0].friction_use = window ? 0.5 + 0.4 * (k == 2000) : 1.0;
     summary.add(s);
     if (window) {
@@ -69,10 +70,10 @@ TEST(RunSummary, JsonHasTheIssuesKeysAndTheEvents) {
   for (int k = 0; k < 10; ++k) summary.add(sampleAt(0.001 * k, control::Mode::kStabilising));
   summary.addEvent({0.0042, control::SafetyKind::kDropped, "robot 1 dropped the object"});
   const auto j = nlohmann::json::parse(summary.json(0.5, "two_puma_box", "friction"));
-  for (const char* key : {"duration_s", "control_steps", "wall_s", "realtime_factor", "tracking_rms_m",
-                          "tracking_max_m", "orientation_max_deg", "tension_cmd_N", "tension_meas_mean_N",
-                          "tension_meas_std_N", "internal_moment_meas_max_Nm", "friction_use_max", "dropped",
-                          "safety_events"})
+  for (const char* key :
+       {"duration_s", "control_steps", "wall_s", "realtime_factor", "tracking_rms_m", "tracking_max_m",
+        "orientation_max_deg", "tension_cmd_N", "tension_meas_mean_N", "tension_meas_std_N",
+        "internal_moment_meas_max_Nm", "friction_use_max", "dropped", "safety_events"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["control_steps"], 10);
   EXPECT_NEAR(j["realtime_factor"].get<double>(), 0.01 / 0.5, 1e-12);

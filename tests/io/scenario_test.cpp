@@ -48,11 +48,12 @@ TEST(Scenario, TheDefaultFileIsTheHomeworksSetup) {
 }
 
 TEST(Scenario, TheIssuesPathsCanAllBeSet) {
-  const io::Scenario s = test::referenceScenario(
-      {"trajectory.type=circle_yz", "trajectory.amplitude=0.1", "trajectory.period=4", "controller.kp=40",
-       "controller.kv=12", "controller.internal_tension=-12", "controller.internal_moments=[0.1, 0, 0, 0, -0.1]",
-       "gripper.force=20", "object.mass=0.6", "grasp.type=weld", "contact.friction=0.7", "sim.timestep=0.0005",
-       "control.rate=500", "safety.torque_limit=150"});
+  const io::Scenario s =
+      test::referenceScenario({"trajectory.type=circle_yz", "trajectory.amplitude=0.1", "trajectory.period=4",
+                               "controller.kp=40", "controller.kv=12", "controller.internal_tension=-12",
+                               "controller.internal_moments=[0.1, 0, 0, 0, -0.1]", "gripper.force=20",
+                               "object.mass=0.6", "grasp.type=weld", "contact.friction=0.7",
+                               "sim.timestep=0.0005", "control.rate=500", "safety.torque_limit=150"});
   EXPECT_EQ(s.setpoint.trajectory.type, control::TrajectoryType::kCircleYZ);
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.amplitude, 0.1);
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.period, 4.0);
@@ -71,16 +72,17 @@ TEST(Scenario, TheIssuesPathsCanAllBeSet) {
   // Every documented field exists in the table.
   std::vector<std::string> paths;
   for (const io::ScenarioField& f : io::scenarioFields()) paths.push_back(f.path);
-  for (const char* p : {"trajectory.type", "trajectory.amplitude", "trajectory.period", "controller.kp",
-                        "controller.kv", "controller.internal_tension", "controller.internal_moments",
-                        "gripper.force", "object.mass", "grasp.type", "contact.friction", "sim.timestep",
-                        "control.rate", "safety.torque_limit"})
+  for (const char* p :
+       {"trajectory.type", "trajectory.amplitude", "trajectory.period", "controller.kp", "controller.kv",
+        "controller.internal_tension", "controller.internal_moments", "gripper.force", "object.mass",
+        "grasp.type", "contact.friction", "sim.timestep", "control.rate", "safety.torque_limit"})
     EXPECT_NE(std::find(paths.begin(), paths.end(), p), paths.end()) << p;
 }
 
 TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   const std::string unknown = errorOf([] { test::referenceScenario({"controller.kq=3"}); });
-  EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: scene,"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: scene,"), std::string::npos)
+      << unknown;
   EXPECT_NE(unknown.find("controller.kp"), std::string::npos);
   const std::string range = errorOf([] { test::referenceScenario({"controller.kp=-1"}); });
   EXPECT_EQ(range, "--set: controller.kp: expected a number from 0 to 1e+09 (1/s^2), got '-1'");
@@ -101,10 +103,13 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
 TEST(Scenario, BadFilesPointAtTheLine) {
   const std::string models = test::sourcePath("models");
   const std::string unknown = test::writeTempFile("unknown.yaml", "controller:\n  kp: 30\n  kd: 4\n");
-  EXPECT_NE(errorOf([&] { io::loadScenario(unknown, {}, models); }).find(":3: controller.kd: unknown setting"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] { io::loadScenario(unknown, {}, models); }).find(":3: controller.kd: unknown setting"),
+      std::string::npos);
   const std::string range = test::writeTempFile("range.yaml", "gripper:\n  force: -3\n");
-  EXPECT_NE(errorOf([&] { io::loadScenario(range, {}, models); }).find(":2: gripper.force: expected a number from 0"),
+  EXPECT_NE(errorOf([&] {
+              io::loadScenario(range, {}, models);
+            }).find(":2: gripper.force: expected a number from 0"),
             std::string::npos);
   const std::string broken = test::writeTempFile("broken.yaml", "controller: [kp: 30\n");
   EXPECT_NE(errorOf([&] { io::loadScenario(broken, {}, models); }).find("not valid YAML"), std::string::npos);
@@ -127,7 +132,8 @@ TEST(Scenario, TheReadmeDocumentsEverySetting) {
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_FALSE(readme.empty());
   for (const coopmanip::io::ScenarioField& f : coopmanip::io::scenarioFields())
-    EXPECT_NE(readme.find("`" + f.path + "`"), std::string::npos) << f.path << " is not in README's settings table";
+    EXPECT_NE(readme.find("`" + f.path + "`"), std::string::npos)
+        << f.path << " is not in README's settings table";
 }
 
 }  // namespace

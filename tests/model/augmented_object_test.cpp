@@ -25,7 +25,8 @@ TEST(AugmentedObject, ObjectAloneIsItsSpatialInertia) {
   const model::OperationalModel L = model::objectModel(object, state, Eigen::Vector3d(0, 0, -9.8));
   const Eigen::Matrix3d R = state.q_WO.toRotationMatrix();
   const Eigen::Matrix3d I_W = R * object.I_C * R.transpose();
-  const Eigen::Matrix3d top_left = L.Lambda.topLeftCorner(3, 3), bottom_right = L.Lambda.bottomRightCorner(3, 3),
+  const Eigen::Matrix3d top_left = L.Lambda.topLeftCorner(3, 3),
+                        bottom_right = L.Lambda.bottomRightCorner(3, 3),
                         top_right = L.Lambda.topRightCorner(3, 3);
   EXPECT_TRUE(top_left.isApprox(0.7 * Eigen::Matrix3d::Identity()));
   EXPECT_TRUE(bottom_right.isApprox(I_W));
@@ -35,7 +36,8 @@ TEST(AugmentedObject, ObjectAloneIsItsSpatialInertia) {
   EXPECT_NEAR(L.p[2], 0.7 * 9.8, 1e-12);  // holding it up takes +m g
 }
 
-// Applies F_plus for one sim step and returns the object's acceleration [a; alpha] (world) that MuJoCo computed.
+// Applies F_plus for one sim step and returns the object's acceleration [a; alpha] (world) that MuJoCo
+// computed.
 model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const model::Vector6& a_wanted,
                                model::Vector6& a_predicted) {
   const auto& C = m.controller;
@@ -58,8 +60,8 @@ model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const 
   a_predicted = plus.Lambda.ldlt().solve(F_plus - plus.mu - plus.p);
   cd.grasp.update(p_WG, in.object.p_WC, z_WG);
   grasp::GraspTypes<2>::Stacked f, mm;
-  cd.grasp.solve(F_plus, grasp::GraspTypes<2>::Tensions::Zero(), grasp::GraspTypes<2>::InternalMoments::Zero(), f,
-                 mm);
+  cd.grasp.solve(F_plus, grasp::GraspTypes<2>::Tensions::Zero(),
+                 grasp::GraspTypes<2>::InternalMoments::Zero(), f, mm);
   for (int i = 0; i < 2; ++i) {
     model::ArmJacobian J;
     model::jacobian(C.arms[i], cd.arms[i], C.arms[i].endEffectorBody(), p_WG.col(i), J);
@@ -70,7 +72,8 @@ model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const 
   EXPECT_TRUE(sim::step(m.world, d.world).empty());
   const mjData* D = d.world.mj.get();
   const mjtNum* qacc = D->qacc + m.world.object_dof;
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(D->xmat + 9 * m.world.object_body);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(D->xmat +
+                                                                            9 * m.world.object_body);
   model::Vector6 a;
   a << qacc[0], qacc[1], qacc[2], R_WO * Eigen::Vector3d(qacc[3], qacc[4], qacc[5]);
   return a;
@@ -86,7 +89,8 @@ TEST(AugmentedObject, PredictsTheWeldedObjectsAccelerationWithin2Percent) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int checked = 0;
   // At rest, then every 0.25 s while the controller carries the box along the sine (mu_plus matters). One
-  // probe at a time: back-to-back probes leave the soft welds stretched, and their spring-back is not the model.
+  // probe at a time: back-to-back probes leave the soft welds stretched, and their spring-back is not the
+  // model.
   for (double until = 0.0; until < 3.0; until += 0.25) {
     while (d.world.mj->time < until - 1e-9) sim::cycle(m, d);
     {

@@ -49,8 +49,9 @@ TEST(RobotModel, LoadsTheArmAndItsNames) {
 }
 
 TEST(RobotModel, BadFilesAndNamesAreClearErrors) {
-  EXPECT_THROW(model::RobotModel("/nonexistent/arm.xml", Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()),
-               model::ModelError);
+  EXPECT_THROW(
+      model::RobotModel("/nonexistent/arm.xml", Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()),
+      model::ModelError);
   model::ArmNames names;
   names.end_effector_body = "hand";
   try {
@@ -80,7 +81,8 @@ TEST(RobotModel, JacobianMatchesFiniteDifferencesOfLinkPoints) {
       ArmVector qp = q, qm = q;
       qp[j] += h;
       qm[j] -= h;
-      const Eigen::Vector3d v_fd = (pointAt(robot, data, qp, body, p_L) - pointAt(robot, data, qm, body, p_L)) / (2 * h);
+      const Eigen::Vector3d v_fd =
+          (pointAt(robot, data, qp, body, p_L) - pointAt(robot, data, qm, body, p_L)) / (2 * h);
       const Eigen::Matrix3d Rp = model::linkPose(robot, data, body).linear();
       pointAt(robot, data, qm, body, p_L);
       const Eigen::Matrix3d Rm = model::linkPose(robot, data, body).linear();
@@ -162,7 +164,8 @@ TEST(RobotModel, GravityTorquesHoldTheArmStillInAnyBasePose) {
     mj_forward(robot.mj(), d);
     for (int j = 0; j < robot.dof(); ++j) EXPECT_NEAR(d->qacc[j], 0.0, 1e-8) << "joint " << j;
     // The gravity vector really is rotated into the base frame.
-    const Eigen::Vector3d g_B(robot.mj()->opt.gravity[0], robot.mj()->opt.gravity[1], robot.mj()->opt.gravity[2]);
+    const Eigen::Vector3d g_B(robot.mj()->opt.gravity[0], robot.mj()->opt.gravity[1],
+                              robot.mj()->opt.gravity[2]);
     EXPECT_LT((X_WB.linear() * g_B - g_W).norm(), 1e-12);
   }
   mj_deleteData(d);

@@ -24,7 +24,7 @@ struct LoopRun {
 };
 
 LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
-        std::function<void(control::Measurement<sim::kArms>&)> hook = {}) {
+                std::function<void(control::Measurement<sim::kArms>&)> hook = {}) {
   const io::Scenario scenario = test::referenceScenario(overrides);
   const sim::LoopModel model(scenario.loop);
   sim::LoopData data(model);
@@ -77,9 +77,9 @@ TEST(ClosedLoop, WeldGraspCarriesTheBoxAsAsked) {
 
 TEST(ClosedLoop, OtherTrajectoriesAndSetpointsAreTracked) {
   for (const char* type : {"hold", "circle_xy", "circle_yz", "point_to_point"}) {
-    const LoopRun r = runLoop({std::string("trajectory.type=") + type, "trajectory.amplitude=0.08", "trajectory.period=4",
-                       "controller.internal_tension=-10"},
-                      5.0);
+    const LoopRun r = runLoop({std::string("trajectory.type=") + type, "trajectory.amplitude=0.08",
+                               "trajectory.period=4", "controller.internal_tension=-10"},
+                              5.0);
     EXPECT_TRUE(r.events.empty()) << type << ": " << r.events.front().message;
     EXPECT_LE(r.figures.tracking_rms_m, 2e-3) << type;
     EXPECT_NEAR(r.figures.tension_meas_mean_N, -10.0, 0.5) << type;

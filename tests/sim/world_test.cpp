@@ -1,5 +1,5 @@
-// The simulated world: scene expansion, grasp kinds, the sign and size of the measured grasp wrenches, the weld's
-// relative pose, and MuJoCo's silent reset surfacing as a warning.
+// The simulated world: scene expansion, grasp kinds, the sign and size of the measured grasp wrenches, the
+// weld's relative pose, and MuJoCo's silent reset surfacing as a warning.
 
 #include "coopmanip/sim/world.hpp"
 
@@ -70,7 +70,8 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
   const Eigen::Vector3d g_W(0, 0, -9.8);
   std::vector<model::RobotModel> arms;
   std::vector<model::RobotData> arm_data;
-  for (int i = 0; i < 2; ++i) arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
+  for (int i = 0; i < 2; ++i)
+    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
   for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
   std::vector<sim::GraspWrench> w(2);
   for (int k = 0; k < 300; ++k) {
@@ -116,7 +117,8 @@ TEST(World, WeldGraspKeepsThePlacedPoseAndMeasuresTheConstraintWrench) {
   const Eigen::Vector3d g_W(0, 0, -9.8);
   std::vector<model::RobotModel> arms;
   std::vector<model::RobotData> arm_data;
-  for (int i = 0; i < 2; ++i) arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
+  for (int i = 0; i < 2; ++i)
+    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
   for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
   for (int k = 0; k < 200; ++k) {
     for (int i = 0; i < 2; ++i) {

@@ -80,7 +80,8 @@ inline std::array<Eigen::VectorXd, 2> naiveCooperativeTorques(const control::Con
   for (int i = 0; i < 2; ++i) {
     Eigen::VectorXd F_i(6);
     F_i << fm.segment<3>(3 * i), fm.segment<3>(6 + 3 * i);
-    tau[i] = arm[i].J_G.transpose() * F_i + arm[i].J_C.transpose() * (arm[i].Lambda * F_star + arm[i].mu) + arm[i].g;
+    tau[i] = arm[i].J_G.transpose() * F_i + arm[i].J_C.transpose() * (arm[i].Lambda * F_star + arm[i].mu) +
+             arm[i].g;
     const int gripper = model.arms[i].gripperDof();
     if (gripper >= 0) tau[i][gripper] += model.gains.gripper_force;
   }

@@ -9,7 +9,9 @@
 
 namespace coopmanip::test {
 
-inline std::string sourcePath(const std::string& relative) { return std::string(COOPMANIP_SOURCE_DIR) + "/" + relative; }
+inline std::string sourcePath(const std::string& relative) {
+  return std::string(COOPMANIP_SOURCE_DIR) + "/" + relative;
+}
 
 inline io::Scenario referenceScenario(const std::vector<std::string>& overrides = {}) {
   return io::loadScenario(sourcePath("scenarios/two_puma_box.yaml"), overrides, sourcePath("models"));

@@ -3,13 +3,15 @@
 // The cooperative controller (theory.md, "Augmented object model"): N arms carry one object.
 //
 //   stabilising:  Gamma_i = J_i^T (p_L / N) - A_i k_d qdot_i + g_i           until every gripper is still
-//   cooperative:  F* = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)        (orientation error from quaternions)
+//   cooperative:  F* = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)        (orientation error from
+//   quaternions)
 //                 F_plus = Lambda_plus F* + mu_plus + p_L
 //                 [f; m] = G^-1 [F_plus; t_d; tau_d]                          (G rebuilt every cycle)
-//                 Gamma_i = J_Gi^T [f_i; m_i] + g_i                            (each arm's gravity in joint space)
+//                 Gamma_i = J_Gi^T [f_i; m_i] + g_i                            (each arm's gravity in joint
+//                 space)
 //   safe:         Gamma_i = g_i - A_i k_d qdot_i, clamped to the torque limit
-// plus the constant gripper force on every gripper joint. The controller sees only measured joint states and the
-// measured object state; it owns its own model of every arm.
+// plus the constant gripper force on every gripper joint. The controller sees only measured joint states and
+// the measured object state; it owns its own model of every arm.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -37,9 +39,10 @@ struct ControllerGains {
   double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
   double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
   int stabilise_cycles = 40;        // ...for more than this many consecutive cycles
-  double velocity_filter = 0.005;   // s, time constant of the low-pass filter on the measured object twist (0: off)
-  double safe_damping = 10.0;       // 1/s, k_d of the safe controller
-  double torque_limit = 200.0;      // N m (N for slides): the safe controller's clamp
+  double velocity_filter =
+      0.005;  // s, time constant of the low-pass filter on the measured object twist (0: off)
+  double safe_damping = 10.0;   // 1/s, k_d of the safe controller
+  double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
 
 /// What the user may change while running: the trajectory and the internal force setpoints.
@@ -47,8 +50,8 @@ template <int N>
 struct Setpoint {
   using InternalMoments = typename grasp::GraspTypes<N>::InternalMoments;
   TrajectoryConfig trajectory;
-  double internal_tension = -15.0;                              // N, every member (negative: compression)
-  InternalMoments internal_moments = InternalMoments::Zero();   // N m
+  double internal_tension = -15.0;                             // N, every member (negative: compression)
+  InternalMoments internal_moments = InternalMoments::Zero();  // N m
 };
 
 /// Measured joint state of one arm.
@@ -80,10 +83,10 @@ struct ControlOutput {
   Mode mode = Mode::kStabilising;
   std::array<model::ArmVector, N> torques;  // N m (N for slides), per arm
   DesiredState desired;
-  model::Vector6 F_plus = model::Vector6::Zero();            // Lambda_plus F* + mu_plus + p_L at the COM, world
-  typename Types::Stacked f_cmd, m_cmd;                      // commanded grasp wrenches, world
-  typename Types::Points p_WG;                               // grasp points from the arms' kinematics, world
-  typename Types::Points z_WG;                               // grasp frame z axes, world
+  model::Vector6 F_plus = model::Vector6::Zero();  // Lambda_plus F* + mu_plus + p_L at the COM, world
+  typename Types::Stacked f_cmd, m_cmd;            // commanded grasp wrenches, world
+  typename Types::Points p_WG;                     // grasp points from the arms' kinematics, world
+  typename Types::Points z_WG;                     // grasp frame z axes, world
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
@@ -94,10 +97,10 @@ class ControllerData {
   explicit ControllerData(const ControllerModel<N>& model);
 
   std::vector<model::RobotData> arms;
-  std::array<model::ArmShare, N> shares;           // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
+  std::array<model::ArmShare, N> shares;  // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
   std::array<Eigen::LLT<model::Matrix6>, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
-  std::array<model::Vector6, N> arm_bias;          // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
-  std::array<model::Vector6, N> F_arm;             // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
+  std::array<model::Vector6, N> arm_bias;  // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
+  std::array<model::Vector6, N> F_arm;     // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
   grasp::GraspMatrix<N> grasp;
   Mode mode = Mode::kStabilising;
   int still_cycles = 0;               // consecutive cycles with every gripper still
@@ -105,17 +108,17 @@ class ControllerData {
   std::array<ArmState, N> last_good;  // last finite measurement, for the safe controller
   model::ArmJacobian J_G;             // scratch: a Jacobian (stabilising phase)
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
-  double last_t = -1.0;               // s, time of the last cooperative cycle
+  double last_t = -1.0;                                    // s, time of the last cooperative cycle
 };
 
-/// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and moves
-/// from stabilising to cooperative when the grasp is still. Allocates nothing.
+/// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and
+/// moves from stabilising to cooperative when the grasp is still. Allocates nothing.
 template <int N>
 void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
           const Setpoint<N>& setpoint, ControlOutput<N>& out);
 
-/// Latches the safe controller (the safety monitor calls this) and overwrites out.torques with safe torques for
-/// the measurement `in` (or the last finite one, where `in` is not finite).
+/// Latches the safe controller (the safety monitor calls this) and overwrites out.torques with safe torques
+/// for the measurement `in` (or the last finite one, where `in` is not finite).
 template <int N>
 void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
                ControlOutput<N>& out);

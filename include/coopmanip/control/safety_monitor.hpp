@@ -1,7 +1,7 @@
 #pragma once
 
-// The safety monitor: checked every cycle before torques are sent. On the first fault it latches; the caller then
-// switches the controller to its safe mode (latchSafe) and records the event.
+// The safety monitor: checked every cycle before torques are sent. On the first fault it latches; the caller
+// then switches the controller to its safe mode (latchSafe) and records the event.
 
 #include <array>
 #include <optional>
@@ -18,10 +18,10 @@ enum class SafetyKind { kTorqueLimit, kDropped, kNonFinite, kSimulatorWarning, k
 std::string_view safetyKindName(SafetyKind kind);
 
 struct SafetyConfig {
-  double torque_limit = 200.0;   // N m (N for slides): any commanded |Gamma| above trips
-  double drop_gripper_q = 0.025; // m: a gripper closed past this has lost the object (half its thickness)
-  double max_slip = 0.02;        // m: a grasp point that moved this far on the object (object axes, since the
-                                 // cooperative phase began) has lost the object
+  double torque_limit = 200.0;    // N m (N for slides): any commanded |Gamma| above trips
+  double drop_gripper_q = 0.025;  // m: a gripper closed past this has lost the object (half its thickness)
+  double max_slip = 0.02;  // m: a grasp point that moved this far on the object (object axes, since the
+                           // cooperative phase began) has lost the object
 };
 
 /// One latched fault.
@@ -36,8 +36,8 @@ class SafetyMonitor {
   explicit SafetyMonitor(SafetyConfig config = {}) : config_(config) {}
 
   /// Checks one cycle: the measurement, the torques about to be sent and whether the simulator (or a driver)
-  /// warned since the last cycle (`warning`: empty if not). Returns the fault that latched this cycle, if any;
-  /// once latched it returns nothing more. Allocates only when it trips.
+  /// warned since the last cycle (`warning`: empty if not). Returns the fault that latched this cycle, if
+  /// any; once latched it returns nothing more. Allocates only when it trips.
   template <int N>
   std::optional<SafetyEvent> check(const ControllerModel<N>& model, const Measurement<N>& in,
                                    const ControlOutput<N>& out, std::string_view warning);
@@ -54,7 +54,8 @@ class SafetyMonitor {
   std::array<Eigen::Vector3d, kMaxGrasps> p_OG_start_;  // grasp points in object axes when cooperation began
 };
 
-extern template std::optional<SafetyEvent> SafetyMonitor::check<2>(const ControllerModel<2>&, const Measurement<2>&,
+extern template std::optional<SafetyEvent> SafetyMonitor::check<2>(const ControllerModel<2>&,
+                                                                   const Measurement<2>&,
                                                                    const ControlOutput<2>&, std::string_view);
 
 }  // namespace coopmanip::control

@@ -23,10 +23,10 @@ bool parseTrajectoryType(std::string_view name, TrajectoryType& type);
 
 struct TrajectoryConfig {
   TrajectoryType type = TrajectoryType::kSine;
-  Eigen::Vector3d center{0.0, 0.0, 0.4};                   // m, world
-  double amplitude = 0.15;                                 // m (sine amplitude, circle radius)
-  double period = 3.0;                                     // s (sine and circle period, point-to-point duration)
-  Eigen::Vector3d target{0.0, 0.1, 0.45};                  // m, world (point_to_point)
+  Eigen::Vector3d center{0.0, 0.0, 0.4};   // m, world
+  double amplitude = 0.15;                 // m (sine amplitude, circle radius)
+  double period = 3.0;                     // s (sine and circle period, point-to-point duration)
+  Eigen::Vector3d target{0.0, 0.1, 0.45};  // m, world (point_to_point)
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // desired object axes in world, held
 };
 

@@ -18,10 +18,10 @@ struct ObjectInertia {
 
 /// Measured object state: COM position, orientation, COM velocity and angular velocity, all world.
 struct ObjectState {
-  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();                   // m
-  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();         // object axes in world
-  Eigen::Vector3d v_WC = Eigen::Vector3d::Zero();                   // m/s
-  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();                   // rad/s, world axes
+  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();            // m
+  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();  // object axes in world
+  Eigen::Vector3d v_WC = Eigen::Vector3d::Zero();            // m/s
+  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();            // rad/s, world axes
 };
 
 /// One operational-space model at the object COM: inertia (6 x 6), Coriolis/centrifugal (6) and gravity (6)
@@ -33,7 +33,8 @@ struct OperationalModel {
 };
 
 /// The object alone: Lambda_L = diag(m I, R I_C R^T), mu_L = [0; w x (I_W w)], p_L = [-m g; 0].
-OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state, const Eigen::Vector3d& g_W);
+OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state,
+                             const Eigen::Vector3d& g_W);
 
 /// What one arm contributes at the object COM, and the pieces the controller reuses.
 struct ArmShare {
@@ -42,10 +43,10 @@ struct ArmShare {
   ArmJacobian JAinv;       // J_WC A^-1 (6 x n)
 };
 
-/// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T g,
-/// with J the end-effector Jacobian at p_WC, b the Coriolis/centrifugal and g the gravity torques. `data` must
-/// be up to date (update()). Returns false, leaving `share` unusable, if the arm is singular there
-/// (J A^-1 J^T not positive definite).
+/// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T
+/// g, with J the end-effector Jacobian at p_WC, b the Coriolis/centrifugal and g the gravity torques. `data`
+/// must be up to date (update()). Returns false, leaving `share` unusable, if the arm is singular there (J
+/// A^-1 J^T not positive definite).
 bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share);
 
 /// Adds an arm's share to the augmented model.

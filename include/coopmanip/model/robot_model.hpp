@@ -1,7 +1,8 @@
 #pragma once
 
-// The controller's model of one arm: its own MuJoCo model (loaded from the arm's MJCF alone, base at the origin)
-// and the base pose in the world. Updated from measured q, qdot only; everything it returns is in world axes.
+// The controller's model of one arm: its own MuJoCo model (loaded from the arm's MJCF alone, base at the
+// origin) and the base pose in the world. Updated from measured q, qdot only; everything it returns is in
+// world axes.
 
 #include <mujoco/mujoco.h>
 
@@ -15,12 +16,13 @@
 
 namespace coopmanip::model {
 
-/// Most joints an arm may have (the arm's own joints plus its gripper). Matrices of arm size use this as their
-/// fixed maximum, so nothing in the control step allocates.
+/// Most joints an arm may have (the arm's own joints plus its gripper). Matrices of arm size use this as
+/// their fixed maximum, so nothing in the control step allocates.
 inline constexpr int kMaxArmDof = 12;
 
 using ArmVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxArmDof, 1>;
-using ArmMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxArmDof, kMaxArmDof>;
+using ArmMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxArmDof, kMaxArmDof>;
 /// A 6 x n Jacobian [linear; angular], row-major like MuJoCo's (each row n contiguous numbers).
 using ArmJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor, 6, kMaxArmDof>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -64,7 +66,9 @@ class RobotModel {
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
   const Eigen::Matrix3d& R_EG() const { return R_EG_; }    // grasp frame axes in the end-effector frame
-  bool jointPassiveOnly() const { return joint_passive_only_; }  // passive forces are joint damping and springs
+  bool jointPassiveOnly() const {
+    return joint_passive_only_;
+  }  // passive forces are joint damping and springs
 
  private:
   MjModelPtr model_;
@@ -91,7 +95,8 @@ struct RobotData {
 };
 
 /// Brings data up to the measured state: kinematics, mass matrix and its factor, bias, passive and gravity
-/// torques, the bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint solver).
+/// torques, the bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint
+/// solver).
 void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd);
 
 /// Pose of a link in world.
@@ -100,12 +105,14 @@ Eigen::Isometry3d linkPose(const RobotModel& model, const RobotData& data, int b
 /// Pose of the grasp frame (end-effector grasp site) in world.
 Eigen::Isometry3d graspPose(const RobotModel& model, const RobotData& data);
 
-/// World-frame basic Jacobian [v; w] (6 x n) of link `body` at the world point p_W (which moves with the link).
+/// World-frame basic Jacobian [v; w] (6 x n) of link `body` at the world point p_W (which moves with the
+/// link).
 void jacobian(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W,
               ArmJacobian& J_W);
 
 /// Jdot qdot of the same point: its acceleration [a; alpha] (world) when qddot = 0, gravity left out.
-Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W);
+Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body,
+                         const Eigen::Vector3d& p_W);
 
 /// X = Y A^-1: each of the 6 rows of Y (a Jacobian) solved with MuJoCo's factor of the mass matrix A.
 void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X);

@@ -20,12 +20,12 @@ inline constexpr int kArms = 2;
 
 struct LoopConfig {
   WorldConfig world;
-  std::string arm_file;                      // the controller's arm model (MJCF), the same for every arm
-  std::vector<model::ArmVector> q0;          // initial joint positions per arm (rad, m)
-  model::ObjectInertia object;               // the controller's object model (mass overridden by the world's)
+  std::string arm_file;              // the controller's arm model (MJCF), the same for every arm
+  std::vector<model::ArmVector> q0;  // initial joint positions per arm (rad, m)
+  model::ObjectInertia object;       // the controller's object model (mass overridden by the world's)
   control::ControllerGains gains;
   control::SafetyConfig safety;
-  double control_rate = 1000.0;              // Hz; must divide the sim rate (1 / timestep)
+  double control_rate = 1000.0;  // Hz; must divide the sim rate (1 / timestep)
 };
 
 /// Const part: the world and the controller's models.
@@ -36,7 +36,7 @@ struct LoopModel {
   control::ControllerModel<kArms> controller;
   control::SafetyConfig safety;
   std::vector<model::ArmVector> q0;
-  int steps_per_cycle = 1;  // sim steps per control cycle
+  int steps_per_cycle = 1;        // sim steps per control cycle
   double control_period = 0.001;  // s
 };
 
@@ -47,11 +47,11 @@ struct Sample {
   control::Mode mode = control::Mode::kStabilising;
   model::ObjectState object;
   control::DesiredState desired;
-  std::array<GraspWrench, kArms> grasp;            // measured, world, about each grasp point
-  double tension_cmd = 0.0, tension_meas = 0.0;    // N
+  std::array<GraspWrench, kArms> grasp;              // measured, world, about each grasp point
+  double tension_cmd = 0.0, tension_meas = 0.0;      // N
   Types::InternalMoments moments_cmd, moments_meas;  // N m
-  std::array<model::ArmVector, kArms> torques;     // sent this cycle
-  std::array<control::ArmState, kArms> arms;       // measured
+  std::array<model::ArmVector, kArms> torques;       // sent this cycle
+  std::array<control::ArmState, kArms> arms;         // measured
 };
 
 /// Per-run part.
@@ -69,7 +69,8 @@ struct LoopData {
   std::string_view pending_warning;   // a simulator warning not yet handed to the safety monitor
   std::vector<control::SafetyEvent> events;
   Sample sample;
-  /// Called on every measurement before the controller sees it (fault injection, sensor models). May be empty.
+  /// Called on every measurement before the controller sees it (fault injection, sensor models). May be
+  /// empty.
   std::function<void(control::Measurement<kArms>&)> measurement_hook;
 };
 

@@ -1,8 +1,8 @@
 #pragma once
 
 // The simulated world: a MuJoCo scene with N arms mounted on named bodies and one free object. It is the
-// "real robots" of the toolkit: it takes joint torques and reports what sensors would (joint states, object pose
-// and twist), plus what only a simulation knows exactly (the wrench each gripper applies to the object).
+// "real robots" of the toolkit: it takes joint torques and reports what sensors would (joint states, object
+// pose and twist), plus what only a simulation knows exactly (the wrench each gripper applies to the object).
 
 #include <mujoco/mujoco.h>
 
@@ -49,22 +49,22 @@ struct WorldConfig {
 };
 
 /// Reads an MJCF scene and expands `<include file="ARM.xml"/>` placed directly inside a body: the included
-/// file's worldbody content goes in its place with every name prefixed by "<body name>_". MuJoCo 2.2's own include
-/// cannot name-space, so the same arm file could not be included twice otherwise. Included files must not use
-/// default classes or refer to names. Throws SimError.
+/// file's worldbody content goes in its place with every name prefixed by "<body name>_". MuJoCo 2.2's own
+/// include cannot name-space, so the same arm file could not be included twice otherwise. Included files must
+/// not use default classes or refer to names. Throws SimError.
 std::string expandScene(const std::string& scene_file);
 
 /// Indices of one arm in the world model.
 struct ArmIndex {
-  std::string prefix;        // "robot1"
+  std::string prefix;  // "robot1"
   int mount_body = -1;
   int ee_body = -1;
   int grasp_site = -1;
-  std::vector<int> qpos;     // world qpos address of each arm joint, in arm order
-  std::vector<int> dof;      // world dof address of each arm joint
-  int gripper = -1;          // index into qpos/dof of the gripper joint, -1 if none
+  std::vector<int> qpos;  // world qpos address of each arm joint, in arm order
+  std::vector<int> dof;   // world dof address of each arm joint
+  int gripper = -1;       // index into qpos/dof of the gripper joint, -1 if none
   std::vector<int> pad_geoms;
-  int weld = -1;             // equality constraint id (weld grasp)
+  int weld = -1;  // equality constraint id (weld grasp)
 };
 
 /// Const part of the world (after the overrides of the config).
@@ -108,7 +108,8 @@ void objectState(const WorldModel& model, const WorldData& data, model::ObjectSt
 /// Pose of arm i's mount frame in world: the calibration the controller gets.
 Eigen::Isometry3d basePose(const WorldModel& model, const WorldData& data, int arm);
 
-/// What gripper i applies to the object, from the contact (friction) or weld constraint forces of the last step.
+/// What gripper i applies to the object, from the contact (friction) or weld constraint forces of the last
+/// step.
 struct GraspWrench {
   Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();  // grasp point, world (m)
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero();   // force on the object, world (N)
