@@ -83,6 +83,7 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
+    LambdaInv[i].compute(model::Matrix6::Identity());  // an Eigen decomposition is not copyable before compute()
   }
 }
 

@@ -52,6 +52,10 @@ GraspMatrix<N>::GraspMatrix(const GraspLayout<N>& layout) : n_(static_cast<int>(
   z_W_.setZero(3, n_);
   y_W_.setZero(3, n_);
   e_W_.resize(3, memberCount());
+  // Eigen decompositions leave their status unset until compute(): copying one before that reads it
+  // uninitialised (UBSan). Not every layout computes both, so start both from the identity.
+  WfWfT_.compute(Matrix6::Identity());
+  EtE_.compute(MemberMatrix::Identity(memberCount(), memberCount()));
   updateGeometry(layout.p_W, layout.p_WO.value_or(centroid<N>(layout.p_W)), layout.z_W ? &*layout.z_W : nullptr);
 }
 

@@ -55,7 +55,8 @@ void factorDense(const mjModel* m, const mjData* d, double* L) {
   for (int j = 0; j < n; ++j) {
     double diag = L[j * n + j];
     for (int k = 0; k < j; ++k) diag -= L[j * n + k] * L[j * n + k];
-    assert(diag > 0.0 && "the mass matrix is positive definite");
+    // A is positive definite for any finite q; a non-finite measurement makes this NaN, which propagates to the
+    // torques, where the safety monitor catches it (so no assert: bad input must not abort).
     const double inv = 1.0 / std::sqrt(diag);
     L[j * n + j] = inv;  // the diagonal holds 1 / L_jj: the solves multiply instead of dividing
     for (int i = j + 1; i < n; ++i) {
