@@ -166,7 +166,14 @@ int runScenario(const RunOptions& options) {
   log.reset();  // flush and close
   const std::string json =
       summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
-  std::ofstream(out / "summary.json") << json;
+  {
+    std::ofstream file(out / "summary.json");
+    file << json;
+    if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
+      std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+      return 2;
+    }
+  }
 
   const io::RunSummary::Figures f = summary.figures();
   std::printf(
