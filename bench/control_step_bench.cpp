@@ -49,11 +49,22 @@ struct Scene {
   }
   ~Scene() { mj_deleteData(snapshot); }
   void restore() { mj_copyData(data->world.mj.get(), model->world.mj.get(), snapshot); }
+  // Counts cycles; after kRestoreEvery, goes back to the snapshot, untimed. Returns this cycle's index.
+  int next(benchmark::State& state) {
+    if (cycle_ == kRestoreEvery) {
+      state.PauseTiming();
+      restore();
+      cycle_ = 0;
+      state.ResumeTiming();
+    }
+    return cycle_++;
+  }
 
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
   std::unique_ptr<sim::LoopData> data;
   mjData* snapshot = nullptr;
+  int cycle_ = 0;
   std::vector<std::array<model::ArmVector, 2>> torques;  // per cycle, per arm
 };
 
@@ -93,15 +104,8 @@ void BM_ClosedLoopCycle(benchmark::State& state) {
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_log.csv").string();
   io::CsvLog log(path);
   io::RunSummary summary;
-  int k = 0;
   for (auto _ : state) {
-    if (k == kRestoreEvery) {
-      state.PauseTiming();
-      s.restore();
-      k = 0;
-      state.ResumeTiming();
-    }
-    ++k;
+    s.next(state);
     sim::cycle(*s.model, *s.data);
     log.append(s.data->sample);
     summary.add(s.data->sample);
@@ -115,20 +119,13 @@ void BM_BareStep(benchmark::State& state) {
   Scene s(state.range(0) == 1);
   const mjModel* m = s.model->world.mj.get();
   mjData* d = s.data->world.mj.get();
-  int k = 0;
   for (auto _ : state) {
-    if (k == kRestoreEvery) {
-      state.PauseTiming();
-      s.restore();
-      k = 0;
-      state.ResumeTiming();
-    }
+    const int k = s.next(state);
     for (int i = 0; i < 2; ++i) {
       const sim::ArmIndex& arm = s.model->world.arms[i];
       for (std::size_t j = 0; j < arm.dof.size(); ++j) d->qfrc_applied[arm.dof[j]] = s.torques[k][i][j];
     }
     for (int n = 0; n < s.model->steps_per_cycle; ++n) mj_step(m, d);
-    ++k;
   }
 }
 

@@ -61,20 +61,17 @@ TEST(World, BadScenesAreClearErrors) {
   }
 }
 
-TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
-  // Hold both arms with their gravity torques (from a MuJoCo-independent source: the controller's arm model)
-  // and the gripper force; after settling, the grasps carry the object's weight and nothing else.
-  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
-  sim::WorldData data(world);
-  sim::reset(world, data, initialQ());
-  const Eigen::Vector3d g_W(0, 0, -9.8);
+// Holds both arms still with their gravity torques (from a MuJoCo-independent source: the controller's arm
+// models) and joint damping, plus `gripper_force` on the grippers, for `steps` sim steps. False if MuJoCo
+// warned.
+bool holdStill(const sim::WorldModel& world, sim::WorldData& data, double gripper_force, int steps) {
   std::vector<model::RobotModel> arms;
   std::vector<model::RobotData> arm_data;
   for (int i = 0; i < 2; ++i)
-    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
+    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i),
+                      Eigen::Vector3d(0, 0, -9.8));
   for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
-  std::vector<sim::GraspWrench> w(2);
-  for (int k = 0; k < 300; ++k) {
+  for (int k = 0; k < steps; ++k) {
     for (int i = 0; i < 2; ++i) {
       control::ArmState s;
       sim::armState(world, data, i, s);
@@ -82,11 +79,21 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
       model::ArmVector tau;
       model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
       tau = arm_data[i].g - 20.0 * tau;
-      tau[6] += 15.0;
+      tau[arms[i].gripperDof()] += gripper_force;
       sim::setTorques(world, data, i, tau);
     }
-    ASSERT_TRUE(sim::step(world, data).empty());
+    if (!sim::step(world, data).empty()) return false;
   }
+  return true;
+}
+
+TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
+  // Held still and squeezed with the gripper force: after settling the grasps carry the weight, nothing else.
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  sim::WorldData data(world);
+  sim::reset(world, data, initialQ());
+  ASSERT_TRUE(holdStill(world, data, 15.0, 300));
+  std::vector<sim::GraspWrench> w(2);
   sim::graspWrenches(world, data, w);
   const double m = world.mj->body_mass[world.object_body];
   const Eigen::Vector3d total = w[0].f_W + w[1].f_W;
@@ -114,23 +121,7 @@ TEST(World, WeldGraspKeepsThePlacedPoseAndMeasuresTheConstraintWrench) {
       EXPECT_LT(std::abs(d->efc_pos[r]), 1e-9);
     }
   // Arms held by gravity torques, no squeeze: the welds carry the weight.
-  const Eigen::Vector3d g_W(0, 0, -9.8);
-  std::vector<model::RobotModel> arms;
-  std::vector<model::RobotData> arm_data;
-  for (int i = 0; i < 2; ++i)
-    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i), g_W);
-  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
-  for (int k = 0; k < 200; ++k) {
-    for (int i = 0; i < 2; ++i) {
-      control::ArmState s;
-      sim::armState(world, data, i, s);
-      model::update(arms[i], arm_data[i], s.q, s.qd);
-      model::ArmVector tau;
-      model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
-      sim::setTorques(world, data, i, model::ArmVector(arm_data[i].g - 20.0 * tau));
-    }
-    ASSERT_TRUE(sim::step(world, data).empty());
-  }
+  ASSERT_TRUE(holdStill(world, data, 0.0, 200));
   std::vector<sim::GraspWrench> w(2);
   sim::graspWrenches(world, data, w);
   const double m = world.mj->body_mass[world.object_body];
