@@ -57,6 +57,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
     src/io/input_error.cpp
+    src/io/plots.cpp
     src/io/run_log.cpp
     src/io/run_summary.cpp
     src/io/scenario.cpp)
@@ -66,15 +67,27 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
+# Offscreen rendering and video (EGL, ffmpeg): a front end like the others, never linked into the core.
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+  add_library(coopmanip_video STATIC
+    src/video/offscreen_renderer.cpp
+    src/video/video_recorder.cpp)
+  target_include_directories(coopmanip_video PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(coopmanip_video PUBLIC mujoco::mujoco OpenGL::EGL OpenGL::OpenGL Threads::Threads)
+  target_compile_options(coopmanip_video PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+endif()
+
 if(COOPMANIP_BUILD_APPS)
   find_package(CLI11 2.1 REQUIRED)
   add_executable(coopmanip_app
     apps/coopmanip/main.cpp
     apps/coopmanip/data_dir.cpp
     apps/coopmanip/grasp_command.cpp
+    apps/coopmanip/plot_command.cpp
     apps/coopmanip/run_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
-  target_link_libraries(coopmanip_app PRIVATE coopmanip_io CLI11::CLI11)
+  target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video CLI11::CLI11)
   target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}"
     COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(coopmanip_app PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

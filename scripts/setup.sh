@@ -15,6 +15,10 @@ packages=(
   nlohmann-json3-dev             # JSON output
   libgtest-dev libgmock-dev      # tests
   libbenchmark-dev               # benchmarks
+  libegl-dev libopengl-dev       # offscreen rendering for --record (EGL, OpenGL)
+  libegl-mesa0 libgl1-mesa-dri   # Mesa's EGL and software renderer: works with no display and no GPU
+  ffmpeg                         # --record encodes H.264 through the ffmpeg program; tests probe with ffprobe
+  gnuplot-nox                    # --plots and coopmanip plot
 )
 
 missing=()

@@ -54,7 +54,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests
 
 if(TARGET coopmanip_app)
   coopmanip_add_test_binary(coopmanip_app_tests
-    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp support/run_command.cpp
+    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/video_plot_test.cpp support/run_command.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(coopmanip_app_tests coopmanip_app)
   target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")

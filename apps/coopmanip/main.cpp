@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "grasp_command.hpp"
+#include "plot_command.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   coopmanip::app::addGraspCommand(app, exit_code);
   coopmanip::app::addRunCommand(app, exit_code);
+  coopmanip::app::addPlotCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -19,9 +19,12 @@
 #include "coopmanip/sim/closed_loop.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
+#include "io/plots.hpp"
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
+#include "plot_command.hpp"
+#include "video/video_recorder.hpp"
 
 namespace coopmanip::app {
 
@@ -40,6 +43,12 @@ struct RunOptions {
   double slowdown = 1.0;
   std::string out;
   std::vector<std::string> settings;
+  std::string record;  // .mp4, empty: no video
+  std::string camera = "front";
+  std::string video_size = "1280x720";
+  double fps = 30.0;
+  bool plots = false;
+  std::string plot_size = "1280x720";
 };
 
 std::string timestamp() {
@@ -101,6 +110,34 @@ int runScenario(const RunOptions& options) {
   }
   io::RunSummary summary;
 
+  // Video and plots are extras: if they cannot be made the run still runs and writes its results (exit 4).
+  bool extras_failed = false;
+  int plot_width = 0, plot_height = 0;
+  if (options.plots && !parseSize(options.plot_size, plot_width, plot_height)) {
+    std::cerr << "coopmanip run: --plot-size: expected WIDTHxHEIGHT such as 1280x720, got '"
+              << options.plot_size << "'\n";
+    return 2;
+  }
+  std::unique_ptr<video::VideoRecorder> recorder;
+  if (!options.record.empty()) {
+    video::VideoOptions video;
+    video.path = options.record;
+    video.camera = options.camera;
+    video.fps = options.fps;
+    if (!parseSize(options.video_size, video.width, video.height)) {
+      std::cerr << "coopmanip run: --video-size: expected WIDTHxHEIGHT such as 1280x720, got '"
+                << options.video_size << "'\n";
+      return 2;
+    }
+    try {
+      recorder = std::make_unique<video::VideoRecorder>(model->world.mj.get(), video);
+    } catch (const video::RenderError& e) {
+      std::cerr << "coopmanip run: --record: " << e.what() << "; running without video\n";
+      extras_failed = true;
+    }
+  }
+  char overlay[160];
+
   const long cycles = std::max(1L, std::lround(scenario.duration / model->control_period));
   const bool tty = isatty(STDERR_FILENO);
   std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
@@ -122,6 +159,11 @@ int runScenario(const RunOptions& options) {
     const sim::Sample& s = data_.sample;
     log->append(s);
     summary.add(s);
+    if (recorder && recorder->due(s.t)) {
+      std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
+                    std::string(control::modeName(s.mode)).c_str(), s.tension_meas);
+      recorder->offer(data_.world.mj.get(), overlay);
+    }
     if (event) {
       summary.addEvent(*event);
       if (tty && options.headless) std::fputc('\n', stderr);
@@ -170,8 +212,29 @@ int runScenario(const RunOptions& options) {
     std::ofstream file(out / "summary.json");
     file << json;
     if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
-      std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+      std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n"
+                << json;
       return 2;
+    }
+  }
+
+  if (recorder) {
+    const std::string error = recorder->finish();
+    if (error.empty()) {
+      std::printf("video: %s (%ld frames, %.0f fps)\n", options.record.c_str(), recorder->frames(),
+                  options.fps);
+    } else {
+      std::cerr << "coopmanip run: --record: " << error << "\n";
+      extras_failed = true;
+    }
+  }
+  if (options.plots) {
+    try {
+      const auto files = io::writePlots(out.string(), scenario.name, plot_width, plot_height);
+      std::printf("plots: %zu images in %s\n", files.size(), out.string().c_str());
+    } catch (const io::PlotError& e) {
+      std::cerr << "coopmanip run: --plots: " << e.what() << "\n";
+      extras_failed = true;
     }
   }
 
@@ -184,7 +247,8 @@ int runScenario(const RunOptions& options) {
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
   std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
-  return summary.events().empty() ? 0 : 3;
+  if (!summary.events().empty()) return 3;
+  return extras_failed ? 4 : 0;
 }
 
 }  // namespace
@@ -203,6 +267,16 @@ void addRunCommand(CLI::App& app, int& exit_code) {
                   "Without --headless: run this many times slower than real time")
       ->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
+  cmd->add_option("--record", options->record,
+                  "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");
+  cmd->add_option("--camera", options->camera,
+                  "Camera of the scene for --record: front, top or any camera name");
+  cmd->add_option("--video-size", options->video_size, "Video size WIDTHxHEIGHT; default 1280x720");
+  cmd->add_option("--fps", options->fps, "Video frames per second of sim time; default 30")
+      ->check(CLI::Range(1.0, 240.0));
+  cmd->add_flag("--plots", options->plots,
+                "Write PNG plots of the run into the output folder (needs gnuplot)");
+  cmd->add_option("--plot-size", options->plot_size, "Plot size WIDTHxHEIGHT; default 1280x720");
   cmd->add_option("--set", options->settings,
                   "Override a scenario value by its dotted path (key=value); repeatable")
       ->allow_extra_args(false);
