@@ -42,14 +42,14 @@ VideoRecorder::VideoRecorder(const mjModel* model, const VideoOptions& options)
 
 VideoRecorder::~VideoRecorder() { finish(); }
 
-void VideoRecorder::offer(const mjData* data, const std::string& overlay) {
+void VideoRecorder::offer(const mjData* data, std::string_view overlay) {
   std::unique_lock lock(mutex_);
   cv_.wait(lock, [this] { return count_ < slots_.size() || done_; });
   ++next_frame_;
   if (done_) return;  // the renderer stopped (an error): the run goes on without video
   Slot& slot = slots_[(head_ + count_) % slots_.size()];
   std::copy(data->qpos, data->qpos + nq_, slot.qpos.begin());
-  slot.overlay = overlay;
+  slot.overlay.assign(overlay);  // reuses the slot's buffer
   ++count_;
   lock.unlock();
   cv_.notify_all();
@@ -71,11 +71,15 @@ void VideoRecorder::renderLoop(const mjModel* model) {
   std::FILE* ffmpeg = nullptr;
   try {
     renderer = std::make_unique<OffscreenRenderer>(model, options_.width, options_.height, options_.camera);
-    const std::string command = "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
+    // ffmpeg in its own session (setsid), so a Ctrl-C at the terminal stops coopmanip, which then closes the
+    // video properly, instead of killing the encoder mid-file.
+    const std::string encoder = "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
                                 std::to_string(options_.width) + "x" + std::to_string(options_.height) +
                                 " -r " + std::to_string(options_.fps) +
                                 " -i - -an -c:v libx264 -preset veryfast " + "-pix_fmt yuv420p " +
                                 shellQuote(options_.path);
+    const std::string command = "if command -v setsid >/dev/null 2>&1; then exec setsid " + encoder +
+                                "; else exec " + encoder + "; fi";
     ffmpeg = popen(command.c_str(), "w");
     if (!ffmpeg) throw RenderError("cannot start ffmpeg");
   } catch (const RenderError& e) {

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -38,7 +39,7 @@ class VideoRecorder {
   bool due(double t) const { return t + 1e-9 >= next_frame_ * period_; }
 
   /// Hands over the positions of `data` (the world's) for the next frame, with an overlay line.
-  void offer(const mjData* data, const std::string& overlay);
+  void offer(const mjData* data, std::string_view overlay);
 
   /// Renders what is queued, closes the video and returns an error message, empty if all went well.
   std::string finish();
