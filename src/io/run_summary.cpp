@@ -38,7 +38,8 @@ void RunSummary::add(const sim::Sample& s) {
 RunSummary::Figures RunSummary::figures() const {
   Figures f;
   f.control_steps = steps_;
-  f.duration_s = steps_ > 0 ? last_t_ + dt_ : 0.0;
+  // Sim time is a sum of timesteps: round off its last bits (1 ns) so 10 s reads as 10, not 9.999999999999897.
+  f.duration_s = steps_ > 0 ? std::round((last_t_ + dt_) * 1e9) / 1e9 : 0.0;
   f.cooperative_start_s = coop_start_;
   f.window_steps = n_;
   f.tension_cmd_N = tension_cmd_;
