@@ -83,7 +83,8 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
-    LambdaInv[i].compute(model::Matrix6::Identity());  // an Eigen decomposition is not copyable before compute()
+    LambdaInv[i].compute(
+        model::Matrix6::Identity());  // an Eigen decomposition is not copyable before compute()
   }
 }
 
@@ -92,22 +93,24 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
           const Setpoint<N>& setpoint, ControlOutput<N>& out) {
   const bool in_finite = finite(in);
   out.mode = data.mode;
-  for (int i = 0; i < N; ++i) {
-    if (finite(in.arms[i])) data.last_good[i] = in.arms[i];
-    model::update(model.arms[i], data.arms[i], in.arms[i].q, in.arms[i].qd);
-  }
   out.model_ok = true;
-  const model::ObjectState& obj = in.object;
-  for (int i = 0; i < N; ++i) {
-    const Eigen::Isometry3d X_WG = model::graspPose(model.arms[i], data.arms[i]);
-    out.p_WG.col(i) = X_WG.translation();
-    out.z_WG.col(i) = X_WG.linear().col(2);
-  }
-
-  if (data.mode == Mode::kSafe) {
+  for (int i = 0; i < N; ++i)
+    if (finite(in.arms[i])) data.last_good[i] = in.arms[i];
+  auto graspPoints = [&] {
+    for (int i = 0; i < N; ++i) {
+      const Eigen::Isometry3d X_WG = model::graspPose(model.arms[i], data.arms[i]);
+      out.p_WG.col(i) = X_WG.translation();
+      out.z_WG.col(i) = X_WG.linear().col(2);
+    }
+  };
+  if (data.mode == Mode::kSafe) {  // latchSafe updates the arm models itself (from the last finite state)
     latchSafe(model, data, in, out);
+    graspPoints();
     return;
   }
+  for (int i = 0; i < N; ++i) model::update(model.arms[i], data.arms[i], in.arms[i].q, in.arms[i].qd);
+  graspPoints();
+  const model::ObjectState& obj = in.object;
 
   const model::OperationalModel object = model::objectModel(model.object, obj, model.g_W);
   if (data.mode == Mode::kStabilising) {
