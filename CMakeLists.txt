@@ -57,6 +57,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
     src/io/input_error.cpp
+    src/io/live_setting.cpp
     src/io/plots.cpp
     src/io/run_log.cpp
     src/io/run_summary.cpp
@@ -78,6 +79,20 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   target_compile_options(coopmanip_video PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
+# The live page's server (Boost.Beast, headers only) and the page itself (web/, files from npm): a front end.
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+  find_package(Boost 1.81 REQUIRED)
+  add_library(coopmanip_web STATIC
+    src/web/live_channel.cpp
+    src/web/scene_description.cpp
+    src/web/web_server.cpp)
+  target_include_directories(coopmanip_web PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(coopmanip_web PUBLIC coopmanip_io Boost::headers Threads::Threads)
+  target_compile_definitions(coopmanip_web PUBLIC BOOST_ASIO_NO_DEPRECATED)
+  target_compile_options(coopmanip_web PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  add_subdirectory(web ${PROJECT_BINARY_DIR}/web-cmake)
+endif()
+
 if(COOPMANIP_BUILD_APPS)
   find_package(CLI11 2.1 REQUIRED)
   add_executable(coopmanip_app
@@ -87,12 +102,14 @@ if(COOPMANIP_BUILD_APPS)
     apps/coopmanip/plot_command.cpp
     apps/coopmanip/run_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
-  target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video CLI11::CLI11)
+  target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web CLI11::CLI11)
+  add_dependencies(coopmanip_app coopmanip_page)
   target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}"
-    COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")
   target_compile_options(coopmanip_app PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   install(TARGETS coopmanip_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/coopmanip)
+  install(DIRECTORY ${PROJECT_BINARY_DIR}/web DESTINATION ${CMAKE_INSTALL_DATADIR}/coopmanip)
 endif()
 
 if(COOPMANIP_BUILD_EXAMPLES)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets coopmanip up on Debian 12: installs the Debian packages a fresh machine lacks (apt-get; nothing when all
-# are there), then configures and builds into build/ (or $BUILD_DIR). Safe to run again. Nothing else is
-# downloaded: the build uses only what these packages provide.
+# are there) and the live page's npm packages (npm ci, pinned by web/package-lock.json), then configures and
+# builds into build/ (or $BUILD_DIR). Safe to run again. The build itself downloads nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,18 +19,31 @@ packages=(
   libegl-mesa0 libgl1-mesa-dri   # Mesa's EGL and software renderer: works with no display and no GPU
   ffmpeg                         # --record encodes H.264 through the ffmpeg program; tests probe with ffprobe
   gnuplot-nox                    # --plots and coopmanip plot
+  libboost1.81-dev               # Boost.Beast (HTTP, WebSocket) and lockfree queues for the live page's server
+  chromium                       # the live page's browser tests (driven by playwright-core)
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)  # the page's three.js and uPlot come from npm
 if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   sudo=()
   [[ $(id -u) -eq 0 ]] || sudo=(sudo)
   "${sudo[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# The page's JavaScript packages, exactly as web/package-lock.json pins them (again only when the lock changed).
+if ! cmp -s web/package-lock.json web/node_modules/.coopmanip-lock 2>/dev/null; then
+  echo "setup: npm ci in web/"
+  (cd web && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
+    echo "setup: npm ci failed in web/ (it needs the npm registry once; afterwards nothing is downloaded)" >&2
+    exit 1
+  }
+  cp web/package-lock.json web/node_modules/.coopmanip-lock
 fi
 
 build_dir=${BUILD_DIR:-build}

@@ -52,6 +52,12 @@ coopmanip_add_test_binary(coopmanip_sim_tests
     support/run_command.cpp
   LIBS coopmanip_io)
 
+coopmanip_add_test_binary(coopmanip_web_tests
+  SOURCES web/web_server_test.cpp
+  LIBS coopmanip_web)
+target_compile_definitions(coopmanip_web_tests PRIVATE COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")
+add_dependencies(coopmanip_web_tests coopmanip_page)
+
 if(TARGET coopmanip_app)
   coopmanip_add_test_binary(coopmanip_app_tests
     SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/video_plot_test.cpp support/run_command.cpp

@@ -19,12 +19,16 @@
 #include "coopmanip/sim/closed_loop.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
+#include "io/live_setting.hpp"
 #include "io/plots.hpp"
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
 #include "plot_command.hpp"
 #include "video/video_recorder.hpp"
+#include "web/live_channel.hpp"
+#include "web/scene_description.hpp"
+#include "web/web_server.hpp"
 
 namespace coopmanip::app {
 
@@ -49,6 +53,10 @@ struct RunOptions {
   double fps = 30.0;
   bool plots = false;
   std::string plot_size = "1280x720";
+  bool serve = true;  // false: --no-web
+  std::string host = "127.0.0.1";
+  int port = 8000;
+  bool web_asked = false;  // --host or --port given
 };
 
 std::string timestamp() {
@@ -66,6 +74,47 @@ void progress(double fraction, double t, bool tty) {
   std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
                width - filled, "", static_cast<int>(fraction * 100.0), t);
   std::fflush(stderr);
+}
+
+// One stretch of the run between resets: its log and summary (log.csv, summary.json; an earlier segment's
+// are renamed log.N.csv, summary.N.json when the page resets the run).
+struct Segment {
+  std::unique_ptr<io::CsvLog> log;
+  io::RunSummary summary{1.0};
+  Clock::time_point start;
+  long cycles = 0;
+  bool finished = false;
+};
+
+// Closes the log and writes the summary. False (after saying so and printing the summary) if it cannot.
+bool finishSegment(Segment& seg, const fs::path& out, const io::Scenario& scenario, const sim::LoopModel& model) {
+  if (seg.finished) return true;
+  seg.finished = true;
+  seg.log.reset();  // flush and close
+  const double wall = std::chrono::duration<double>(Clock::now() - seg.start).count();
+  const std::string json =
+      seg.summary.json(wall, scenario.name, std::string(sim::graspTypeName(model.world.grasp)));
+  std::ofstream file(out / "summary.json");
+  file << json;
+  if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
+    std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+    return false;
+  }
+  return true;
+}
+
+void printFigures(const Segment& seg, const fs::path& out) {
+  const io::RunSummary::Figures f = seg.summary.figures();
+  const double wall = std::chrono::duration<double>(Clock::now() - seg.start).count();
+  std::printf(
+      "tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
+      "friction use %.2f max\n",
+      1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
+      f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
+  std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
+              wall > 0 ? f.duration_s / wall : 0.0);
+  std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
+  std::fflush(stdout);
 }
 
 int runScenario(const RunOptions& options) {
@@ -98,18 +147,6 @@ int runScenario(const RunOptions& options) {
     return 2;
   }
 
-  sim::LoopData data_(*model);
-  data_.setpoint = scenario.setpoint;
-  sim::reset(*model, data_);
-  std::unique_ptr<io::CsvLog> log;
-  try {
-    log = std::make_unique<io::CsvLog>((out / "log.csv").string());
-  } catch (const io::InputError& e) {
-    std::cerr << "coopmanip run: --out: " << e.what() << "\n";
-    return 2;
-  }
-  io::RunSummary summary;
-
   // Video and plots are extras: if they cannot be made the run still runs and writes its results (exit 4).
   bool extras_failed = false;
   int plot_width = 0, plot_height = 0;
@@ -118,9 +155,8 @@ int runScenario(const RunOptions& options) {
               << options.plot_size << "'\n";
     return 2;
   }
-  std::unique_ptr<video::VideoRecorder> recorder;
+  video::VideoOptions video;
   if (!options.record.empty()) {
-    video::VideoOptions video;
     video.path = options.record;
     video.camera = options.camera;
     video.fps = options.fps;
@@ -129,6 +165,47 @@ int runScenario(const RunOptions& options) {
                 << options.video_size << "'\n";
       return 2;
     }
+  }
+
+  // The live page: served unless headless (or --no-web); --host/--port serve a headless run too.
+  const bool live = options.serve && (!options.headless || options.web_asked);
+  std::unique_ptr<web::LiveChannel> channel;
+  std::unique_ptr<web::WebServer> server;
+  if (live) {
+    channel = std::make_unique<web::LiveChannel>();
+    channel->slowdown = options.slowdown;
+    try {
+      web::ServerOptions so;
+      so.host = options.host;
+      so.port = options.port;
+      so.root = webDir();
+      server = std::make_unique<web::WebServer>(so, *channel, scenario,
+                                                web::sceneDescription(model->world.mj.get()));
+    } catch (const web::ServerError& e) {
+      std::cerr << "coopmanip run: " << e.what()
+                << (options.port != 0 ? " (--port 0 picks a free port; --no-web runs without the page)" : "")
+                << "\n";
+      return 2;
+    }
+    if (!server->loopback())
+      std::cerr << "coopmanip run: warning: --host " << options.host
+                << " is not a loopback address: anyone who can reach this machine can watch and command the run\n";
+  }
+
+  sim::LoopData data_(*model);
+  data_.setpoint = scenario.setpoint;
+  sim::reset(*model, data_);
+  Segment seg;
+  try {
+    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+  } catch (const io::InputError& e) {
+    std::cerr << "coopmanip run: --out: " << e.what() << "\n";
+    return 2;
+  }
+  if (channel) channel->setLogPath((out / "log.csv").string());
+
+  std::unique_ptr<video::VideoRecorder> recorder;
+  if (!options.record.empty()) {
     try {
       recorder = std::make_unique<video::VideoRecorder>(model->world.mj.get(), video);
     } catch (const video::RenderError& e) {
@@ -143,33 +220,121 @@ int runScenario(const RunOptions& options) {
   std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
               std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
               options.headless ? ", headless" : "");
+  if (server) std::printf("Serving on http://%s:%d\n", options.host.c_str(), server->port());
   std::fflush(stdout);
 
   g_stop = false;
   auto previous_int = std::signal(SIGINT, onSignal);
   auto previous_term = std::signal(SIGTERM, onSignal);
 
+  // Pacing (without --headless): sim time t is due at base_wall + (t - base_sim) * slowdown. Rebased whenever
+  // the slowdown changes or the run resumes.
+  double slowdown = options.slowdown;
+  Clock::time_point base_wall = Clock::now();
+  double base_sim = 0.0;
+  seg.start = base_wall;
+  auto next_status = base_wall + std::chrono::seconds(1);
+  Clock::time_point rt_wall = base_wall;
+  double rt_sim = 0.0;
+  const long publish_every = std::max(1L, std::lround(0.01 / model->control_period));  // 100 Hz of sim time
+  auto frame = std::make_unique<web::LiveFrame>();
+  std::uint32_t segment = 0;
+  double video_offset = 0.0;  // sim time of earlier segments, so the video's clock keeps going after a reset
+  bool paused = false;
   control::Mode mode = control::Mode::kStabilising;
-  const auto start = Clock::now();
-  auto next_status = start + std::chrono::seconds(1);
   int last_percent = -1;
-  long k = 0;
-  for (; k < cycles && !g_stop; ++k) {
+  bool write_failed = false;
+  const auto rebase = [&] {
+    base_wall = Clock::now();
+    base_sim = data_.world.mj->time;
+  };
+
+  while (!g_stop) {
+    // Commands from the page: checked by the server already, applied here between two cycles.
+    web::LiveCommand command;
+    while (channel && channel->poll(command)) {
+      switch (command.kind) {
+        case web::LiveCommand::Kind::kSet:
+          try {
+            io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
+            std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
+          } catch (const io::InputError& e) {  // cannot happen: the server checked it; never let it stop the run
+            std::fprintf(stderr, "coopmanip run: %s\n", e.what());
+          }
+          break;
+        case web::LiveCommand::Kind::kSlowdown:
+          slowdown = command.number;
+          channel->slowdown = slowdown;
+          rebase();
+          break;
+        case web::LiveCommand::Kind::kPause:
+          paused = true;
+          break;
+        case web::LiveCommand::Kind::kResume:
+          if (paused) rebase();
+          paused = false;
+          break;
+        case web::LiveCommand::Kind::kReset: {
+          if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
+          ++segment;
+          const std::string n = std::to_string(segment);
+          fs::rename(out / "log.csv", out / ("log." + n + ".csv"), ec);
+          fs::rename(out / "summary.json", out / ("summary." + n + ".json"), ec);
+          std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n",
+                      data_.world.mj->time, n.c_str(), n.c_str());
+          video_offset += data_.world.mj->time;
+          data_.setpoint = scenario.setpoint;
+          sim::reset(*model, data_);
+          seg.log.reset();
+          seg.summary = io::RunSummary();
+          seg.cycles = 0;
+          seg.finished = false;
+          seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+          seg.start = Clock::now();
+          mode = control::Mode::kStabilising;
+          channel->setSafety("");
+          channel->finished = false;
+          channel->segment = segment;
+          rebase();
+          rt_wall = base_wall;
+          rt_sim = 0.0;
+          break;
+        }
+      }
+    }
+    if (channel) channel->paused = paused;
+    if (paused || seg.finished) {
+      if (!live) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
+
     const control::SafetyEvent* event = sim::cycle(*model, data_);
     const sim::Sample& s = data_.sample;
-    log->append(s);
-    summary.add(s);
-    if (recorder && recorder->due(s.t)) {
+    seg.log->append(s);
+    seg.summary.add(s);
+    ++seg.cycles;
+    if (recorder && recorder->due(video_offset + s.t)) {
       std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
                     std::string(control::modeName(s.mode)).c_str(), s.tension_meas);
       recorder->offer(data_.world.mj.get(), overlay);
     }
+    if (channel) {
+      channel->sim_time.store(s.t, std::memory_order_relaxed);
+      channel->mode.store(static_cast<int>(s.mode), std::memory_order_relaxed);
+      if (seg.cycles % publish_every == 0) {
+        web::fillFrame(*model, data_, segment, *frame);
+        channel->publish(*frame);
+      }
+    }
     if (event) {
-      summary.addEvent(*event);
+      seg.summary.addEvent(*event);
       if (tty && options.headless) std::fputc('\n', stderr);
       std::printf("t = %.3f s: safety: %s: %s; latched the safe controller\n", event->t,
                   std::string(control::safetyKindName(event->kind)).c_str(), event->message.c_str());
       std::fflush(stdout);
+      if (channel)
+        channel->setSafety(std::string(control::safetyKindName(event->kind)) + ": " + event->message);
     }
     if (s.mode != mode) {
       mode = s.mode;
@@ -178,45 +343,51 @@ int runScenario(const RunOptions& options) {
       std::fflush(stdout);
     }
     if (options.headless) {
-      const int percent = static_cast<int>(100 * (k + 1) / cycles);
+      const int percent = static_cast<int>(100 * seg.cycles / cycles);
       if (percent != last_percent) {
         last_percent = percent;
-        progress(static_cast<double>(k + 1) / cycles, s.t, tty);
+        progress(static_cast<double>(seg.cycles) / cycles, s.t, tty);
       }
     } else {
-      const double t_next = (k + 1) * model->control_period * options.slowdown;
-      std::this_thread::sleep_until(
-          start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_next)));
-      if (Clock::now() >= next_status) {
-        next_status += std::chrono::seconds(1);
-        const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+      const double t_next = data_.world.mj->time;
+      std::this_thread::sleep_until(base_wall + std::chrono::duration_cast<Clock::duration>(
+                                                    std::chrono::duration<double>((t_next - base_sim) * slowdown)));
+    }
+    if (const auto now = Clock::now(); now >= next_status) {
+      next_status = now + std::chrono::seconds(1);
+      const double rt = (data_.world.mj->time - rt_sim) / std::chrono::duration<double>(now - rt_wall).count();
+      rt_wall = now;
+      rt_sim = data_.world.mj->time;
+      if (channel) channel->realtime_factor = rt;
+      if (!options.headless) {
         std::printf(
             "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N  %.2fx real "
             "time\n",
             s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
-            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas, s.t / wall);
+            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas, rt);
+        std::fflush(stdout);
+      }
+    }
+    if (seg.cycles >= cycles) {
+      if (tty && options.headless) std::fputc('\n', stderr);
+      if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
+      if (live) {
+        channel->finished = true;
+        printFigures(seg, out);
+        std::printf("finished; the page stays up (Reset runs again), Ctrl-C quits\n");
         std::fflush(stdout);
       }
     }
   }
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   std::signal(SIGINT, previous_int);
   std::signal(SIGTERM, previous_term);
-  if (tty && options.headless) std::fputc('\n', stderr);
-  if (g_stop) std::printf("stopped at t = %.3f s; writing what was computed\n", k * model->control_period);
-
-  log.reset();  // flush and close
-  const std::string json =
-      summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
-  {
-    std::ofstream file(out / "summary.json");
-    file << json;
-    if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
-      std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n"
-                << json;
-      return 2;
-    }
-  }
+  if (tty && options.headless && !seg.finished) std::fputc('\n', stderr);
+  const bool interrupted = !seg.finished;
+  if (interrupted)
+    std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
+  if (server) server->stop();  // the pages see the run end
+  if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
+  if (write_failed) return 2;
 
   if (recorder) {
     const std::string error = recorder->finish();
@@ -237,17 +408,8 @@ int runScenario(const RunOptions& options) {
       extras_failed = true;
     }
   }
-
-  const io::RunSummary::Figures f = summary.figures();
-  std::printf(
-      "tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
-      "friction use %.2f max\n",
-      1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
-      f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
-  std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
-              wall > 0 ? f.duration_s / wall : 0.0);
-  std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
-  if (!summary.events().empty()) return 3;
+  if (!live || interrupted) printFigures(seg, out);
+  if (!seg.summary.events().empty()) return 3;
   return extras_failed ? 4 : 0;
 }
 
@@ -266,6 +428,13 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--slowdown", options->slowdown,
                   "Without --headless: run this many times slower than real time")
       ->check(CLI::Range(0.01, 1000.0));
+  auto* host = cmd->add_option("--host", options->host,
+                               "Without --headless: address the live page is served on; default 127.0.0.1 "
+                               "(anything else is reachable from other machines: a warning says so)");
+  auto* port = cmd->add_option("--port", options->port, "Port of the live page; default 8000, 0: a free one")
+                   ->check(CLI::Range(0, 65535));
+  cmd->add_flag("--no-web", [options](std::int64_t) { options->serve = false; },
+                "Without --headless: run in real time without serving the page");
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
   cmd->add_option("--record", options->record,
                   "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");
@@ -284,7 +453,10 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   for (const io::ScenarioField& f : io::scenarioFields())
     settings.append("  ").append(f.path).append(": ").append(f.expected).append("\n");
   cmd->footer(settings);
-  cmd->callback([options, &exit_code] { exit_code = runScenario(*options); });
+  cmd->callback([options, host, port, &exit_code] {
+    options->web_asked = host->count() > 0 || port->count() > 0;
+    exit_code = runScenario(*options);
+  });
 }
 
 }  // namespace coopmanip::app

@@ -142,6 +142,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   // Cooperative: object motion through the augmented object, internal forces through the grasp matrix.
   if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
+  out.desired = data.blend.apply(out.desired, in.t);
   const DesiredState& d = out.desired;
   // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i
   // A_i^-1 J_i^T, factored; Lambda_i itself is never formed, only applied to vectors.
@@ -233,7 +234,20 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
   }
 }
 
+template <int N>
+void changeTrajectory(ControllerData<N>& data, Setpoint<N>& setpoint, const TrajectoryConfig& next, double t,
+                      double blend_time) {
+  const bool running = data.mode == Mode::kCooperative && !std::isnan(data.cooperative_start);
+  if (running && blend_time > 0.0) {
+    data.blend.duration = blend_time;
+    data.blend.leave(setpoint.trajectory, data.cooperative_start, t);
+    if (next.type != setpoint.trajectory.type) data.cooperative_start = t;
+  }
+  setpoint.trajectory = next;
+}
+
 template class ControllerData<2>;
+template void changeTrajectory<2>(ControllerData<2>&, Setpoint<2>&, const TrajectoryConfig&, double, double);
 template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                       const Setpoint<2>&, ControlOutput<2>&);
 template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,

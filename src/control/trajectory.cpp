@@ -80,4 +80,58 @@ DesiredState sample(const TrajectoryConfig& c, double t) {
   return d;
 }
 
+DesiredState blend(const DesiredState& from, const DesiredState& to, double elapsed, double T) {
+  if (!(T > 0.0) || elapsed >= T) return to;
+  if (elapsed <= 0.0) return from;
+  // Minimum-jerk weight and its time derivatives.
+  const double u = elapsed / T;
+  const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+  const double sd = 30.0 * u * u * (1.0 - u) * (1.0 - u) / T;
+  const double sdd = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T);
+  DesiredState d;
+  const Eigen::Vector3d dp = to.p - from.p, dv = to.v - from.v;
+  d.p = from.p + s * dp;
+  d.v = from.v + s * dv + sd * dp;
+  d.a = from.a + s * (to.a - from.a) + 2.0 * sd * dv + sdd * dp;
+  d.q_WO = from.q_WO.slerp(s, to.q_WO);
+  // Angular rate of the slerp itself: sd times the rotation vector between the two orientations (world).
+  const Eigen::AngleAxisd rel(to.q_WO * from.q_WO.conjugate());
+  const Eigen::Vector3d phi = rel.angle() * rel.axis();
+  d.w = from.w + s * (to.w - from.w) + sd * phi;
+  d.alpha = from.alpha + s * (to.alpha - from.alpha) + 2.0 * sd * (to.w - from.w) + sdd * phi;
+  return d;
+}
+
+void TrajectoryBlend::leave(const TrajectoryConfig& current, double clock, double t) {
+  if (count == kMaxStages) {  // the oldest stage jumps to the next one's state: only after 8 changes in `duration`
+    std::move(stages.begin() + 1, stages.end(), stages.begin());
+    --count;
+  }
+  stages[count++] = {current, clock, since};
+  since = t;
+}
+
+DesiredState TrajectoryBlend::apply(const DesiredState& current, double t) {
+  if (count == 0) return current;
+  if (t - since >= duration) {
+    count = 0;
+    return current;
+  }
+  // A stage fully blended in makes every older one irrelevant.
+  int first = 0;
+  for (int i = count - 1; i > 0; --i)
+    if (t - stages[i].since >= duration) {
+      first = i;
+      break;
+    }
+  if (first > 0) {
+    std::move(stages.begin() + first, stages.begin() + count, stages.begin());
+    count -= first;
+  }
+  DesiredState d = sample(stages[0].config, t - stages[0].clock);
+  for (int i = 1; i < count; ++i)
+    d = blend(d, sample(stages[i].config, t - stages[i].clock), t - stages[i].since, duration);
+  return blend(d, current, t - since, duration);
+}
+
 }  // namespace coopmanip::control

@@ -50,7 +50,7 @@ class RunSummary {
   double tension_cmd_ = 0.0, t_mean_ = 0.0, t_m2_ = 0.0;
   double moment_max_ = 0.0, friction_max_ = 0.0, slip_max_ = 0.0;
   bool slip_ref_set_ = false;
-  std::array<Eigen::Vector3d, sim::kArms> slip_ref_;  // grasp points in object axes at the window start
+  std::array<Eigen::Vector3d, sim::kArms> slip_ref_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // grasp points in object axes at the window start
   std::vector<control::SafetyEvent> events_;
 };
 

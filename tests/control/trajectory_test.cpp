@@ -87,3 +87,68 @@ TEST(Trajectory, UnknownNamesAreRejected) {
 }
 
 }  // namespace
+
+// Trajectory changes while running: continuous position, velocity and acceleration through the change and
+// at the end of the blend, derivatives consistent with each other, and chained changes.
+namespace blend_tests {
+
+DesiredState evalAt(TrajectoryBlend& blend, const TrajectoryConfig& current, double clock, double t) {
+  TrajectoryBlend copy = blend;  // apply() drops finished stages: evaluate on a copy so any t can be asked
+  return copy.apply(sample(current, t - clock), t);
+}
+
+TEST(TrajectoryBlend, ChangesAreSmoothAndConsistent) {
+  TrajectoryConfig a;  // the homework's sine
+  TrajectoryConfig b = a;
+  b.amplitude = 0.05;
+  b.period = 1.5;
+  TrajectoryConfig c = a;
+  c.type = TrajectoryType::kCircleYZ;
+  c.amplitude = 0.08;
+
+  TrajectoryBlend blend;
+  blend.duration = 1.0;
+  // a until 2.3 s, then b (same type: same clock), then c at 2.8 s (new clock) while b still blends in.
+  blend.leave(a, 0.0, 2.3);
+  blend.leave(b, 0.0, 2.8);
+  const TrajectoryConfig& current = c;
+  const double clock = 2.8;
+
+  const auto at = [&](double t) {
+    if (t < 2.3) return sample(a, t);
+    if (t < 2.8) {
+      TrajectoryBlend first;
+      first.duration = 1.0;
+      first.leave(a, 0.0, 2.3);
+      return evalAt(first, b, 0.0, t);
+    }
+    return evalAt(blend, current, clock, t);
+  };
+  const double h = 1e-6;
+  for (double t : {2.3, 2.8, 3.3, 3.8}) {  // the changes and the blends' ends: no jumps
+    const DesiredState before = at(t - 1e-9), after = at(t + 1e-9);
+    EXPECT_LT((before.p - after.p).norm(), 1e-7) << t;
+    EXPECT_LT((before.v - after.v).norm(), 1e-6) << t;
+    EXPECT_LT((before.a - after.a).norm(), 1e-4) << t;
+  }
+  for (double t = 2.35; t < 3.8; t += 0.05) {  // inside the blends: v and a are the derivatives
+    const DesiredState lo = at(t - h), mid = at(t), hi = at(t + h);
+    EXPECT_LT(((hi.p - lo.p) / (2 * h) - mid.v).norm(), 1e-5) << t;
+    EXPECT_LT(((hi.v - lo.v) / (2 * h) - mid.a).norm(), 1e-3) << t;
+  }
+  const DesiredState end = at(4.0), target = sample(c, 4.0 - clock);
+  EXPECT_LT((end.p - target.p).norm(), 1e-12);
+  TrajectoryBlend finished = blend;
+  finished.apply(sample(c, 1.2), 4.0);
+  EXPECT_EQ(finished.count, 0) << "finished stages are dropped";
+}
+
+TEST(TrajectoryBlend, NoChangeIsTheTrajectoryItself) {
+  TrajectoryBlend blend;
+  const TrajectoryConfig a;
+  const DesiredState d = blend.apply(sample(a, 0.7), 0.7);
+  EXPECT_EQ(d.p, sample(a, 0.7).p);
+  EXPECT_EQ(blend.count, 0);
+}
+
+}  // namespace blend_tests

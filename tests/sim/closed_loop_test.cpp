@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "io/live_setting.hpp"
 #include "io/run_summary.hpp"
 #include "support/reference_scene.hpp"
 
@@ -84,6 +85,43 @@ TEST(ClosedLoop, OtherTrajectoriesAndSetpointsAreTracked) {
     EXPECT_LE(r.figures.tracking_rms_m, 2e-3) << type;
     EXPECT_NEAR(r.figures.tension_meas_mean_N, -10.0, 0.5) << type;
   }
+}
+
+// What the live page does: change the trajectory and the tension while the box is carried. The blend keeps
+// the desired state continuous, so the arms follow without a trip and the tension moves to the new value.
+TEST(ClosedLoop, LiveChangesBlendInWithoutATrip) {
+  io::Scenario scenario = test::referenceScenario();
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  sim::reset(model, data);
+  double max_error = 0.0, max_jump = 0.0;
+  Eigen::Vector3d last_desired = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> tension;
+  for (long k = 0; k < 7000; ++k) {
+    const double t = data.world.mj->time;
+    if (k == 1500) io::applyLiveSetting(scenario, data, "controller.internal_tension=-10", t);
+    if (k == 2300) {
+      io::applyLiveSetting(scenario, data, "trajectory.amplitude=0.08", t);
+      io::applyLiveSetting(scenario, data, "trajectory.period=2", t);
+    }
+    if (k == 3000) io::applyLiveSetting(scenario, data, "trajectory.type=circle_yz", t);
+    const control::SafetyEvent* event = sim::cycle(model, data);
+    ASSERT_EQ(event, nullptr) << "a safety event at t = " << t << ": " << event->message;
+    const sim::Sample& s = data.sample;
+    if (s.mode != control::Mode::kCooperative) continue;
+    if (last_desired.allFinite()) max_jump = std::max(max_jump, (s.desired.p - last_desired).norm());
+    last_desired = s.desired.p;
+    if (t > 1.5) max_error = std::max(max_error, (s.desired.p - s.object.p_WC).norm());
+    if (t > 3.5) tension.push_back(s.tension_meas);
+  }
+  EXPECT_LT(max_jump, 1e-3) << "the desired position jumped (m per cycle)";
+  EXPECT_LT(max_error, 5e-3);
+  ASSERT_FALSE(tension.empty());
+  double mean = 0.0;
+  for (double v : tension) mean += v / tension.size();
+  EXPECT_NEAR(mean, -10.0, 0.5);
+  EXPECT_EQ(data.setpoint.trajectory.type, control::TrajectoryType::kCircleYZ);
 }
 
 TEST(ClosedLoop, ATorqueTripLatchesWithinOneCycleAndTheRunStaysFinite) {

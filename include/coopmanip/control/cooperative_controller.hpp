@@ -109,6 +109,7 @@ class ControllerData {
   model::ArmJacobian J_G;             // scratch: a Jacobian (stabilising phase)
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
+  TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
 };
 
 /// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and
@@ -123,9 +124,19 @@ template <int N>
 void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
                ControlOutput<N>& out);
 
+/// Changes the trajectory while running, without a jump: for `blend_time` seconds from `t` the desired state
+/// goes smoothly from the old trajectory to `next`. A new trajectory type starts its own clock at t; the same
+/// type with new parameters keeps the clock (an amplitude change keeps the phase). Before the cooperative phase
+/// the change is simply made.
+template <int N>
+void changeTrajectory(ControllerData<N>& data, Setpoint<N>& setpoint, const TrajectoryConfig& next, double t,
+                      double blend_time = 1.0);
+
 extern template class ControllerData<2>;
 extern template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                              const Setpoint<2>&, ControlOutput<2>&);
+extern template void changeTrajectory<2>(ControllerData<2>&, Setpoint<2>&, const TrajectoryConfig&, double,
+                                         double);
 extern template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                                   ControlOutput<2>&);
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <string_view>
 
 namespace coopmanip::control {
@@ -39,5 +40,30 @@ struct DesiredState {
 
 /// The desired state t seconds after the trajectory started (t < 0 is treated as 0).
 DesiredState sample(const TrajectoryConfig& config, double t);
+
+/// Changes of trajectory while running, made smooth: over `duration` seconds from a change the desired state
+/// moves from the old trajectory's to the new one's with a minimum-jerk weight, so position, velocity and
+/// acceleration stay continuous (the orientation is slerped). Changes made while one is still blending chain:
+/// up to kMaxStages trajectories are blended in turn.
+struct TrajectoryBlend {
+  static constexpr int kMaxStages = 8;
+  struct Stage {
+    TrajectoryConfig config;
+    double clock = 0.0;  // s, when its clock started
+    double since = 0.0;  // s, when it became the target
+  };
+  std::array<Stage, kMaxStages> stages;  // the trajectories being left, oldest first
+  int count = 0;
+  double since = 0.0;     // s, when the current trajectory became the target
+  double duration = 1.0;  // s
+
+  /// Records that `current` (clock started at `clock`) is left at time t.
+  void leave(const TrajectoryConfig& current, double clock, double t);
+  /// The desired state at t given the current trajectory's own desired state; drops finished stages.
+  DesiredState apply(const DesiredState& current, double t);
+};
+
+/// Blends `from` into `to` with weight s(u), u = elapsed / duration: from when u <= 0, to when u >= 1.
+DesiredState blend(const DesiredState& from, const DesiredState& to, double elapsed, double duration);
 
 }  // namespace coopmanip::control

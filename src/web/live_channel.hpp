@@ -1,0 +1,83 @@
+#pragma once
+
+// What passes between the simulation loop and the web server's thread, in both directions, without the loop
+// ever waiting: frames go out through a bounded lock-free queue (full: the frame is dropped and counted),
+// commands come in through another one that the loop polls once per cycle. Strings that change rarely (the
+// safety message, the log's path) sit behind a mutex the loop takes only when they change.
+
+#include <array>
+#include <atomic>
+#include <boost/lockfree/spsc_queue.hpp>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "coopmanip/sim/closed_loop.hpp"
+
+namespace coopmanip::web {
+
+/// The plotted values of one sample, in this order (the page reads the names from the hello message).
+inline constexpr int kSampleColumns = 36;
+const std::array<const char*, kSampleColumns>& sampleColumns();
+
+inline constexpr int kMaxBodies = 64;
+
+/// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.
+struct LiveFrame {
+  std::array<double, kSampleColumns> sample{};
+  int bodies = 0;
+  std::array<double, 7 * kMaxBodies> poses{};  // per body: position (m, world), quaternion w x y z
+  // Per grasp: point (3, m), frame axes as a row-major rotation (9), measured force (3, N) and moment (3, N
+  // m) on the object, world.
+  std::array<double, 18 * sim::kArms> grasps{};
+  std::uint32_t segment = 0;  // counts resets: frames of an older segment are stale
+};
+
+/// Fills a frame from the loop's state after a cycle. Allocates nothing.
+void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint32_t segment, LiveFrame& out);
+
+/// A command from a page, already validated by the server.
+struct LiveCommand {
+  enum class Kind : std::uint8_t { kSet, kPause, kResume, kReset, kSlowdown };
+  Kind kind = Kind::kSet;
+  double number = 0.0;                 // kSlowdown
+  std::array<char, 512> assignment{};  // kSet: "path=value", NUL-terminated
+};
+
+class LiveChannel {
+ public:
+  static constexpr std::size_t kFrameQueue = 512;  // ~5 s of frames at 100 Hz of sim time
+  static constexpr std::size_t kCommandQueue = 64;
+
+  // --- Loop side (one thread). -----------------------------------------------------------------------------
+  /// Hands a frame to the server; never blocks. False (and counted) when the server is that far behind.
+  bool publish(const LiveFrame& frame);
+  /// Takes the next command, if any; never blocks.
+  bool poll(LiveCommand& command) { return commands_.pop(command); }
+  void setSafety(const std::string& message);
+  void setLogPath(const std::string& path);
+
+  // --- Server side (one thread). ---------------------------------------------------------------------------
+  bool take(LiveFrame& frame) { return frames_.pop(frame); }
+  /// False when the loop's command queue is full (the page is told to retry).
+  bool send(const LiveCommand& command) { return commands_.push(command); }
+  std::string safety() const;
+  std::string logPath() const;
+
+  // --- Either side. ----------------------------------------------------------------------------------------
+  std::atomic<double> sim_time{0.0};         // s
+  std::atomic<double> realtime_factor{0.0};  // over the last second of wall time
+  std::atomic<int> mode{0};                  // control::Mode
+  std::atomic<double> slowdown{1.0};
+  std::atomic<bool> paused{false}, finished{false};
+  std::atomic<std::uint32_t> segment{0};
+  std::atomic<std::uint64_t> frames_dropped{0};  // by the loop: the queue was full
+
+ private:
+  boost::lockfree::spsc_queue<LiveFrame, boost::lockfree::capacity<kFrameQueue>> frames_;
+  boost::lockfree::spsc_queue<LiveCommand, boost::lockfree::capacity<kCommandQueue>> commands_;
+  mutable std::mutex mutex_;
+  std::string safety_, log_path_;
+};
+
+}  // namespace coopmanip::web

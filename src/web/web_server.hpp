@@ -1,0 +1,66 @@
+#pragma once
+
+// The live page's server: HTTP for the page's files and the run's CSV, a WebSocket at /ws for frames, status
+// and commands. Boost.Beast on one thread of its own; the simulation loop only meets it through a
+// LiveChannel. Every page gets the scene and the recent history when it connects, then frames at `frame_rate`
+// (wall time). A page that cannot keep up loses frames (counted per page), never the loop.
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "io/scenario.hpp"
+#include "web/live_channel.hpp"
+
+namespace coopmanip::web {
+
+class ServerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 8000;                  // 0: any free port (see WebServer::port())
+  std::string root;                 // the built web folder: the only files served
+  double frame_rate = 60.0;         // Hz of wall time
+  std::size_t max_command = 4096;   // bytes: longer messages are answered with an error
+  std::size_t max_message = 65536;  // bytes: longer ones close the connection (WebSocket code 1009)
+  std::size_t max_queued = 8;       // frames waiting per page before new ones are dropped
+  double history = 120.0;           // s of sim time of samples kept for pages that connect later
+};
+
+class WebServer {
+ public:
+  /// Listens and starts the server's thread. `scenario` is the run's (the server keeps a copy to check
+  /// commands against and to show the current settings); `scene` is sceneDescription() of the world.
+  /// Throws ServerError when it cannot listen (naming the host, port and why).
+  WebServer(const ServerOptions& options, LiveChannel& channel, const io::Scenario& scenario,
+            nlohmann::json scene);
+  ~WebServer();  // stop()
+  WebServer(const WebServer&) = delete;
+  WebServer& operator=(const WebServer&) = delete;
+
+  /// The port listened on (the free one picked for port 0).
+  int port() const;
+  /// True when the address is a loopback one.
+  bool loopback() const;
+  /// Sends the last frames, closes every page (going away) and joins the thread. Idempotent.
+  void stop();
+
+  std::size_t clients() const;
+  std::uint64_t framesDropped() const;  // by slow pages, all pages together
+  std::uint64_t commandsRejected() const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// The content type for a file name, by its extension ("application/octet-stream" when unknown).
+const char* mimeType(const std::string& path);
+
+}  // namespace coopmanip::web

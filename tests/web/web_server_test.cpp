@@ -1,0 +1,385 @@
+// The live page's server against real clients (Beast HTTP and WebSocket over loopback) and the real scene.
+
+#include "web/web_server.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "io/scenario.hpp"
+#include "support/reference_scene.hpp"
+#include "web/live_channel.hpp"
+#include "web/scene_description.hpp"
+
+namespace coopmanip::web {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace fs = std::filesystem;
+using tcp = asio::ip::tcp;
+using nlohmann::json;
+
+struct Response {
+  unsigned status = 0;
+  std::string type, body;
+};
+
+Response get(int port, const std::string& target, http::verb verb = http::verb::get) {
+  asio::io_context io;
+  beast::tcp_stream stream(io);
+  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  http::request<http::string_body> req{verb, target, 11};
+  req.set(http::field::host, "127.0.0.1");
+  http::write(stream, req);
+  beast::flat_buffer buffer;
+  http::response_parser<http::string_body> parser;
+  parser.skip(verb == http::verb::head);  // a HEAD response has a length but no body
+  http::read(stream, buffer, parser);
+  const auto& res = parser.get();
+  return {res.result_int(), std::string(res[http::field::content_type]), res.body()};
+}
+
+// A WebSocket client that reads messages synchronously with a deadline.
+class Client {
+ public:
+  explicit Client(int port, int receive_buffer = 0) : ws_(io_) {
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    socket.open(tcp::v4());
+    if (receive_buffer > 0) socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
+    beast::get_lowest_layer(ws_).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+    ws_.handshake("127.0.0.1", "/ws");
+  }
+
+  // The next text message of that type (binary ones are skipped; text ones of other types are kept for
+  // later).
+  json nextText(const std::string& type = "") {
+    for (auto it = backlog_.begin(); it != backlog_.end(); ++it)
+      if (type.empty() || it->value("type", "") == type) {
+        json j = *it;
+        backlog_.erase(it);
+        return j;
+      }
+    for (;;) {
+      beast::flat_buffer buffer;
+      ws_.read(buffer);
+      if (!ws_.got_text()) {
+        ++binaries;
+        last_binary = beast::buffers_to_string(buffer.data());
+        continue;
+      }
+      json j = json::parse(beast::buffers_to_string(buffer.data()));
+      if (type.empty() || j.value("type", "") == type) return j;
+      if (j.value("type", "") != "status") backlog_.push_back(std::move(j));
+    }
+  }
+
+  std::string nextBinary() {
+    for (;;) {
+      beast::flat_buffer buffer;
+      ws_.read(buffer);
+      if (!ws_.got_text()) return beast::buffers_to_string(buffer.data());
+    }
+  }
+
+  void sendText(const std::string& s) {
+    ws_.text(true);
+    ws_.write(asio::buffer(s));
+  }
+  json command(const json& j) {
+    sendText(j.dump());
+    return nextText("reply");
+  }
+
+  websocket::stream<beast::tcp_stream>& ws() { return ws_; }
+  int binaries = 0;
+  std::string last_binary;
+
+ private:
+  asio::io_context io_;
+  websocket::stream<beast::tcp_stream> ws_;
+  std::vector<json> backlog_;
+};
+
+class WebServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = new io::Scenario(test::referenceScenario());
+    model_ = new sim::LoopModel(scenario_->loop);
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete scenario_;
+  }
+
+  void SetUp() override {
+    channel_ = std::make_unique<LiveChannel>();
+    ServerOptions options;
+    options.port = 0;
+    options.root = COOPMANIP_WEB_BUILD_DIR;
+    server_ =
+        std::make_unique<WebServer>(options, *channel_, *scenario_, sceneDescription(model_->world.mj.get()));
+  }
+
+  // Runs the real loop for n cycles, publishing a frame every 10 as `coopmanip run` does.
+  void publishCycles(sim::LoopData& data, int n) {
+    auto frame = std::make_unique<LiveFrame>();
+    for (int k = 0; k < n; ++k) {
+      sim::cycle(*model_, data);
+      if (k % 10 == 9) {
+        fillFrame(*model_, data, 0, *frame);
+        channel_->publish(*frame);
+      }
+    }
+  }
+
+  static io::Scenario* scenario_;
+  static sim::LoopModel* model_;
+  std::unique_ptr<LiveChannel> channel_;
+  std::unique_ptr<WebServer> server_;
+};
+io::Scenario* WebServerTest::scenario_ = nullptr;
+sim::LoopModel* WebServerTest::model_ = nullptr;
+
+TEST_F(WebServerTest, ServesThePageWithItsTypes) {
+  const int port = server_->port();
+  ASSERT_GT(port, 0);
+  Response index = get(port, "/");
+  EXPECT_EQ(index.status, 200u);
+  EXPECT_EQ(index.type, "text/html; charset=utf-8");
+  EXPECT_NE(index.body.find("importmap"), std::string::npos);
+  EXPECT_EQ(get(port, "/app.js").type, "text/javascript; charset=utf-8");
+  EXPECT_EQ(get(port, "/style.css").type, "text/css; charset=utf-8");
+  const Response three = get(port, "/vendor/three/three.module.js");
+  EXPECT_EQ(three.status, 200u);
+  EXPECT_GT(three.body.size(), 1000u);
+  EXPECT_EQ(get(port, "/index.html?x=1").status, 200u);
+  EXPECT_EQ(get(port, "/", http::verb::head).status, 200u);
+  EXPECT_EQ(get(port, "/", http::verb::post).status, 405u);
+  EXPECT_STREQ(mimeType("a/b.png"), "image/png");
+  EXPECT_STREQ(mimeType("x.unknown"), "application/octet-stream");
+}
+
+TEST_F(WebServerTest, UnknownPathsAndTraversalGet404) {
+  const int port = server_->port();
+  for (const char* target :
+       {"/nope.html", "/../CMakeCache.txt", "/vendor/../../CMakeCache.txt", "/%2e%2e/CMakeCache.txt",
+        "/..%2fCMakeCache.txt", "/vendor/..\\..\\CMakeCache.txt", "//etc/passwd", "/vendor",
+        "/./../web/index.html"}) {
+    const Response r = get(port, target);
+    EXPECT_EQ(r.status, 404u) << target;
+    EXPECT_EQ(r.body.find("coopmanip"), std::string::npos) << target;
+  }
+  // A symlink inside the root that points out of it is not followed.
+  const fs::path link = fs::path(COOPMANIP_WEB_BUILD_DIR) / "escape-test-link";
+  fs::remove(link);
+  fs::create_symlink("/etc/hostname", link);
+  EXPECT_EQ(get(port, "/escape-test-link").status, 404u);
+  fs::remove(link);
+}
+
+TEST_F(WebServerTest, ServesTheRunLogUpToTheLastWholeRow) {
+  const fs::path log = fs::temp_directory_path() / "coopmanip-web-log.csv";
+  {
+    std::ofstream f(log);
+    f << "t,x\n0,1\n0.001,1.5\n0.002,";  // the writer thread is mid-row
+  }
+  channel_->setLogPath(log.string());
+  const Response r = get(server_->port(), "/api/log.csv");
+  EXPECT_EQ(r.status, 200u);
+  EXPECT_EQ(r.type, "text/csv; charset=utf-8");
+  EXPECT_EQ(r.body, "t,x\n0,1\n0.001,1.5\n");
+}
+
+TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
+  sim::LoopData data(*model_);
+  data.setpoint = scenario_->setpoint;
+  sim::reset(*model_, data);
+  Client client(server_->port());
+  const json hello = client.nextText("hello");
+  EXPECT_EQ(hello["scenario"], "two_puma_box");
+  EXPECT_EQ(hello["columns"].size(), static_cast<std::size_t>(kSampleColumns));
+  EXPECT_EQ(hello["columns"][3], "y");
+  EXPECT_EQ(hello["scene"]["bodies"].size(), static_cast<std::size_t>(model_->world.mj->nbody));
+  EXPECT_GE(hello["scene"]["geoms"].size(), 10u);
+  std::vector<std::string> cameras;
+  for (const json& c : hello["scene"]["cameras"]) cameras.push_back(c["name"]);
+  EXPECT_EQ(cameras, (std::vector<std::string>{"front", "top"}));
+  EXPECT_EQ(hello["settings"]["controller.internal_tension"], -15.0);
+  EXPECT_EQ(hello["settings"]["trajectory.type"], "sine");
+
+  publishCycles(data, 100);
+  // Frames go out at 60 Hz of wall time: the one with the last published sample may be the second or third.
+  std::vector<double> f;
+  for (int k = 0; k < 20; ++k) {
+    const std::string bytes = client.nextBinary();
+    ASSERT_EQ(bytes.size() % sizeof(double), 0u);
+    f.resize(bytes.size() / sizeof(double));
+    std::memcpy(f.data(), bytes.data(), bytes.size());
+    if (f[2 + (static_cast<int>(f[0]) - 1) * kSampleColumns] == data.sample.t) break;
+  }
+  const int rows = static_cast<int>(f[0]);
+  ASSERT_EQ(f[1], kSampleColumns);
+  ASSERT_GE(rows, 1);
+  const std::size_t poses = 2 + rows * kSampleColumns;
+  ASSERT_EQ(f[poses], model_->world.mj->nbody);
+  const std::size_t grasps = poses + 1 + 7 * model_->world.mj->nbody;
+  ASSERT_EQ(f[grasps], sim::kArms);
+  ASSERT_EQ(f.size(), grasps + 1 + 18 * sim::kArms);
+  // The latest row is the latest published sample; the object's body pose is the world's.
+  const double* last = f.data() + 2 + (rows - 1) * kSampleColumns;
+  EXPECT_NEAR(last[0], data.sample.t, 1e-12);
+  EXPECT_NEAR(last[3], data.sample.object.p_WC.y(), 1e-12);
+  const int box = model_->world.object_body;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(f[poses + 1 + 7 * box + k], data.world.mj->xpos[3 * box + k], 1e-12);
+}
+
+TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
+  Client client(server_->port());
+  client.nextText("hello");
+  const auto error = [&](const std::string& message) {
+    client.sendText(message);
+    const json r = client.nextText("reply");
+    EXPECT_FALSE(r["ok"]) << message;
+    return r.value("error", std::string());
+  };
+  EXPECT_NE(error("not json {").find("not JSON"), std::string::npos);
+  EXPECT_NE(error("[1, 2]").find("\"type\""), std::string::npos);
+  EXPECT_NE(error(R"({"type": "fly"})").find("unknown type 'fly'"), std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "controller.internal_tension", "value": 5000})")
+                .find("controller.internal_tension: expected a number from -1000 to 1000"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "controller.internal_tension", "value": "soft"})")
+                .find("controller.internal_tension"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "trajectory.type", "value": "zigzag"})").find("one of: sine"),
+            std::string::npos);
+  EXPECT_NE(
+      error(R"({"type": "set", "path": "trajectory.center", "value": [0, 1]})").find("trajectory.center"),
+      std::string::npos);
+  EXPECT_NE(
+      error(R"({"type": "set", "path": "sim.timestep", "value": 0.002})").find("cannot change while running"),
+      std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "no.such", "value": 1})").find("unknown setting"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "run.slowdown", "value": 0})").find("0.01 to 1000"),
+            std::string::npos);
+  EXPECT_NE(error(std::string(5000, ' ')).find("message too big: 5000 bytes"), std::string::npos);
+  client.ws().binary(true);
+  client.ws().write(asio::buffer(std::string("\x01\x02")));
+  EXPECT_NE(client.nextText("reply")["error"].get<std::string>().find("binary"), std::string::npos);
+  EXPECT_EQ(server_->commandsRejected(), 12u);
+  LiveCommand command;
+  EXPECT_FALSE(channel_->poll(command)) << "a refused command reached the loop";
+
+  // The connection still works, and good commands reach the loop, checked and as --set would write them.
+  EXPECT_TRUE(
+      client.command({{"type", "set"}, {"path", "controller.internal_tension"}, {"value", -25}, {"id", 7}})
+          .value("ok", false));
+  ASSERT_TRUE(channel_->poll(command));
+  EXPECT_EQ(command.kind, LiveCommand::Kind::kSet);
+  EXPECT_STREQ(command.assignment.data(), "controller.internal_tension=-25");
+  EXPECT_EQ(client.nextText("settings")["settings"]["controller.internal_tension"], -25.0);
+  EXPECT_TRUE(client.command({{"type", "pause"}})["ok"]);
+  ASSERT_TRUE(channel_->poll(command));
+  EXPECT_EQ(command.kind, LiveCommand::Kind::kPause);
+}
+
+TEST_F(WebServerTest, AnOversizedMessageClosesThatConnectionOnly) {
+  Client big(server_->port()), other(server_->port());
+  big.nextText("hello");
+  other.nextText("hello");
+  big.sendText(std::string(200000, 'x'));
+  beast::flat_buffer buffer;
+  beast::error_code ec;
+  for (int k = 0; k < 20 && !ec; ++k) big.ws().read(buffer, ec);  // status messages, then the close
+  // Beast answers with close code 1009; whether the client sees the code or only the reset depends on how
+  // much of its message was still being written when the server closed.
+  ASSERT_TRUE(ec);
+  if (ec == websocket::error::closed) {
+    EXPECT_EQ(big.ws().reason().code, websocket::close_code::too_big);
+  }
+  for (int k = 0; k < 100 && server_->clients() != 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(server_->clients(), 1u);
+  EXPECT_TRUE(other.command({{"type", "resume"}})["ok"]);
+}
+
+TEST_F(WebServerTest, ASlowPageLosesFramesNotTheLoop) {
+  sim::LoopData data(*model_);
+  data.setpoint = scenario_->setpoint;
+  sim::reset(*model_, data);
+  Client slow(server_->port(), 2048);  // a tiny receive buffer, and it never reads
+  for (int k = 0; k < 100 && server_->clients() < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  auto frame = std::make_unique<LiveFrame>();
+  std::uint64_t refused = 0;
+  for (int k = 0; k < 1500; ++k) {  // 15 s of frames in ~3 s of wall time
+    sim::cycle(*model_, data);
+    fillFrame(*model_, data, 0, *frame);
+    if (!channel_->publish(*frame)) ++refused;
+    if (k % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (int k = 0; k < 100 && server_->framesDropped() == 0; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_GT(server_->framesDropped(), 0u);
+  EXPECT_EQ(refused, 0u) << "the server fell behind the loop";
+  EXPECT_EQ(channel_->frames_dropped.load(), refused);
+}
+
+TEST_F(WebServerTest, StopClosesPagesAsGoingAway) {
+  Client client(server_->port());
+  client.nextText("hello");
+  const auto start = std::chrono::steady_clock::now();
+  std::thread stopper([&] { server_->stop(); });  // while the page reads, as a browser does
+  beast::flat_buffer buffer;
+  beast::error_code ec;
+  for (int k = 0; k < 20 && !ec; ++k) client.ws().read(buffer, ec);
+  stopper.join();
+  EXPECT_EQ(ec, websocket::error::closed);
+  EXPECT_EQ(client.ws().reason().code, websocket::close_code::going_away);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(900))
+      << "stop() waited for its deadline although the page answered the close";
+  EXPECT_EQ(server_->clients(), 0u);
+  server_->stop();  // idempotent
+}
+
+TEST(WebServerOptions, ABusyPortOrAMissingPageIsAClearError) {
+  const io::Scenario scenario = test::referenceScenario();
+  auto owned = std::make_unique<LiveChannel>();  // 2 MB of queues: not on the stack
+  LiveChannel& channel = *owned;
+  ServerOptions options;
+  options.port = 0;
+  options.root = COOPMANIP_WEB_BUILD_DIR;
+  WebServer first(options, channel, scenario, json::object());
+  options.port = first.port();
+  try {
+    WebServer second(options, channel, scenario, json::object());
+    FAIL() << "two servers on one port";
+  } catch (const ServerError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot listen on 127.0.0.1:" + std::to_string(first.port())),
+              std::string::npos)
+        << e.what();
+  }
+  options.port = 0;
+  options.root = "/nonexistent";
+  EXPECT_THROW(WebServer(options, channel, scenario, json::object()), ServerError);
+  options.root = COOPMANIP_WEB_BUILD_DIR;
+  options.host = "no-such-host.invalid";
+  EXPECT_THROW(WebServer(options, channel, scenario, json::object()), ServerError);
+}
+
+}  // namespace
+}  // namespace coopmanip::web

@@ -1,0 +1,145 @@
+// The live page: connects to the run's WebSocket, draws the scene and the plots, sends the controls' commands.
+// Messages: text JSON (hello, status, settings, reply, reset) and binary frames (Float64Array: n_rows,
+// n_columns, rows..., n_bodies, 7 per body, n_grasps, 18 per grasp).
+import { Scene3D } from './scene3d.js';
+import { Plots } from './plots.js';
+
+const $ = (id) => document.getElementById(id);
+const state = { ws: null, hello: null, scene: null, plots: null, frames: 0, status: null, nextId: 1,
+                pending: new Map(), settings: {}, replies: [] };
+window.coopmanip = state;  // for the browser tests and for users poking at the console
+
+function message(text, ok) {
+  const m = $('message');
+  m.textContent = text;
+  m.className = ok ? 'ok' : 'error';
+}
+
+function send(command) {
+  if (!state.ws || state.ws.readyState !== WebSocket.OPEN) { message('not connected', false); return; }
+  const id = state.nextId++;
+  state.pending.set(id, command);
+  state.ws.send(JSON.stringify({ id, ...command }));
+}
+
+function showSettings(settings) {
+  state.settings = settings;
+  for (const el of document.querySelectorAll('[data-path]')) {
+    const v = settings[el.dataset.path];
+    if (v !== undefined && document.activeElement !== el) el.value = v;
+  }
+}
+
+function onHello(hello) {
+  state.hello = hello;
+  $('title').textContent = `coopmanip · ${hello.scenario} (${hello.grasp} grasp)`;
+  if (!state.scene) {
+    state.scene = new Scene3D($('view'), hello.scene);
+    const presets = $('camera-presets');
+    presets.replaceChildren(document.createTextNode('camera: '));
+    for (const c of hello.scene.cameras) {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.textContent = c.name;
+      b.addEventListener('click', () => state.scene.usePreset(c.name));
+      presets.appendChild(b);
+    }
+  }
+  state.plots = new Plots($('plots'), hello.columns);
+  state.plots.window = Number($('window').value) || 10;
+  state.modes = hello.modes;
+  showSettings(hello.settings);
+}
+
+function onStatus(s) {
+  state.status = s;
+  $('sim-time').textContent = s.t.toFixed(2);
+  $('rt').textContent = s.realtime_factor.toFixed(2);
+  $('mode').textContent = s.mode;
+  $('mode').className = `mode ${s.mode}`;
+  $('run-state').textContent = s.finished ? 'finished' : s.paused ? 'paused' : '';
+  $('pause').textContent = s.paused ? 'Resume' : 'Pause';
+  $('dropped').textContent = s.dropped ? `${s.dropped} frames dropped` : '';
+  const banner = $('banner');
+  banner.hidden = !s.safety;
+  banner.textContent = s.safety ? `Safety monitor latched the safe controller: ${s.safety}` : '';
+}
+
+function onReply(r) {
+  const command = state.pending.get(r.id);
+  state.pending.delete(r.id);
+  state.replies.push(r);
+  if (r.ok) {
+    if (command && command.type === 'set') message(`set ${command.path} = ${JSON.stringify(command.value)}`, true);
+  } else {
+    message(r.error, false);
+    showSettings(state.settings);  // the controls show what is in force, not the refused value
+  }
+}
+
+function onFrame(buffer) {
+  const f = new Float64Array(buffer);
+  const n = f[0], width = f[1];
+  let k = 2;
+  state.plots.add(f.subarray(k, k + n * width), n, width);
+  k += n * width;
+  const bodies = f[k++];
+  const poses = f.subarray(k, k + 7 * bodies);
+  k += 7 * bodies;
+  const grasps = f[k++];
+  state.scene.update(poses, f.subarray(k, k + 18 * grasps));
+  state.frames++;
+  state.plotsDirty = true;
+}
+
+function connect() {
+  const ws = new WebSocket(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
+  ws.binaryType = 'arraybuffer';
+  state.ws = ws;
+  ws.onopen = () => { $('conn').textContent = 'connected'; $('conn').className = 'conn'; };
+  ws.onclose = (e) => {
+    $('conn').textContent = e.code === 1001 ? 'the run has ended' : `disconnected (${e.code})`;
+    $('conn').className = 'conn closed';
+    setTimeout(connect, 2000);  // a new run on the same port picks the page up again
+  };
+  ws.onmessage = (e) => {
+    if (typeof e.data !== 'string') { if (state.plots) onFrame(e.data); return; }
+    const m = JSON.parse(e.data);
+    if (m.type === 'hello') onHello(m);
+    else if (m.type === 'status') onStatus(m);
+    else if (m.type === 'settings') showSettings(m.settings);
+    else if (m.type === 'reply') onReply(m);
+    else if (m.type === 'reset' && state.plots) state.plots.clear();
+  };
+}
+
+for (const el of document.querySelectorAll('[data-path]')) {
+  el.addEventListener('change', () => {
+    const path = el.dataset.path;
+    const value = el.type === 'number' ? (el.value === '' ? el.value : Number(el.value)) : el.value;
+    send({ type: 'set', path, value });
+  });
+}
+$('pause').addEventListener('click', () => send({ type: state.status && state.status.paused ? 'resume' : 'pause' }));
+$('reset').addEventListener('click', () => send({ type: 'reset' }));
+$('window').addEventListener('change', () => {
+  const w = Number($('window').value);
+  if (!(w >= 1 && w <= 120)) { message('plot window: expected 1 to 120 s', false); return; }
+  if (state.plots) { state.plots.window = w; state.plotsDirty = true; }
+});
+$('show-frames').addEventListener('change', (e) => { if (state.scene) state.scene.showFrames = e.target.checked; });
+$('show-forces').addEventListener('change', (e) => { if (state.scene) state.scene.showForces = e.target.checked; });
+
+// Draw at the display's rate; plots at most 20 times a second (they follow sim time, not wall time).
+let lastPlot = 0;
+function animate(now) {
+  if (state.scene) state.scene.render();
+  if (state.plots && state.plotsDirty && now - lastPlot > 50) {
+    state.plots.redraw();
+    state.plotsDirty = false;
+    lastPlot = now;
+  }
+  requestAnimationFrame(animate);
+}
+requestAnimationFrame(animate);
+connect();

@@ -1,0 +1,126 @@
+// Live plots over a sliding window of sim time (uPlot). Samples are kept column-wise for the longest window
+// (120 s); each redraw hands uPlot the columns' tail.
+import uPlot from './vendor/uplot/uPlot.esm.js';
+
+const palette = ['#2b6cb0', '#c05621', '#2f855a', '#6b46c1', '#b83280', '#2c7a7b', '#975a16'];
+const KEEP_S = 120;
+
+// name, title, unit, then series: [column, label, dashed?]
+const layout = [
+  ['x', 'Object x', 'm', [['x', 'x'], ['x_d', 'x desired', true]]],
+  ['y', 'Object y', 'm', [['y', 'y'], ['y_d', 'y desired', true]]],
+  ['z', 'Object z', 'm', [['z', 'z'], ['z_d', 'z desired', true]]],
+  ['tension', 'Internal tension', 'N', [['tension_meas', 'measured'], ['tension_cmd', 'commanded', true]]],
+  ['moments', 'Internal moments (measured)', 'N m',
+    [['m_meas_twist', 'twist'], ['m_meas_y1', 'bend y1'], ['m_meas_z1', 'bend z1'], ['m_meas_y2', 'bend y2'],
+     ['m_meas_z2', 'bend z2']]],
+  ['torques1', 'Joint torques, robot1', 'N m (N)', [1, 2, 3, 4, 5, 6, 7].map((j) => [`tau1_${j}`, `joint ${j}`])],
+  ['torques2', 'Joint torques, robot2', 'N m (N)', [1, 2, 3, 4, 5, 6, 7].map((j) => [`tau2_${j}`, `joint ${j}`])],
+  ['friction', 'Friction use', '|f_t| / (mu f_n)',
+    [['friction_use1', 'grasp 1'], ['friction_use2', 'grasp 2']]],
+];
+
+export class Plots {
+  constructor(container, columns) {
+    this.index = Object.fromEntries(columns.map((c, i) => [c, i]));
+    this.columns = columns.map(() => []);
+    this.window = 10;
+    this.plots = {};
+    this.container = container;
+    container.replaceChildren();
+    for (const [name, title, unit, series] of layout) {
+      const card = document.createElement('div');
+      card.className = 'plot';
+      card.dataset.plot = name;
+      const h = document.createElement('h3');
+      h.textContent = `${title} (${unit})`;
+      const save = document.createElement('button');
+      save.textContent = 'Save PNG';
+      save.type = 'button';
+      save.addEventListener('click', () => this.savePng(name, `${title} (${unit})`));
+      h.appendChild(save);
+      card.appendChild(h);
+      container.appendChild(card);
+      const opts = {
+        width: 440, height: 200,
+        scales: { x: { time: false } },
+        axes: [{ label: 'sim time (s)' },
+               { label: unit, size: 70, values: (u, ticks) => ticks.map((v) => +v.toPrecision(4)) }],
+        series: [{ label: 't' }, ...series.map(([col, label, dashed], k) => ({
+          label, stroke: palette[k % palette.length], width: 1.5, dash: dashed ? [6, 4] : undefined,
+          value: (u, v) => (v == null ? '–' : v.toFixed(4)) }))],
+        legend: { live: true },
+      };
+      const u = new uPlot(opts, [[], ...series.map(() => [])], card);
+      u.columns = series.map(([col]) => this.index[col]);
+      this.plots[name] = u;
+    }
+    new ResizeObserver(() => this.resize()).observe(container);
+  }
+
+  resize() {
+    for (const u of Object.values(this.plots)) {
+      const w = Math.max(300, u.root.parentElement.clientWidth - 12);
+      if (Math.abs(w - u.width) > 2) u.setSize({ width: w, height: 200 });
+    }
+  }
+
+  clear() { this.columns = this.columns.map(() => []); this.redraw(); }
+
+  // rows: Float64Array of n rows of the hello message's columns.
+  add(rows, n, width) {
+    for (let r = 0; r < n; ++r)
+      for (let c = 0; c < width; ++c) this.columns[c].push(rows[r * width + c]);
+    const t = this.columns[0];
+    if (t.length && t[0] < t[t.length - 1] - KEEP_S - 10) {  // trim in batches, not every frame
+      let k = 0;
+      while (t[k] < t[t.length - 1] - KEEP_S) ++k;
+      this.columns = this.columns.map((col) => col.slice(k));
+    }
+  }
+
+  // The plotted window ends at the latest sample (sim time).
+  redraw() {
+    const t = this.columns[0];
+    const end = t.length ? t[t.length - 1] : 0;
+    let lo = 0, hi = t.length;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (t[mid] < end - this.window) lo = mid + 1; else hi = mid; }
+    for (const u of Object.values(this.plots)) {
+      const data = [t.slice(lo), ...u.columns.map((c) => this.columns[c].slice(lo))];
+      u.setData(data, false);
+      u.setScale('x', { min: Math.max(0, end - this.window), max: Math.max(end, this.window) });
+    }
+  }
+
+  // The plot's canvas with its title and legend, as a PNG download.
+  savePng(name, title) {
+    const u = this.plots[name];
+    const src = u.ctx.canvas;
+    const legend = u.series.slice(1).map((s, i) =>
+      [s.label, typeof s.stroke === 'function' ? s.stroke(u, i + 1) : s.stroke]);
+    const out = document.createElement('canvas');
+    out.width = src.width;
+    out.height = src.height + 70;
+    const ctx = out.getContext('2d');
+    ctx.fillStyle = 'white';
+    ctx.fillRect(0, 0, out.width, out.height);
+    ctx.fillStyle = '#222';
+    ctx.font = 'bold 22px sans-serif';
+    ctx.fillText(title, 10, 26);
+    ctx.drawImage(src, 0, 36);
+    ctx.font = '16px sans-serif';
+    let x = 10;
+    for (const [label, color] of legend) {
+      ctx.fillStyle = color;
+      ctx.fillRect(x, src.height + 48, 18, 4);
+      ctx.fillStyle = '#222';
+      ctx.fillText(label, x + 24, src.height + 56);
+      x += 34 + ctx.measureText(label).width;
+    }
+    const a = document.createElement('a');
+    a.download = `${name}.png`;
+    a.href = out.toDataURL('image/png');
+    a.click();
+    return a.href;
+  }
+}

@@ -1,0 +1,132 @@
+// The 3D view: one three.js group per MuJoCo body, holding that body's geoms at their poses in the body;
+// frames move the groups. MuJoCo is z-up with quaternions (w, x, y, z); three.js takes (x, y, z, w).
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+
+const quat = (q) => new THREE.Quaternion(q[1], q[2], q[3], q[0]);
+
+function geometry(g) {
+  const [a, b, c] = g.size;
+  switch (g.type) {
+    case 'plane': return new THREE.PlaneGeometry(2 * a, 2 * b);
+    case 'sphere': return new THREE.SphereGeometry(a, 24, 16);
+    case 'ellipsoid': return new THREE.SphereGeometry(1, 24, 16).scale(a, b, c);
+    case 'box': return new THREE.BoxGeometry(2 * a, 2 * b, 2 * c);
+    // three.js builds these along y; MuJoCo's run along z.
+    case 'capsule': return new THREE.CapsuleGeometry(a, 2 * b, 8, 16).rotateX(Math.PI / 2);
+    case 'cylinder': return new THREE.CylinderGeometry(a, a, 2 * b, 24).rotateX(Math.PI / 2);
+    default: return null;
+  }
+}
+
+export class Scene3D {
+  constructor(container, scene) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: false });
+    this.renderer.setPixelRatio(window.devicePixelRatio);
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xdde3ea);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(2, 1, 3);
+    this.scene.add(sun);
+
+    this.bodies = scene.bodies.map(() => new THREE.Group());
+    this.bodies.forEach((g) => this.scene.add(g));
+    for (const g of scene.geoms) {
+      const geo = geometry(g);
+      if (!geo) continue;
+      const [r, gr, bl, alpha] = g.rgba;
+      const material = new THREE.MeshStandardMaterial({
+        color: new THREE.Color(r, gr, bl), transparent: alpha < 1, opacity: alpha, roughness: 0.7,
+        side: g.type === 'plane' ? THREE.DoubleSide : THREE.FrontSide });
+      const mesh = new THREE.Mesh(geo, material);
+      mesh.position.fromArray(g.pos);
+      mesh.quaternion.copy(quat(g.quat));
+      mesh.name = g.name;
+      this.bodies[g.body].add(mesh);
+    }
+    this.grid = new THREE.GridHelper(3, 30, 0x888888, 0xbbbbbb);
+    this.grid.rotateX(Math.PI / 2);
+    this.grid.position.z = 0.001;
+    this.scene.add(this.grid);
+
+    this.camera = new THREE.PerspectiveCamera(45, 1.6, 0.01, 50);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.cameras = scene.cameras;
+    this.grasps = [];
+    this.showFrames = true;
+    this.showForces = false;
+    if (this.cameras.length) this.usePreset(this.cameras[0].name);
+    else { this.camera.position.set(1.5, 0, 0.8); this.controls.target.set(0, 0, 0.4); this.controls.update(); }
+    this.renders = 0;
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  // A MuJoCo camera looks along its -z with y up, as three.js cameras do: its pose is the camera's pose. The
+  // orbit target is where it looks, as far away as the scene's middle.
+  usePreset(name) {
+    const c = this.cameras.find((x) => x.name === name);
+    if (!c) return;
+    const pos = new THREE.Vector3().fromArray(c.pos);
+    const forward = new THREE.Vector3(0, 0, -1).applyQuaternion(quat(c.quat));
+    const middle = new THREE.Vector3(0, 0, 0.4);
+    const distance = Math.max(0.3, middle.clone().sub(pos).dot(forward));
+    this.camera.fov = c.fovy;
+    this.camera.position.copy(pos);
+    this.controls.target.copy(pos.clone().addScaledVector(forward, distance));
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+  }
+
+  resize() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    if (!w || !h) return;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  // poses: Float64Array, 7 per body (position, quaternion w x y z); grasps: 18 per grasp (point, row-major
+  // rotation, force, moment), world.
+  update(poses, grasps) {
+    for (let b = 0; b < this.bodies.length && 7 * b + 6 < poses.length; ++b) {
+      const p = poses.subarray(7 * b, 7 * b + 7);
+      this.bodies[b].position.set(p[0], p[1], p[2]);
+      this.bodies[b].quaternion.set(p[4], p[5], p[6], p[3]);
+    }
+    const n = grasps.length / 18;
+    while (this.grasps.length < n) {
+      const axes = new THREE.AxesHelper(0.08);
+      const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd53f8c);
+      this.scene.add(axes, arrow);
+      this.grasps.push({ axes, arrow });
+    }
+    for (let i = 0; i < n; ++i) {
+      const g = grasps.subarray(18 * i, 18 * i + 18);
+      const { axes, arrow } = this.grasps[i];
+      axes.visible = this.showFrames;
+      axes.position.set(g[0], g[1], g[2]);
+      axes.quaternion.setFromRotationMatrix(new THREE.Matrix4().set(
+        g[3], g[4], g[5], 0, g[6], g[7], g[8], 0, g[9], g[10], g[11], 0, 0, 0, 0, 1));
+      const f = new THREE.Vector3(g[12], g[13], g[14]);
+      const length = f.length() * 0.01;  // 1 cm per newton
+      arrow.visible = this.showForces && length > 1e-4;
+      if (arrow.visible) {
+        arrow.position.set(g[0], g[1], g[2]);
+        arrow.setDirection(f.normalize());
+        arrow.setLength(length, Math.min(0.04, 0.3 * length), Math.min(0.02, 0.15 * length));
+      }
+    }
+  }
+
+  render() {
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+    ++this.renders;
+  }
+}
