@@ -1,12 +1,14 @@
 find_package(benchmark REQUIRED)
 
-add_executable(coopmanip_bench grasp_solve_bench.cpp control_step_bench.cpp)
+add_executable(coopmanip_bench grasp_solve_bench.cpp control_step_bench.cpp live_page_bench.cpp)
 target_include_directories(coopmanip_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the naive baseline lives there
 target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip coopmanip_io benchmark::benchmark_main)
+target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip coopmanip_io coopmanip_web benchmark::benchmark_main)
+target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")
+add_dependencies(coopmanip_bench coopmanip_page)
 
 if(COOPMANIP_BUILD_TESTS)
   # A smoke run, so a benchmark that breaks fails the suite; the figures themselves are read by hand (README).
   add_test(NAME bench_smoke
-    COMMAND coopmanip_bench --benchmark_min_time=0.001 --benchmark_filter=/2$|/8$|Fixed|ControlStep|/0$)
+    COMMAND coopmanip_bench --benchmark_min_time=0.001 --benchmark_filter=/2$|/8$|Fixed|ControlStep|/0$|LiveLoop/20)
 endif()

@@ -15,58 +15,15 @@
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
+#include "bench_scene.hpp"
 #include "support/naive_controller.hpp"
 
 namespace {
 
 using namespace coopmanip;
-
-double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
-
-constexpr int kRestoreEvery = 1000;
-
-// The reference scene one second into the cooperative phase, and a snapshot to return to.
-struct Scene {
-  explicit Scene(bool weld) {
-    const std::string src = COOPMANIP_SOURCE_DIR;
-    std::vector<std::string> overrides;
-    if (weld) overrides.push_back("grasp.type=weld");
-    scenario = io::loadScenario(src + "/scenarios/two_puma_box.yaml", overrides, src + "/models");
-    model = std::make_unique<sim::LoopModel>(scenario.loop);
-    data = std::make_unique<sim::LoopData>(*model);
-    data->setpoint = scenario.setpoint;
-    sim::reset(*model, *data);
-    while (data->world.mj->time < 1.2) sim::cycle(*model, *data);
-    snapshot = mj_makeData(model->world.mj.get());
-    mj_copyData(snapshot, model->world.mj.get(), data->world.mj.get());
-    // The torques the closed loop sends over the next kRestoreEvery cycles: BM_BareStep replays them, so both
-    // benchmarks simulate the same motion with the same contacts.
-    for (int k = 0; k < kRestoreEvery; ++k) {
-      sim::cycle(*model, *data);
-      torques.emplace_back(data->sample.torques);
-    }
-    restore();
-  }
-  ~Scene() { mj_deleteData(snapshot); }
-  void restore() { mj_copyData(data->world.mj.get(), model->world.mj.get(), snapshot); }
-  // Counts cycles; after kRestoreEvery, goes back to the snapshot, untimed. Returns this cycle's index.
-  int next(benchmark::State& state) {
-    if (cycle_ == kRestoreEvery) {
-      state.PauseTiming();
-      restore();
-      cycle_ = 0;
-      state.ResumeTiming();
-    }
-    return cycle_++;
-  }
-
-  io::Scenario scenario;
-  std::unique_ptr<sim::LoopModel> model;
-  std::unique_ptr<sim::LoopData> data;
-  mjData* snapshot = nullptr;
-  int cycle_ = 0;
-  std::vector<std::array<model::ArmVector, 2>> torques;  // per cycle, per arm
-};
+using bench::Scene;
+using bench::worst;
+using bench::kRestoreEvery;
 
 control::Measurement<2> measure(const Scene& s) {
   control::Measurement<2> in;

@@ -66,6 +66,15 @@ if(TARGET coopmanip_app)
   target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")
 endif()
 
+# The live page in Debian's Chromium, driven by Playwright, against a real `coopmanip run --port 0`.
+if(TARGET coopmanip_app)
+  find_program(NODE_EXECUTABLE node REQUIRED)
+  add_test(NAME web_page
+    COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/web/page_test.mjs $<TARGET_FILE:coopmanip_app>
+      ${PROJECT_SOURCE_DIR}/web/node_modules ${PROJECT_BINARY_DIR}/test-artifacts)
+  set_tests_properties(web_page PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
+
 # Packaging is tested too: install, then find_package(coopmanip) from a separate project.
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}

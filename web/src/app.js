@@ -22,11 +22,12 @@ function send(command) {
   state.ws.send(JSON.stringify({ id, ...command }));
 }
 
-function showSettings(settings) {
+// The controls show the settings in force; one being edited keeps its text unless `force` (after a refusal).
+function showSettings(settings, force = false) {
   state.settings = settings;
   for (const el of document.querySelectorAll('[data-path]')) {
     const v = settings[el.dataset.path];
-    if (v !== undefined && document.activeElement !== el) el.value = v;
+    if (v !== undefined && (force || document.activeElement !== el)) el.value = v;
   }
 }
 
@@ -73,7 +74,7 @@ function onReply(r) {
     if (command && command.type === 'set') message(`set ${command.path} = ${JSON.stringify(command.value)}`, true);
   } else {
     message(r.error, false);
-    showSettings(state.settings);  // the controls show what is in force, not the refused value
+    showSettings(state.settings, true);  // the controls show what is in force, not the refused value
   }
 }
 

@@ -40,8 +40,8 @@ export class Scene3D {
       const geo = geometry(g);
       if (!geo) continue;
       const [r, gr, bl, alpha] = g.rgba;
-      const material = new THREE.MeshStandardMaterial({
-        color: new THREE.Color(r, gr, bl), transparent: alpha < 1, opacity: alpha, roughness: 0.7,
+      const material = new THREE.MeshLambertMaterial({
+        color: new THREE.Color(r, gr, bl), transparent: alpha < 1, opacity: alpha,
         side: g.type === 'plane' ? THREE.DoubleSide : THREE.FrontSide });
       const mesh = new THREE.Mesh(geo, material);
       mesh.position.fromArray(g.pos);

@@ -1,0 +1,317 @@
+// The live page in a real browser against a real `coopmanip run --port 0`: Playwright (playwright-core) driving
+// Debian's Chromium headless. Run by ctest: node page_test.mjs BIN MODULES_DIR ARTIFACTS_DIR
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import assert from 'node:assert/strict';
+import { pathToFileURL } from 'node:url';
+
+const [bin, modules, artifacts] = process.argv.slice(2);
+const { chromium } = await import(pathToFileURL(path.resolve(modules, 'playwright-core', 'index.mjs')).href);
+fs.mkdirSync(artifacts, { recursive: true });
+
+let failures = 0;
+async function check(name, fn) {
+  const start = Date.now();
+  try {
+    await fn();
+    console.log(`ok   ${name} (${Date.now() - start} ms)`);
+  } catch (e) {
+    ++failures;
+    console.log(`FAIL ${name}: ${e.stack || e}`);
+  }
+}
+
+// Starts a run and resolves with its URL once it prints "Serving on ...".
+function startRun(args, out) {
+  const child = spawn(bin, ['run', '--port', '0', '--out', out, ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  child.output = '';
+  child.exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
+  const url = new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`no "Serving on" line:\n${child.output}`)), 30000);
+    const onData = (d) => {
+      child.output += d;
+      const m = /Serving on (http:\/\/127\.0\.0\.1:(\d+))/.exec(child.output);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    };
+    child.stdout.on('data', onData);
+    child.stderr.on('data', onData);
+    child.on('exit', () => reject(new Error(`the run exited before serving:\n${child.output}`)));
+  });
+  return { child, url };
+}
+
+async function launch() {
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'coopmanip-chromium-'));
+  return chromium.launchPersistentContext(profile, {
+    executablePath: '/usr/bin/chromium', headless: true, viewport: { width: 1600, height: 1100 },
+    acceptDownloads: true,
+    // As root here: no sandbox; no GPU; and no background connections (this machine's network is closed).
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+           '--disable-component-update', '--disable-sync'],
+  });
+}
+
+const simTime = (page) => page.evaluate(() => window.coopmanip.status ? window.coopmanip.status.t : -1);
+async function waitSimTime(page, t, timeoutMs = 30000) {
+  const end = Date.now() + timeoutMs;
+  while ((await simTime(page)) < t) {
+    if (Date.now() > end) throw new Error(`sim time did not reach ${t} s`);
+    await page.waitForTimeout(100);
+  }
+}
+// A plot's data as uPlot has it: [t, series...].
+const plotData = (page, name) => page.evaluate((n) => window.coopmanip.plots.plots[n].data.map((a) => Array.from(a)), name);
+
+const outDir = path.join(artifacts, 'web-run');
+fs.rmSync(outDir, { recursive: true, force: true });
+const run = startRun(['--duration', '300'], outDir);
+const context = await launch();
+const page = await context.newPage();
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(e.message));
+
+try {
+  const url = await run.url;
+
+  await check('the page loads and WebSocket frames arrive', async () => {
+    const response = await page.goto(url);
+    assert.equal(response.status(), 200);
+    await page.waitForFunction(() => window.coopmanip.frames > 5, null, { timeout: 15000 });
+    assert.match(await page.textContent('#conn'), /connected/);
+    assert.match(await page.textContent('#title'), /two_puma_box \(friction grasp\)/);
+  });
+
+  await check('the 3D canvas is drawn, with the scene and at >= 30 Hz', async () => {
+    const stats = await page.evaluate(() => {
+      const s = window.coopmanip.scene;
+      s.render();  // read back in the same task as the draw
+      const src = s.renderer.domElement;
+      const c = document.createElement('canvas');
+      c.width = src.width; c.height = src.height;
+      const ctx = c.getContext('2d');
+      ctx.drawImage(src, 0, 0);
+      const px = ctx.getImageData(0, 0, c.width, c.height).data;
+      let sum = 0, sum2 = 0, box = 0;
+      for (let i = 0; i < px.length; i += 4) {
+        const v = (px[i] + px[i + 1] + px[i + 2]) / 3;
+        sum += v; sum2 += v * v;
+        if (px[i] > 150 && px[i + 1] > 100 && px[i + 1] < 200 && px[i + 2] < 120) ++box;  // the box's tan
+      }
+      const n = px.length / 4;
+      return { width: c.width, std: Math.sqrt(sum2 / n - (sum / n) ** 2), box: box / n,
+               meshes: s.scene.children.reduce((k, g) => k + g.children.length, 0) };
+    });
+    assert.ok(stats.width > 300, `canvas ${stats.width} px wide`);
+    assert.ok(stats.std > 20, `blank canvas (pixel std ${stats.std})`);
+    assert.ok(stats.box > 0.002, `the box is not in view (${stats.box})`);
+    assert.ok(stats.meshes >= 10, `${stats.meshes} geoms drawn`);
+    const r0 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
+    await page.waitForTimeout(2000);
+    const r1 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
+    const hz = (r1[0] - r0[0]) / ((r1[1] - r0[1]) / 1000);
+    console.log(`     3D view: ${hz.toFixed(1)} frames/s of wall time`);
+    assert.ok(hz >= 30, `the 3D view draws at ${hz.toFixed(1)} Hz`);
+  });
+
+  await check('the status bar shows sim time, real-time factor and mode', async () => {
+    await waitSimTime(page, 1.0);
+    assert.equal(await page.textContent('#mode'), 'cooperative');
+    const t = Number(await page.textContent('#sim-time'));
+    assert.ok(t >= 1.0, `sim time ${t}`);
+    const rt = Number(await page.textContent('#rt'));
+    assert.ok(rt > 0.8 && rt < 1.2, `real-time factor ${rt}`);
+    assert.ok(await page.isHidden('#banner'));
+  });
+
+  await check('the y plot shows the commanded sine with the scenario period', async () => {
+    await waitSimTime(page, 7.5);
+    const [t, y, yd] = await plotData(page, 'y');
+    assert.ok(t.length > 500, `${t.length} samples`);
+    // Upward zero crossings of the commanded y (the sine runs about y = 0).
+    const ups = [];
+    for (let k = 1; k < t.length; ++k)
+      if (yd[k - 1] < 0 && yd[k] >= 0) ups.push(t[k - 1] + (t[k] - t[k - 1]) * (-yd[k - 1]) / (yd[k] - yd[k - 1]));
+    assert.ok(ups.length >= 2, `${ups.length} upward crossings`);
+    const period = (ups[ups.length - 1] - ups[0]) / (ups.length - 1);
+    assert.ok(Math.abs(period - 3.0) < 0.02, `period ${period} s`);
+    const amplitude = Math.max(...yd.filter((_, k) => t[k] > 1.5));
+    assert.ok(Math.abs(amplitude - 0.15) < 0.002, `amplitude ${amplitude}`);
+    const err = Math.max(...y.map((v, k) => (t[k] > 1.5 ? Math.abs(v - yd[k]) : 0)));
+    assert.ok(err < 0.005, `the measured y is ${err} m off the commanded`);
+  });
+
+  let tChange = 0;
+  await check('a new tension setpoint from the page is reached within 2 s of sim time', async () => {
+    await page.fill('#tension', '-10');
+    await page.press('#tension', 'Enter');
+    await page.waitForFunction(() => window.coopmanip.replies.some((r) => r.ok), null, { timeout: 5000 });
+    assert.match(await page.textContent('#message'), /set controller\.internal_tension = -10/);
+    await page.waitForFunction(() => {
+      const d = window.coopmanip.plots.plots.tension.data;
+      return d[2].length && d[2][d[2].length - 1] === -10;
+    }, null, { timeout: 5000 });
+    const [t0, , cmd0] = await plotData(page, 'tension');
+    tChange = t0[cmd0.findIndex((c) => c === -10)];
+    await waitSimTime(page, tChange + 2.5);
+    const [t, meas, cmd] = await plotData(page, 'tension');
+    const after = meas.filter((_, k) => t[k] >= tChange + 2.0 && t[k] <= tChange + 2.5);
+    assert.ok(after.length > 20, `${after.length} samples after the change`);
+    const mean = after.reduce((a, b) => a + b, 0) / after.length;
+    assert.ok(Math.abs(mean + 10) < 0.5, `measured tension ${mean} N, 2 s after asking for -10 N`);
+    assert.ok(cmd.filter((_, k) => t[k] >= tChange).every((c) => c === -10));
+  });
+
+  await check('a bad setpoint shows an error and changes nothing', async () => {
+    await page.fill('#tension', '5000');
+    await page.press('#tension', 'Enter');
+    await page.waitForFunction(() => document.getElementById('message').className === 'error', null,
+                               { timeout: 5000 });
+    const text = await page.textContent('#message');
+    assert.match(text, /controller\.internal_tension: expected a number from -1000 to 1000/);
+    assert.equal(await page.inputValue('#tension'), '-10', 'the input shows the setpoint in force');
+    const t0 = await simTime(page);
+    await waitSimTime(page, t0 + 1.0);
+    const [t, , cmd] = await plotData(page, 'tension');
+    assert.ok(cmd.filter((_, k) => t[k] >= tChange).every((c) => c === -10), 'the commanded tension changed');
+  });
+
+  await check('malformed and oversized messages are answered; the run goes on', async () => {
+    const replies = await page.evaluate(() => new Promise((resolve) => {
+      const ws = new WebSocket(`ws://${location.host}/ws`);
+      const got = [];
+      ws.onopen = () => { ws.send('{not json'); ws.send(JSON.stringify({ type: 'set', path: 'x'.repeat(6000) })); };
+      ws.onmessage = (e) => {
+        if (typeof e.data !== 'string') return;  // frames
+        const m = JSON.parse(e.data);
+        if (m.type === 'reply') got.push(m.error);
+        if (got.length === 2) { ws.close(); resolve(got); }
+      };
+    }));
+    assert.match(replies[0], /not JSON/);
+    assert.match(replies[1], /message too big/);
+    const t0 = await simTime(page);
+    await page.waitForTimeout(600);
+    assert.ok((await simTime(page)) > t0 + 0.3, 'the simulation stalled');
+  });
+
+  await check('pause stops sim time, resume goes on', async () => {
+    await page.click('#pause');
+    await page.waitForFunction(() => window.coopmanip.status.paused, null, { timeout: 5000 });
+    const t0 = await simTime(page);
+    await page.waitForTimeout(700);
+    assert.equal(await simTime(page), t0);
+    assert.equal(await page.textContent('#pause'), 'Resume');
+    await page.click('#pause');
+    await page.waitForFunction((t) => window.coopmanip.status.t > t + 0.2, t0, { timeout: 5000 });
+  });
+
+  await check('slowdown and trajectory controls reach the run', async () => {
+    await page.fill('#slowdown', '2');
+    await page.press('#slowdown', 'Enter');
+    await page.waitForFunction(() => window.coopmanip.status.slowdown === 2, null, { timeout: 5000 });
+    await page.waitForTimeout(1500);
+    const rt = await page.evaluate(() => window.coopmanip.status.realtime_factor);
+    assert.ok(rt > 0.4 && rt < 0.6, `real-time factor ${rt} at slowdown 2`);
+    await page.fill('#slowdown', '1');
+    await page.press('#slowdown', 'Enter');
+    await page.fill('#amplitude', '0.1');
+    await page.press('#amplitude', 'Enter');
+    await page.waitForFunction(() => window.coopmanip.settings['trajectory.amplitude'] === 0.1, null,
+                               { timeout: 5000 });
+    const t0 = await simTime(page);
+    await waitSimTime(page, t0 + 4.5);  // the blend (1 s) and a whole period
+    const [t, , yd] = await plotData(page, 'y');
+    const late = yd.filter((_, k) => t[k] > t0 + 1.2);
+    assert.ok(Math.abs(Math.max(...late) - 0.1) < 0.003, `amplitude ${Math.max(...late)} after asking for 0.1`);
+    assert.equal(await page.inputValue('#trajectory-type'), 'sine');
+  });
+
+  await check('camera presets and the force arrows', async () => {
+    await page.click('#camera-presets button:text("top")');
+    const z = await page.evaluate(() => window.coopmanip.scene.camera.position.z);
+    assert.ok(Math.abs(z - 2.0) < 1e-6, `camera at z = ${z} after "top"`);
+    await page.check('#show-forces');
+    await page.waitForTimeout(200);
+    const arrows = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => g.arrow.visible));
+    assert.deepEqual(arrows, [true, true]);
+    await page.click('#camera-presets button:text("front")');
+  });
+
+  await check('Download CSV gives the run so far', async () => {
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#csv')]);
+    const file = path.join(artifacts, 'live_page_log.csv');
+    await download.saveAs(file);
+    const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+    assert.match(lines[0], /^t,/);
+    const lastT = Number(lines[lines.length - 1].split(',')[0]);
+    assert.ok(lines.length > 5000 && lastT > 10, `${lines.length} rows up to t = ${lastT}`);
+  });
+
+  await check('Save PNG of a plot', async () => {
+    const [download] = await Promise.all([
+      page.waitForEvent('download'), page.click('.plot[data-plot="y"] h3 button')]);
+    assert.equal(download.suggestedFilename(), 'y.png');
+    const file = path.join(artifacts, 'live_page_y.png');
+    await download.saveAs(file);
+    const bytes = fs.readFileSync(file);
+    assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+    assert.ok(bytes.length > 5000, `${bytes.length} bytes`);
+  });
+
+  await check('a screenshot of the page is kept as a test artifact', async () => {
+    await page.screenshot({ path: path.join(artifacts, 'live_page.png'), fullPage: true });
+  });
+
+  await check('reset starts over and keeps the run so far', async () => {
+    const before = await simTime(page);
+    await page.click('#reset');
+    await page.waitForFunction((t) => window.coopmanip.status.t < t - 1, before, { timeout: 10000 });
+    await page.waitForFunction(() => window.coopmanip.plots.columns[0].length > 10, null, { timeout: 10000 });
+    const t0 = await page.evaluate(() => window.coopmanip.plots.columns[0][0]);
+    assert.ok(t0 < 0.5, `the plots start at t = ${t0} after the reset`);
+    assert.ok(fs.existsSync(path.join(outDir, 'log.1.csv')));
+    assert.ok(fs.existsSync(path.join(outDir, 'summary.1.json')));
+    assert.equal(await page.inputValue('#tension'), '-10', 'a reset keeps the settings');
+  });
+
+  await check('Ctrl-C closes the page, flushes the log and writes the summary', async () => {
+    await waitSimTime(page, 1.5);
+    run.child.kill('SIGINT');
+    const { code } = await run.child.exited;
+    assert.equal(code, 0, run.child.output);
+    await page.waitForFunction(() => /ended/.test(document.getElementById('conn').textContent), null,
+                               { timeout: 5000 });
+    const summary = JSON.parse(fs.readFileSync(path.join(outDir, 'summary.json'), 'utf8'));
+    const rows = fs.readFileSync(path.join(outDir, 'log.csv'), 'utf8').trim().split('\n').length - 1;
+    assert.ok(Math.abs(summary.duration_s - rows * 0.001) < 1e-6, `${rows} rows, summary ${summary.duration_s} s`);
+    assert.match(run.child.output, /stopped at t = /);
+  });
+
+  // A second run that latches the safe controller: the red banner.
+  await check('the safety banner shows when the monitor latches', async () => {
+    const tripOut = path.join(artifacts, 'web-run-trip');
+    const trip = startRun(['--duration', '300', '--set', 'controller.kp=1e6'], tripOut);
+    try {
+      await page.goto(await trip.url);
+      await page.waitForFunction(() => !document.getElementById('banner').hidden, null, { timeout: 15000 });
+      assert.match(await page.textContent('#banner'), /latched the safe controller: torque_limit/);
+      assert.equal(await page.textContent('#mode'), 'safe');
+    } finally {
+      trip.child.kill('SIGINT');
+      await trip.child.exited;
+    }
+  });
+
+  assert.deepEqual(pageErrors, [], 'errors in the page');
+} catch (e) {
+  ++failures;
+  console.log(`FAIL ${e.stack || e}\n${run.child.output}`);
+} finally {
+  await context.close();
+  run.child.kill('SIGKILL');
+}
+if (pageErrors.length) { console.log('page errors:', pageErrors); ++failures; }
+console.log(failures ? `${failures} failed` : 'all passed');
+process.exit(failures ? 1 : 0);
