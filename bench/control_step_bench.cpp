@@ -11,19 +11,19 @@
 #include <memory>
 #include <vector>
 
+#include "bench_scene.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
-#include "bench_scene.hpp"
 #include "support/naive_controller.hpp"
 
 namespace {
 
 using namespace coopmanip;
+using bench::kRestoreEvery;
 using bench::Scene;
 using bench::worst;
-using bench::kRestoreEvery;
 
 control::Measurement<2> measure(const Scene& s) {
   control::Measurement<2> in;

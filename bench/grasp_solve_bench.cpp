@@ -1,4 +1,5 @@
-// Grasp-matrix benchmarks: the closed-form O(N) solve beside a dense LU solve of the same G (the baseline, named
+// Grasp-matrix benchmarks: the closed-form O(N) solve beside a dense LU solve of the same G (the baseline,
+// named
 // ...Dense), for N = 2, 3, 8, 32, 128 grasps. Run with repetitions to read medians and the worst case:
 //   build/bin/coopmanip_bench --benchmark_filter=Grasp --benchmark_repetitions=10 \
 //       --benchmark_report_aggregates_only=true
@@ -56,8 +57,8 @@ void BM_GraspSolve(benchmark::State& state) {
   state.SetComplexityN(n);
 }
 
-// Baseline: LU-factor the same dense 6N x 6N G and solve (G changes every cycle, so the factorisation is part of
-// the solve).
+// Baseline: LU-factor the same dense 6N x 6N G and solve (G changes every cycle, so the factorisation is part
+// of the solve).
 void BM_GraspSolveDense(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Problem p = makeProblem(n);

@@ -1,15 +1,14 @@
-// What the live page costs the simulation loop: the headless closed loop (sim step, control, logging) with the
-// web server running and 0 or 20 pages connected, against the same loop with no server (the baseline).
+// What the live page costs the simulation loop: the headless closed loop (sim step, control, logging) with
+// the web server running and 0 or 20 pages connected, against the same loop with no server (the baseline).
 // Each page is a real WebSocket client on loopback reading every frame, in a thread of its own, so the loop
 // competes with the server and the clients for the machine as it would with browsers on it.
 
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
-
-#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -115,4 +114,10 @@ void BM_LiveLoop(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_LiveLoop)->Arg(-1)->Arg(0)->Arg(20)->MinTime(2.0)->UseRealTime()->ComputeStatistics("max", bench::worst);
+BENCHMARK(BM_LiveLoop)
+    ->Arg(-1)
+    ->Arg(0)
+    ->Arg(20)
+    ->MinTime(2.0)
+    ->UseRealTime()
+    ->ComputeStatistics("max", bench::worst);

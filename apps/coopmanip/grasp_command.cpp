@@ -48,8 +48,9 @@ int runGrasp(const GraspOptions& options) {
 void addGraspCommand(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<GraspOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "grasp", "Virtual linkage analysis of a multi-grasp layout: G and its blocks, the grasp wrenches for a "
-               "wanted resultant and internal forces, and the mobility count");
+      "grasp",
+      "Virtual linkage analysis of a multi-grasp layout: G and its blocks, the grasp wrenches for a "
+      "wanted resultant and internal forces, and the mobility count");
   cmd->add_option("file", options->file, "Grasp problem (YAML; schema in README.md)")->required();
   cmd->add_flag("--json", options->json, "Print one JSON object instead of the text report");
   cmd->callback([options, &exit_code] { exit_code = runGrasp(*options); });

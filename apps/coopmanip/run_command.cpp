@@ -87,7 +87,8 @@ struct Segment {
 };
 
 // Closes the log and writes the summary. False (after saying so and printing the summary) if it cannot.
-bool finishSegment(Segment& seg, const fs::path& out, const io::Scenario& scenario, const sim::LoopModel& model) {
+bool finishSegment(Segment& seg, const fs::path& out, const io::Scenario& scenario,
+                   const sim::LoopModel& model) {
   if (seg.finished) return true;
   seg.finished = true;
   seg.log.reset();  // flush and close
@@ -97,7 +98,8 @@ bool finishSegment(Segment& seg, const fs::path& out, const io::Scenario& scenar
   std::ofstream file(out / "summary.json");
   file << json;
   if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
-    std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+    std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n"
+              << json;
     return false;
   }
   return true;
@@ -188,8 +190,9 @@ int runScenario(const RunOptions& options) {
       return 2;
     }
     if (!server->loopback())
-      std::cerr << "coopmanip run: warning: --host " << options.host
-                << " is not a loopback address: anyone who can reach this machine can watch and command the run\n";
+      std::cerr
+          << "coopmanip run: warning: --host " << options.host
+          << " is not a loopback address: anyone who can reach this machine can watch and command the run\n";
   }
 
   sim::LoopData data_(*model);
@@ -244,9 +247,13 @@ int runScenario(const RunOptions& options) {
   control::Mode mode = control::Mode::kStabilising;
   int last_percent = -1;
   bool write_failed = false;
+  // After a pause, a slowdown change or a reset: pacing and the real-time factor start from now.
   const auto rebase = [&] {
     base_wall = Clock::now();
     base_sim = data_.world.mj->time;
+    rt_wall = base_wall;
+    rt_sim = base_sim;
+    next_status = base_wall + std::chrono::seconds(1);
   };
 
   while (!g_stop) {
@@ -258,7 +265,8 @@ int runScenario(const RunOptions& options) {
           try {
             io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
             std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
-          } catch (const io::InputError& e) {  // cannot happen: the server checked it; never let it stop the run
+          } catch (
+              const io::InputError& e) {  // cannot happen: the server checked it; never let it stop the run
             std::fprintf(stderr, "coopmanip run: %s\n", e.what());
           }
           break;
@@ -296,15 +304,13 @@ int runScenario(const RunOptions& options) {
           channel->finished = false;
           channel->segment = segment;
           rebase();
-          rt_wall = base_wall;
-          rt_sim = 0.0;
           break;
         }
       }
     }
     if (channel) channel->paused = paused;
     if (paused || seg.finished) {
-      if (!live) break;
+      if (seg.finished && (!live || options.headless)) break;  // a headless run that serves ends when done
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       continue;
     }
@@ -350,12 +356,14 @@ int runScenario(const RunOptions& options) {
       }
     } else {
       const double t_next = data_.world.mj->time;
-      std::this_thread::sleep_until(base_wall + std::chrono::duration_cast<Clock::duration>(
-                                                    std::chrono::duration<double>((t_next - base_sim) * slowdown)));
+      std::this_thread::sleep_until(base_wall +
+                                    std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>((t_next - base_sim) * slowdown)));
     }
     if (const auto now = Clock::now(); now >= next_status) {
       next_status = now + std::chrono::seconds(1);
-      const double rt = (data_.world.mj->time - rt_sim) / std::chrono::duration<double>(now - rt_wall).count();
+      const double rt =
+          (data_.world.mj->time - rt_sim) / std::chrono::duration<double>(now - rt_wall).count();
       rt_wall = now;
       rt_sim = data_.world.mj->time;
       if (channel) channel->realtime_factor = rt;
@@ -371,7 +379,7 @@ int runScenario(const RunOptions& options) {
     if (seg.cycles >= cycles) {
       if (tty && options.headless) std::fputc('\n', stderr);
       if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
-      if (live) {
+      if (live && !options.headless) {
         channel->finished = true;
         printFigures(seg, out);
         std::printf("finished; the page stays up (Reset runs again), Ctrl-C quits\n");
@@ -383,8 +391,7 @@ int runScenario(const RunOptions& options) {
   std::signal(SIGTERM, previous_term);
   if (tty && options.headless && !seg.finished) std::fputc('\n', stderr);
   const bool interrupted = !seg.finished;
-  if (interrupted)
-    std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
+  if (interrupted) std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
   if (server) server->stop();  // the pages see the run end
   if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
   if (write_failed) return 2;
@@ -408,7 +415,7 @@ int runScenario(const RunOptions& options) {
       extras_failed = true;
     }
   }
-  if (!live || interrupted) printFigures(seg, out);
+  if (!live || options.headless || interrupted) printFigures(seg, out);
   if (!seg.summary.events().empty()) return 3;
   return extras_failed ? 4 : 0;
 }
@@ -433,8 +440,9 @@ void addRunCommand(CLI::App& app, int& exit_code) {
                                "(anything else is reachable from other machines: a warning says so)");
   auto* port = cmd->add_option("--port", options->port, "Port of the live page; default 8000, 0: a free one")
                    ->check(CLI::Range(0, 65535));
-  cmd->add_flag("--no-web", [options](std::int64_t) { options->serve = false; },
-                "Without --headless: run in real time without serving the page");
+  cmd->add_flag(
+      "--no-web", [options](std::int64_t) { options->serve = false; },
+      "Without --headless: run in real time without serving the page");
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
   cmd->add_option("--record", options->record,
                   "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");

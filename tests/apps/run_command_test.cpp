@@ -63,6 +63,37 @@ TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
   EXPECT_TRUE(j["safety_events"].empty());
 }
 
+// Video and the live page together, on an address other than loopback (which warns); headless with --port
+// serves for the run and ends with it.
+TEST(RunCommand, ServesThePageWhileRecordingAndWarnsOffLoopback) {
+  const std::string out = freshDir("served");
+  const CommandResult r = coopmanip("run --headless --duration 1 --host 0.0.0.0 --port 0 --record " + out +
+                                    "/run.mp4 --video-size 320x240 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("Serving on http://0.0.0.0:"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("warning: --host 0.0.0.0 is not a loopback address"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("video: " + out + "/run.mp4 (30 frames"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(out + "/log.csv").size(), 1001u);
+}
+
+TEST(RunCommand, ABusyPortIsAOneLineError) {
+  // A listening socket of our own holds a port; the run is asked for it.
+  const std::string script = coopmanip::test::writeTempFile(
+      "hold_port.py",
+      "import socket, subprocess, sys\n"
+      "s = socket.socket()\n"
+      "s.bind(('127.0.0.1', 0))\n"
+      "s.listen()\n"
+      "sys.exit(subprocess.call(sys.argv[1:] + ['--port', str(s.getsockname()[1])]))\n");
+  const CommandResult r =
+      coopmanip::test::runCommand("python3 " + script + " " + COOPMANIP_BIN +
+                                  " run --headless --duration 0.01 --out " + freshDir("busy"));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("coopmanip run: cannot listen on 127.0.0.1:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--port 0 picks a free port"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+}
+
 TEST(RunCommand, ATorqueTripExits3AndIsInTheSummary) {
   const std::string out = freshDir("trip");
   const CommandResult r = coopmanip("run --headless --duration 1 --set controller.kp=1e6 --out " + out);

@@ -211,7 +211,7 @@ try {
     await page.fill('#slowdown', '2');
     await page.press('#slowdown', 'Enter');
     await page.waitForFunction(() => window.coopmanip.status.slowdown === 2, null, { timeout: 5000 });
-    await page.waitForTimeout(1500);
+    await page.waitForTimeout(2300);  // the factor is over a second of wall time
     const rt = await page.evaluate(() => window.coopmanip.status.realtime_factor);
     assert.ok(rt > 0.4 && rt < 0.6, `real-time factor ${rt} at slowdown 2`);
     await page.fill('#slowdown', '1');
