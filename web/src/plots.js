@@ -5,6 +5,14 @@ import uPlot from './vendor/uplot/uPlot.esm.js';
 const palette = ['#2b6cb0', '#c05621', '#2f855a', '#6b46c1', '#b83280', '#2c7a7b', '#975a16'];
 const KEEP_S = 120;
 
+// As many decimals as the tick spacing needs (0.4000, 0.4001, ... rather than 0.4, 0.4, ...).
+function tickLabels(u, ticks) {
+  if (ticks.length < 2) return ticks.map((v) => String(v));
+  const step = Math.abs(ticks[1] - ticks[0]);
+  const decimals = step > 0 ? Math.min(12, Math.max(0, -Math.floor(Math.log10(step) + 1e-9))) : 3;
+  return ticks.map((v) => (Math.abs(v) < step / 1e6 ? 0 : v).toFixed(decimals));
+}
+
 // name, title, unit, then series: [column, label, dashed?]
 const layout = [
   ['x', 'Object x', 'm', [['x', 'x'], ['x_d', 'x desired', true]]],
@@ -45,7 +53,7 @@ export class Plots {
         width: 440, height: 200,
         scales: { x: { time: false } },
         axes: [{ label: 'sim time (s)' },
-               { label: unit, size: 70, values: (u, ticks) => ticks.map((v) => +v.toPrecision(4)) }],
+               { label: unit, size: 70, values: tickLabels }],
         series: [{ label: 't' }, ...series.map(([col, label, dashed], k) => ({
           label, stroke: palette[k % palette.length], width: 1.5, dash: dashed ? [6, 4] : undefined,
           value: (u, v) => (v == null ? '–' : v.toFixed(4)) }))],
