@@ -57,6 +57,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
     src/io/input_error.cpp
+    src/io/live_channel.cpp
     src/io/live_setting.cpp
     src/io/plots.cpp
     src/io/run_log.cpp
@@ -64,7 +65,9 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/scenario.cpp)
   target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
   find_package(Threads REQUIRED)
-  target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+  find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)
+  target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Boost::headers
+    Threads::Threads)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
@@ -81,9 +84,7 @@ endif()
 
 # The live page's server (Boost.Beast, headers only) and the page itself (web/, files from npm): a front end.
 if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
-  find_package(Boost 1.81 REQUIRED)
   add_library(coopmanip_web STATIC
-    src/web/live_channel.cpp
     src/web/scene_description.cpp
     src/web/web_server.cpp)
   target_include_directories(coopmanip_web PUBLIC ${PROJECT_SOURCE_DIR}/src)
@@ -91,6 +92,18 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   target_compile_definitions(coopmanip_web PUBLIC BOOST_ASIO_NO_DEPRECATED)
   target_compile_options(coopmanip_web PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   add_subdirectory(web ${PROJECT_BINARY_DIR}/web-cmake)
+endif()
+
+# The Redis bridge (hiredis): a front end like the others.
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
+  add_library(coopmanip_redis STATIC
+    src/redis/redis_client.cpp
+    src/redis/redis_bridge.cpp)
+  target_include_directories(coopmanip_redis PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(coopmanip_redis PUBLIC coopmanip_io PkgConfig::HIREDIS Threads::Threads)
+  target_compile_options(coopmanip_redis PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
 if(COOPMANIP_BUILD_APPS)
@@ -102,7 +115,7 @@ if(COOPMANIP_BUILD_APPS)
     apps/coopmanip/plot_command.cpp
     apps/coopmanip/run_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
-  target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web CLI11::CLI11)
+  target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web coopmanip_redis CLI11::CLI11)
   add_dependencies(coopmanip_app coopmanip_page)
   target_compile_definitions(coopmanip_app PRIVATE COOPMANIP_VERSION="${PROJECT_VERSION}"
     COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")

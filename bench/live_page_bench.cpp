@@ -17,7 +17,7 @@
 #include "bench_scene.hpp"
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
-#include "web/live_channel.hpp"
+#include "io/live_channel.hpp"
 #include "web/scene_description.hpp"
 #include "web/web_server.hpp"
 
@@ -75,7 +75,7 @@ void BM_LiveLoop(benchmark::State& state) {
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_live_log.csv").string();
   io::CsvLog log(path);
   io::RunSummary summary;
-  auto channel = std::make_unique<web::LiveChannel>();
+  auto channel = std::make_unique<io::LiveChannel>();
   std::unique_ptr<web::WebServer> server;
   std::unique_ptr<Pages> clients;
   if (pages >= 0) {
@@ -86,7 +86,7 @@ void BM_LiveLoop(benchmark::State& state) {
                                               web::sceneDescription(s.model->world.mj.get()));
     clients = std::make_unique<Pages>(server->port(), pages);
   }
-  auto frame = std::make_unique<web::LiveFrame>();
+  auto frame = std::make_unique<io::LiveFrame>();
   long k = 0;
   for (auto _ : state) {
     s.next(state);
@@ -96,7 +96,7 @@ void BM_LiveLoop(benchmark::State& state) {
     if (server) {  // what `coopmanip run` does for the page: a frame every 10 ms of sim time
       channel->sim_time.store(s.data->sample.t, std::memory_order_relaxed);
       if (++k % 10 == 0) {
-        web::fillFrame(*s.model, *s.data, 0, *frame);
+        io::fillFrame(*s.model, *s.data, 0, *frame);
         channel->publish(*frame);
       }
     }

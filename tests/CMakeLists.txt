@@ -58,9 +58,14 @@ coopmanip_add_test_binary(coopmanip_web_tests
 target_compile_definitions(coopmanip_web_tests PRIVATE COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")
 add_dependencies(coopmanip_web_tests coopmanip_page)
 
+coopmanip_add_test_binary(coopmanip_redis_tests
+  SOURCES redis/redis_bridge_test.cpp support/redis_server.cpp support/run_command.cpp
+  LIBS coopmanip_redis)
+
 if(TARGET coopmanip_app)
   coopmanip_add_test_binary(coopmanip_app_tests
-    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/video_plot_test.cpp support/run_command.cpp
+    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/video_plot_test.cpp apps/redis_run_test.cpp
+      support/run_command.cpp support/redis_server.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(coopmanip_app_tests coopmanip_app)
   target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")

@@ -25,8 +25,9 @@
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
 #include "plot_command.hpp"
+#include "redis/redis_bridge.hpp"
 #include "video/video_recorder.hpp"
-#include "web/live_channel.hpp"
+#include "io/live_channel.hpp"
 #include "web/scene_description.hpp"
 #include "web/web_server.hpp"
 
@@ -57,6 +58,9 @@ struct RunOptions {
   std::string host = "127.0.0.1";
   int port = 8000;
   bool web_asked = false;  // --host or --port given
+  std::string redis;  // empty: no Redis
+  double redis_rate = 0.0;  // Hz; 0: every control cycle
+  std::string redis_prefix = "coopmanip";
 };
 
 std::string timestamp() {
@@ -171,10 +175,10 @@ int runScenario(const RunOptions& options) {
 
   // The live page: served unless headless (or --no-web); --host/--port serve a headless run too.
   const bool live = options.serve && (!options.headless || options.web_asked);
-  std::unique_ptr<web::LiveChannel> channel;
+  std::unique_ptr<io::LiveChannel> channel;
   std::unique_ptr<web::WebServer> server;
   if (live) {
-    channel = std::make_unique<web::LiveChannel>();
+    channel = std::make_unique<io::LiveChannel>();
     channel->slowdown = options.slowdown;
     try {
       web::ServerOptions so;
@@ -193,6 +197,27 @@ int runScenario(const RunOptions& options) {
       std::cerr
           << "coopmanip run: warning: --host " << options.host
           << " is not a loopback address: anyone who can reach this machine can watch and command the run\n";
+  }
+
+  // Redis: publishing and input keys on the bridge's thread. A server that is not there is a warning.
+  std::unique_ptr<io::LiveChannel> redis_channel;
+  std::unique_ptr<redis::RedisBridge> bridge;
+  long redis_every = 1;
+  if (!options.redis.empty()) {
+    redis::BridgeOptions bo;
+    try {
+      bo.address = redis::parseAddress(options.redis);
+    } catch (const redis::RedisError& e) {
+      std::cerr << "coopmanip run: " << e.what() << "\n";
+      return 2;
+    }
+    bo.prefix = options.redis_prefix;
+    if (options.redis_rate > 0) redis_every = std::max(1L, std::lround(1.0 / (options.redis_rate * model->control_period)));
+    redis_channel = std::make_unique<io::LiveChannel>();
+    bridge = std::make_unique<redis::RedisBridge>(bo, *redis_channel, scenario);
+    if (bridge->connectedAtStart())
+      std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n", bo.address.text().c_str(),
+                  bo.prefix.c_str(), redis_every);
   }
 
   sim::LoopData data_(*model);
@@ -240,7 +265,7 @@ int runScenario(const RunOptions& options) {
   Clock::time_point rt_wall = base_wall;
   double rt_sim = 0.0;
   const long publish_every = std::max(1L, std::lround(0.01 / model->control_period));  // 100 Hz of sim time
-  auto frame = std::make_unique<web::LiveFrame>();
+  auto frame = std::make_unique<io::LiveFrame>();
   std::uint32_t segment = 0;
   double video_offset = 0.0;  // sim time of earlier segments, so the video's clock keeps going after a reset
   bool paused = false;
@@ -258,10 +283,11 @@ int runScenario(const RunOptions& options) {
 
   while (!g_stop) {
     // Commands from the page: checked by the server already, applied here between two cycles.
-    web::LiveCommand command;
-    while (channel && channel->poll(command)) {
+    io::LiveCommand command;
+    // The page and Redis (when there) hand in commands the same way; the web channel's mirrors stay in step.
+    while ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command))) {
       switch (command.kind) {
-        case web::LiveCommand::Kind::kSet:
+        case io::LiveCommand::Kind::kSet:
           try {
             io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
             std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
@@ -270,19 +296,23 @@ int runScenario(const RunOptions& options) {
             std::fprintf(stderr, "coopmanip run: %s\n", e.what());
           }
           break;
-        case web::LiveCommand::Kind::kSlowdown:
+        case io::LiveCommand::Kind::kSlowdown:
           slowdown = command.number;
-          channel->slowdown = slowdown;
+          if (channel) channel->slowdown = slowdown;
           rebase();
           break;
-        case web::LiveCommand::Kind::kPause:
+        case io::LiveCommand::Kind::kPause:
+          if (!paused) std::printf("t = %.3f s: paused\n", data_.world.mj->time);
           paused = true;
           break;
-        case web::LiveCommand::Kind::kResume:
-          if (paused) rebase();
+        case io::LiveCommand::Kind::kResume:
+          if (paused) {
+            rebase();
+            std::printf("t = %.3f s: resumed\n", data_.world.mj->time);
+          }
           paused = false;
           break;
-        case web::LiveCommand::Kind::kReset: {
+        case io::LiveCommand::Kind::kReset: {
           if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
           ++segment;
           const std::string n = std::to_string(segment);
@@ -300,9 +330,11 @@ int runScenario(const RunOptions& options) {
           seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
           seg.start = Clock::now();
           mode = control::Mode::kStabilising;
-          channel->setSafety("");
-          channel->finished = false;
-          channel->segment = segment;
+          if (channel) {
+            channel->setSafety("");
+            channel->finished = false;
+            channel->segment = segment;
+          }
           rebase();
           break;
         }
@@ -325,11 +357,15 @@ int runScenario(const RunOptions& options) {
                     std::string(control::modeName(s.mode)).c_str(), s.tension_meas);
       recorder->offer(data_.world.mj.get(), overlay);
     }
+    if (redis_channel && seg.cycles % redis_every == 0) {
+      io::fillFrame(*model, data_, segment, *frame);
+      redis_channel->publish(*frame);
+    }
     if (channel) {
       channel->sim_time.store(s.t, std::memory_order_relaxed);
       channel->mode.store(static_cast<int>(s.mode), std::memory_order_relaxed);
       if (seg.cycles % publish_every == 0) {
-        web::fillFrame(*model, data_, segment, *frame);
+        io::fillFrame(*model, data_, segment, *frame);
         channel->publish(*frame);
       }
     }
@@ -393,6 +429,7 @@ int runScenario(const RunOptions& options) {
   const bool interrupted = !seg.finished;
   if (interrupted) std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
   if (server) server->stop();  // the pages see the run end
+  if (bridge) bridge->stop();  // the last state published
   if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
   if (write_failed) return 2;
 
@@ -443,6 +480,12 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag(
       "--no-web", [options](std::int64_t) { options->serve = false; },
       "Without --headless: run in real time without serving the page");
+  cmd->add_option("--redis", options->redis,
+                  "Publish the run to Redis and take setpoints from its input keys: HOST:PORT or "
+                  "redis://[:password@]host:port/db");
+  cmd->add_option("--redis-rate", options->redis_rate, "Publish at this rate (Hz); default: every control cycle")
+      ->check(CLI::Range(0.1, 100000.0));
+  cmd->add_option("--redis-prefix", options->redis_prefix, "Key prefix; default coopmanip (coopmanip::object::position)");
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
   cmd->add_option("--record", options->record,
                   "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");

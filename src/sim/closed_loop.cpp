@@ -64,14 +64,18 @@ void reset(const LoopModel& model, LoopData& data) {
   data.pending_warning = {};
 }
 
-const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
+void sense(const LoopModel& model, LoopData& data) {
   const WorldModel& world = model.world;
   control::Measurement<kArms>& in = data.measurement;
   in.t = data.world.mj->time;
   for (int i = 0; i < kArms; ++i) armState(world, data.world, i, in.arms[i]);
   objectState(world, data.world, in.object);
   if (data.measurement_hook) data.measurement_hook(in);
+}
 
+const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
+  sense(model, data);
+  const control::Measurement<kArms>& in = data.measurement;
   control::ControlOutput<kArms>& out = data.output;
   control::step(model.controller, data.controller, in, data.setpoint, out);
   const control::SafetyEvent* event = nullptr;
@@ -81,7 +85,14 @@ const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
     event = &data.events.back();
   }
   data.pending_warning = {};
+  actuate(model, data);
+  return event;
+}
 
+void actuate(const LoopModel& model, LoopData& data) {
+  const WorldModel& world = model.world;
+  const control::Measurement<kArms>& in = data.measurement;
+  const control::ControlOutput<kArms>& out = data.output;
   for (int i = 0; i < kArms; ++i) setTorques(world, data.world, i, out.torques[i]);
   for (int k = 0; k < model.steps_per_cycle; ++k) {
     const std::string_view warning = step(world, data.world);
@@ -120,7 +131,6 @@ const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
   s.moments_cmd = data.setpoint.internal_moments;
   s.torques = out.torques;
   s.arms = in.arms;
-  return event;
 }
 
 }  // namespace coopmanip::sim

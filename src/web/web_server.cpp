@@ -84,11 +84,11 @@ json settingsOf(const io::Scenario& s, double slowdown) {
 }  // namespace
 
 struct WebServer::Impl {
-  Impl(const ServerOptions& o, LiveChannel& c, const io::Scenario& s, json sc)
+  Impl(const ServerOptions& o, io::LiveChannel& c, const io::Scenario& s, json sc)
       : options(o), channel(c), scenario(s), scene(std::move(sc)), acceptor(io), timer(io) {}
 
   ServerOptions options;
-  LiveChannel& channel;
+  io::LiveChannel& channel;
   io::Scenario scenario;  // kept in step with the loop's by applying the same checked settings
   json scene;
   fs::path root;
@@ -107,9 +107,9 @@ struct WebServer::Impl {
   std::atomic<std::uint64_t> dropped{0}, rejected{0};
 
   // Samples of the current segment, for pages that connect later; the latest poses.
-  std::deque<std::array<double, kSampleColumns>> history;
-  std::vector<std::array<double, kSampleColumns>> fresh;
-  LiveFrame latest;
+  std::deque<std::array<double, io::kSampleColumns>> history;
+  std::vector<std::array<double, io::kSampleColumns>> fresh;
+  io::LiveFrame latest;
   bool have_latest = false;
   std::uint32_t segment = 0;
   std::chrono::steady_clock::time_point next_status{};
@@ -118,7 +118,7 @@ struct WebServer::Impl {
   void tick();
   void drain();
   std::shared_ptr<const std::string> frameBytes(
-      const std::vector<std::array<double, kSampleColumns>>& rows) const;
+      const std::vector<std::array<double, io::kSampleColumns>>& rows) const;
   std::shared_ptr<const std::string> historyBytes() const;
   json status(const WsSession& s) const;
   void broadcast(const Outgoing& out);
@@ -360,11 +360,11 @@ json WebServer::Impl::command(const std::string& message) {
   if (!in.is_object() || !in.contains("type") || !in["type"].is_string())
     return fail("expected an object with a \"type\": set, pause, resume or reset");
   const std::string type = in["type"];
-  LiveCommand cmd;
+  io::LiveCommand cmd;
   if (type == "pause" || type == "resume" || type == "reset") {
-    cmd.kind = type == "pause"    ? LiveCommand::Kind::kPause
-               : type == "resume" ? LiveCommand::Kind::kResume
-                                  : LiveCommand::Kind::kReset;
+    cmd.kind = type == "pause"    ? io::LiveCommand::Kind::kPause
+               : type == "resume" ? io::LiveCommand::Kind::kResume
+                                  : io::LiveCommand::Kind::kReset;
     if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
     reply["ok"] = true;
     return reply;
@@ -377,7 +377,7 @@ json WebServer::Impl::command(const std::string& message) {
   if (path == "run.slowdown") {
     if (!value.is_number() || !(value.get<double>() >= 0.01 && value.get<double>() <= 1000.0))
       return fail("run.slowdown: expected a number from 0.01 to 1000, got " + value.dump());
-    cmd.kind = LiveCommand::Kind::kSlowdown;
+    cmd.kind = io::LiveCommand::Kind::kSlowdown;
     cmd.number = value.get<double>();
     if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
     reply["ok"] = true;
@@ -391,7 +391,7 @@ json WebServer::Impl::command(const std::string& message) {
     } catch (const io::InputError& e) {
       return fail(e.what());
     }
-    cmd.kind = LiveCommand::Kind::kSet;
+    cmd.kind = io::LiveCommand::Kind::kSet;
     std::copy(assignment.begin(), assignment.end(), cmd.assignment.begin());
     cmd.assignment[assignment.size()] = '\0';
     if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
@@ -399,7 +399,7 @@ json WebServer::Impl::command(const std::string& message) {
     reply["ok"] = true;
   }
   // Every page shows the new settings, not only the one that changed them.
-  const double slowdown = cmd.kind == LiveCommand::Kind::kSlowdown ? cmd.number : channel.slowdown.load();
+  const double slowdown = cmd.kind == io::LiveCommand::Kind::kSlowdown ? cmd.number : channel.slowdown.load();
   broadcast({text({{"type", "settings"}, {"settings", settingsOf(scenario, slowdown)}}), false, false});
   return reply;
 }
@@ -413,7 +413,7 @@ void WebServer::Impl::accept() {
 }
 
 void WebServer::Impl::drain() {
-  LiveFrame frame;
+  io::LiveFrame frame;
   while (channel.take(frame)) {
     if (frame.segment != segment) {  // a reset: the page clears its plots
       segment = frame.segment;
@@ -430,11 +430,11 @@ void WebServer::Impl::drain() {
 // Binary frame, little-endian doubles: [n_rows, n_columns, rows..., n_bodies, 7 per body, n_grasps, 18 per
 // grasp]. The page reads it as one Float64Array.
 std::shared_ptr<const std::string> WebServer::Impl::frameBytes(
-    const std::vector<std::array<double, kSampleColumns>>& rows) const {
+    const std::vector<std::array<double, io::kSampleColumns>>& rows) const {
   std::vector<double> v;
-  v.reserve(4 + rows.size() * kSampleColumns + 7 * latest.bodies + latest.grasps.size());
+  v.reserve(4 + rows.size() * io::kSampleColumns + 7 * latest.bodies + latest.grasps.size());
   v.push_back(static_cast<double>(rows.size()));
-  v.push_back(kSampleColumns);
+  v.push_back(io::kSampleColumns);
   for (const auto& r : rows) v.insert(v.end(), r.begin(), r.end());
   v.push_back(latest.bodies);
   v.insert(v.end(), latest.poses.begin(), latest.poses.begin() + 7 * latest.bodies);
@@ -494,7 +494,7 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
   sessions.insert(s);
   session_count = sessions.size();
   json columns = json::array();
-  for (const char* c : sampleColumns()) columns.push_back(c);
+  for (const char* c : io::sampleColumns()) columns.push_back(c);
   json live = json::array();
   for (const std::string& path : io::livePaths())
     for (const io::ScenarioField& f : io::scenarioFields())
@@ -512,7 +512,7 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                       {"segment", segment}};
   s->send({text(hello), false, false});
   if (have_latest) {
-    std::vector<std::array<double, kSampleColumns>> rows(history.begin(), history.end());
+    std::vector<std::array<double, io::kSampleColumns>> rows(history.begin(), history.end());
     s->send({frameBytes(rows), true, false});
   }
   s->send({text(status(*s)), false, false});
@@ -523,7 +523,7 @@ void WebServer::Impl::leave(const std::shared_ptr<WsSession>& s) {
   session_count = sessions.size();
 }
 
-WebServer::WebServer(const ServerOptions& options, LiveChannel& channel, const io::Scenario& scenario,
+WebServer::WebServer(const ServerOptions& options, io::LiveChannel& channel, const io::Scenario& scenario,
                      json scene)
     : impl_(std::make_shared<Impl>(options, channel, scenario, std::move(scene))) {
   Impl& s = *impl_;

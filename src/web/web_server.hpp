@@ -2,7 +2,7 @@
 
 // The live page's server: HTTP for the page's files and the run's CSV, a WebSocket at /ws for frames, status
 // and commands. Boost.Beast on one thread of its own; the simulation loop only meets it through a
-// LiveChannel. Every page gets the scene and the recent history when it connects, then frames at `frame_rate`
+// io::LiveChannel. Every page gets the scene and the recent history when it connects, then frames at `frame_rate`
 // (wall time). A page that cannot keep up loses frames (counted per page), never the loop.
 
 #include <cstdint>
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "io/scenario.hpp"
-#include "web/live_channel.hpp"
+#include "io/live_channel.hpp"
 
 namespace coopmanip::web {
 
@@ -37,7 +37,7 @@ class WebServer {
   /// Listens and starts the server's thread. `scenario` is the run's (the server keeps a copy to check
   /// commands against and to show the current settings); `scene` is sceneDescription() of the world.
   /// Throws ServerError when it cannot listen (naming the host, port and why).
-  WebServer(const ServerOptions& options, LiveChannel& channel, const io::Scenario& scenario,
+  WebServer(const ServerOptions& options, io::LiveChannel& channel, const io::Scenario& scenario,
             nlohmann::json scene);
   ~WebServer();  // stop()
   WebServer(const WebServer&) = delete;

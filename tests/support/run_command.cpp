@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,7 +16,10 @@ namespace coopmanip::test {
 namespace fs = std::filesystem;
 
 CommandResult runCommand(const std::string& command) {
-  const fs::path err = fs::path(testing::TempDir()) / ("stderr_" + std::to_string(getpid()) + ".txt");
+  // One file per call: tests run commands from several threads at once.
+  static std::atomic<int> calls{0};
+  const fs::path err = fs::path(testing::TempDir()) /
+                       ("stderr_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".txt");
   FILE* pipe = popen((command + " 2>" + err.string()).c_str(), "r");
   if (pipe == nullptr) return {-1, "", "popen failed"};
   std::string out;
@@ -25,6 +29,8 @@ CommandResult runCommand(const std::string& command) {
   std::ifstream f(err);
   std::stringstream s;
   s << f.rdbuf();
+  std::error_code ec;
+  fs::remove(err, ec);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, s.str()};
 }
 

@@ -17,7 +17,7 @@
 
 #include "io/scenario.hpp"
 #include "support/reference_scene.hpp"
-#include "web/live_channel.hpp"
+#include "io/live_channel.hpp"
 #include "web/scene_description.hpp"
 
 namespace coopmanip::web {
@@ -124,7 +124,7 @@ class WebServerTest : public ::testing::Test {
   }
 
   void SetUp() override {
-    channel_ = std::make_unique<LiveChannel>();
+    channel_ = std::make_unique<io::LiveChannel>();
     ServerOptions options;
     options.port = 0;
     options.root = COOPMANIP_WEB_BUILD_DIR;
@@ -134,11 +134,11 @@ class WebServerTest : public ::testing::Test {
 
   // Runs the real loop for n cycles, publishing a frame every 10 as `coopmanip run` does.
   void publishCycles(sim::LoopData& data, int n) {
-    auto frame = std::make_unique<LiveFrame>();
+    auto frame = std::make_unique<io::LiveFrame>();
     for (int k = 0; k < n; ++k) {
       sim::cycle(*model_, data);
       if (k % 10 == 9) {
-        fillFrame(*model_, data, 0, *frame);
+        io::fillFrame(*model_, data, 0, *frame);
         channel_->publish(*frame);
       }
     }
@@ -146,7 +146,7 @@ class WebServerTest : public ::testing::Test {
 
   static io::Scenario* scenario_;
   static sim::LoopModel* model_;
-  std::unique_ptr<LiveChannel> channel_;
+  std::unique_ptr<io::LiveChannel> channel_;
   std::unique_ptr<WebServer> server_;
 };
 io::Scenario* WebServerTest::scenario_ = nullptr;
@@ -209,7 +209,7 @@ TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
   Client client(server_->port());
   const json hello = client.nextText("hello");
   EXPECT_EQ(hello["scenario"], "two_puma_box");
-  EXPECT_EQ(hello["columns"].size(), static_cast<std::size_t>(kSampleColumns));
+  EXPECT_EQ(hello["columns"].size(), static_cast<std::size_t>(io::kSampleColumns));
   EXPECT_EQ(hello["columns"][3], "y");
   EXPECT_EQ(hello["scene"]["bodies"].size(), static_cast<std::size_t>(model_->world.mj->nbody));
   EXPECT_GE(hello["scene"]["geoms"].size(), 10u);
@@ -227,18 +227,18 @@ TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
     ASSERT_EQ(bytes.size() % sizeof(double), 0u);
     f.resize(bytes.size() / sizeof(double));
     std::memcpy(f.data(), bytes.data(), bytes.size());
-    if (f[2 + (static_cast<int>(f[0]) - 1) * kSampleColumns] == data.sample.t) break;
+    if (f[2 + (static_cast<int>(f[0]) - 1) * io::kSampleColumns] == data.sample.t) break;
   }
   const int rows = static_cast<int>(f[0]);
-  ASSERT_EQ(f[1], kSampleColumns);
+  ASSERT_EQ(f[1], io::kSampleColumns);
   ASSERT_GE(rows, 1);
-  const std::size_t poses = 2 + rows * kSampleColumns;
+  const std::size_t poses = 2 + rows * io::kSampleColumns;
   ASSERT_EQ(f[poses], model_->world.mj->nbody);
   const std::size_t grasps = poses + 1 + 7 * model_->world.mj->nbody;
   ASSERT_EQ(f[grasps], sim::kArms);
   ASSERT_EQ(f.size(), grasps + 1 + 18 * sim::kArms);
   // The latest row is the latest published sample; the object's body pose is the world's.
-  const double* last = f.data() + 2 + (rows - 1) * kSampleColumns;
+  const double* last = f.data() + 2 + (rows - 1) * io::kSampleColumns;
   EXPECT_NEAR(last[0], data.sample.t, 1e-12);
   EXPECT_NEAR(last[3], data.sample.object.p_WC.y(), 1e-12);
   const int box = model_->world.object_body;
@@ -281,7 +281,7 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
   client.ws().write(asio::buffer(std::string("\x01\x02")));
   EXPECT_NE(client.nextText("reply")["error"].get<std::string>().find("binary"), std::string::npos);
   EXPECT_EQ(server_->commandsRejected(), 12u);
-  LiveCommand command;
+  io::LiveCommand command;
   EXPECT_FALSE(channel_->poll(command)) << "a refused command reached the loop";
 
   // The connection still works, and good commands reach the loop, checked and as --set would write them.
@@ -289,12 +289,12 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
       client.command({{"type", "set"}, {"path", "controller.internal_tension"}, {"value", -25}, {"id", 7}})
           .value("ok", false));
   ASSERT_TRUE(channel_->poll(command));
-  EXPECT_EQ(command.kind, LiveCommand::Kind::kSet);
+  EXPECT_EQ(command.kind, io::LiveCommand::Kind::kSet);
   EXPECT_STREQ(command.assignment.data(), "controller.internal_tension=-25");
   EXPECT_EQ(client.nextText("settings")["settings"]["controller.internal_tension"], -25.0);
   EXPECT_TRUE(client.command({{"type", "pause"}})["ok"]);
   ASSERT_TRUE(channel_->poll(command));
-  EXPECT_EQ(command.kind, LiveCommand::Kind::kPause);
+  EXPECT_EQ(command.kind, io::LiveCommand::Kind::kPause);
 }
 
 TEST_F(WebServerTest, AnOversizedMessageClosesThatConnectionOnly) {
@@ -324,11 +324,11 @@ TEST_F(WebServerTest, ASlowPageLosesFramesNotTheLoop) {
   Client slow(server_->port(), 2048);  // a tiny receive buffer, and it never reads
   for (int k = 0; k < 100 && server_->clients() < 1; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  auto frame = std::make_unique<LiveFrame>();
+  auto frame = std::make_unique<io::LiveFrame>();
   std::uint64_t refused = 0;
   for (int k = 0; k < 1500; ++k) {  // 15 s of frames in ~3 s of wall time
     sim::cycle(*model_, data);
-    fillFrame(*model_, data, 0, *frame);
+    io::fillFrame(*model_, data, 0, *frame);
     if (!channel_->publish(*frame)) ++refused;
     if (k % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -358,8 +358,8 @@ TEST_F(WebServerTest, StopClosesPagesAsGoingAway) {
 
 TEST(WebServerOptions, ABusyPortOrAMissingPageIsAClearError) {
   const io::Scenario scenario = test::referenceScenario();
-  auto owned = std::make_unique<LiveChannel>();  // 2 MB of queues: not on the stack
-  LiveChannel& channel = *owned;
+  auto owned = std::make_unique<io::LiveChannel>();  // 2 MB of queues: not on the stack
+  io::LiveChannel& channel = *owned;
   ServerOptions options;
   options.port = 0;
   options.root = COOPMANIP_WEB_BUILD_DIR;

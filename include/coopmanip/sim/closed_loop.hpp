@@ -77,7 +77,15 @@ struct LoopData {
 /// Puts the world at the initial state and the controller in its stabilising phase.
 void reset(const LoopModel& model, LoopData& data);
 
-/// One control cycle; data.sample holds its record afterwards. Returns the safety event that latched in it,
+/// The start of a cycle: the measurement the controller sees (data.measurement), from the world's state.
+void sense(const LoopModel& model, LoopData& data);
+
+/// The end of a cycle: sends data.output's torques, steps the world one control period, measures the grasp
+/// wrenches and the internal forces they make, and fills data.sample (its commanded values from data.output and
+/// data.setpoint). The simulation of a remote controller is sense(), torques from elsewhere, actuate().
+void actuate(const LoopModel& model, LoopData& data);
+
+/// One control cycle, sense() + controller + safety monitor + actuate(); data.sample holds its record afterwards. Returns the safety event that latched in it,
 /// if any (also appended to data.events). Allocates nothing unless an event latches.
 const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data);
 

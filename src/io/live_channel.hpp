@@ -1,7 +1,7 @@
 #pragma once
 
-// What passes between the simulation loop and the web server's thread, in both directions, without the loop
-// ever waiting: frames go out through a bounded lock-free queue (full: the frame is dropped and counted),
+// What passes between the simulation loop and a front end on its own thread (the web server, the Redis bridge),
+// in both directions, without the loop ever waiting: frames go out through a bounded lock-free queue (full: the frame is dropped and counted),
 // commands come in through another one that the loop polls once per cycle. Strings that change rarely (the
 // safety message, the log's path) sit behind a mutex the loop takes only when they change.
 
@@ -14,7 +14,7 @@
 
 #include "coopmanip/sim/closed_loop.hpp"
 
-namespace coopmanip::web {
+namespace coopmanip::io {
 
 /// The plotted values of one sample, in this order (the page reads the names from the hello message).
 inline constexpr int kSampleColumns = 36;
@@ -30,6 +30,8 @@ struct LiveFrame {
   // Per grasp: point (3, m), frame axes as a row-major rotation (9), measured force (3, N) and moment (3, N
   // m) on the object, world.
   std::array<double, 18 * sim::kArms> grasps{};
+  std::array<double, 4> q_WO{};                   // object orientation, w x y z
+  std::array<double, 14 * sim::kArms> joints{};   // per arm: q (7; rad, m) then qdot (7; rad/s, m/s), measured
   std::uint32_t segment = 0;  // counts resets: frames of an older segment are stale
 };
 
@@ -80,4 +82,4 @@ class LiveChannel {
   std::string safety_, log_path_;
 };
 
-}  // namespace coopmanip::web
+}  // namespace coopmanip::io

@@ -1,9 +1,9 @@
-#include "web/live_channel.hpp"
+#include "io/live_channel.hpp"
 
 #include <algorithm>
 #include <limits>
 
-namespace coopmanip::web {
+namespace coopmanip::io {
 
 const std::array<const char*, kSampleColumns>& sampleColumns() {
   static const std::array<const char*, kSampleColumns> names = {"t",
@@ -79,6 +79,13 @@ void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint
       g[15 + k] = s.grasp[i].m_W[k];
     }
   }
+  out.q_WO = {s.object.q_WO.w(), s.object.q_WO.x(), s.object.q_WO.y(), s.object.q_WO.z()};
+  for (int i = 0; i < sim::kArms; ++i)
+    for (int k = 0; k < 7; ++k) {
+      const bool has = k < s.arms[i].q.size();
+      out.joints[14 * i + k] = has ? s.arms[i].q[k] : std::numeric_limits<double>::quiet_NaN();
+      out.joints[14 * i + 7 + k] = has ? s.arms[i].qd[k] : std::numeric_limits<double>::quiet_NaN();
+    }
   out.segment = segment;
 }
 
@@ -108,4 +115,4 @@ std::string LiveChannel::logPath() const {
   return log_path_;
 }
 
-}  // namespace coopmanip::web
+}  // namespace coopmanip::io

@@ -1,0 +1,187 @@
+// The Redis bridge against a real redis-server (started by the test on a free port) and the real scene.
+
+#include "redis/redis_bridge.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "support/redis_server.hpp"
+#include "support/reference_scene.hpp"
+
+namespace coopmanip::redis {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+TEST(RedisAddress, TheFormsUsersWrite) {
+  Address a = parseAddress("10.0.0.5:7000");
+  EXPECT_EQ(a.host, "10.0.0.5");
+  EXPECT_EQ(a.port, 7000);
+  a = parseAddress("localhost");
+  EXPECT_EQ(a.port, 6379);
+  a = parseAddress("redis://:s3cret@robot-pc:6380/2");
+  EXPECT_EQ(a.host, "robot-pc");
+  EXPECT_EQ(a.port, 6380);
+  EXPECT_EQ(a.password, "s3cret");
+  EXPECT_EQ(a.db, 2);
+  a = parseAddress("redis://127.0.0.1");
+  EXPECT_EQ(a.port, 6379);
+  EXPECT_EQ(a.db, 0);
+  for (const char* bad : {"", ":6379", "host:port", "host:0", "host:70000", "redis://h:1/x"}) {
+    try {
+      parseAddress(bad);
+      ADD_FAILURE() << bad;
+    } catch (const RedisError& e) {
+      EXPECT_NE(std::string(e.what()).find("--redis: expected HOST:PORT"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(RedisValues, JsonArraysBothWays) {
+  const double v[] = {0.0, 0.149, 0.4};
+  EXPECT_EQ(formatVector(v), "[0.0,0.149,0.4]");
+  EXPECT_EQ(formatNumber(-15), "-15.0");
+  EXPECT_EQ(parseVector("[0.0, 0.149, 0.4]", 3), std::vector<double>(std::begin(v), std::end(v)));
+  EXPECT_EQ(parseNumber("-10"), -10.0);
+  const auto error = [](auto f) {
+    try {
+      f();
+    } catch (const RedisError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error([] { parseVector("[1, 2", 3); }), "not JSON");
+  EXPECT_EQ(error([] { parseVector("[1, 2]", 3); }), "expected 3 numbers, got 2");
+  EXPECT_EQ(error([] { parseVector("[1, \"a\", 2]", 3); }), "expected numbers, got \"a\"");
+  EXPECT_EQ(error([] { parseVector("NaN", 1); }), "not JSON");
+  EXPECT_NE(error([] { parseNumber("1e999"); }), "no error");  // out of range: JSON has no infinity
+  EXPECT_EQ(error([] { parseNumber("[1]"); }), "expected a number");
+}
+
+class RedisBridgeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scenario_ = test::referenceScenario();
+    model_ = std::make_unique<sim::LoopModel>(scenario_.loop);
+    data_ = std::make_unique<sim::LoopData>(*model_);
+    data_->setpoint = scenario_.setpoint;
+    sim::reset(*model_, *data_);
+    channel_ = std::make_unique<io::LiveChannel>();
+    BridgeOptions options;
+    options.address = parseAddress(server_.address());
+    options.who = "test";
+    bridge_ = std::make_unique<RedisBridge>(options, *channel_, scenario_);
+  }
+
+  void cycles(int n) {
+    auto frame = std::make_unique<io::LiveFrame>();
+    for (int k = 0; k < n; ++k) {
+      sim::cycle(*model_, *data_);
+      io::fillFrame(*model_, *data_, 0, *frame);
+      channel_->publish(*frame);
+    }
+  }
+
+  // Waits until `f` holds, up to `seconds`.
+  template <typename F>
+  bool eventually(F f, double seconds = 3.0) {
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < end) {
+      if (f()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return f();
+  }
+
+  std::vector<double> vec(const std::string& key, std::size_t n) {
+    return parseVector(server_.cli("GET coopmanip::" + key), n);
+  }
+
+  test::RedisServer server_;
+  io::Scenario scenario_;
+  std::unique_ptr<sim::LoopModel> model_;
+  std::unique_ptr<sim::LoopData> data_;
+  std::unique_ptr<io::LiveChannel> channel_;
+  std::unique_ptr<RedisBridge> bridge_;
+};
+
+TEST_F(RedisBridgeTest, KeysHoldTheLoopsLatestState) {
+  ASSERT_TRUE(bridge_->connectedAtStart());
+  cycles(300);
+  const std::string t = formatNumber(data_->sample.t);
+  ASSERT_TRUE(eventually([&] { return server_.cli("GET coopmanip::sim::time") == t; }))
+      << server_.cli("GET coopmanip::sim::time") << " vs " << t;
+  const sim::Sample& s = data_->sample;
+  const auto p = vec("object::position", 3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(p[k], s.object.p_WC[k]);
+  const auto q = vec("object::orientation", 4);
+  EXPECT_EQ(q[0], s.object.q_WO.w());
+  EXPECT_EQ(q[3], s.object.q_WO.z());
+  EXPECT_EQ(vec("object::desired_position", 3)[1], s.desired.p.y());
+  EXPECT_EQ(parseNumber(server_.cli("GET coopmanip::tension::measured")), s.tension_meas);
+  EXPECT_EQ(parseNumber(server_.cli("GET coopmanip::tension::commanded")), -15.0);
+  EXPECT_EQ(vec("internal_moments::measured", 5)[2], s.moments_meas[2]);
+  EXPECT_EQ(server_.cli("GET coopmanip::controller::mode"), "cooperative");
+  for (int i = 0; i < 2; ++i) {
+    const std::string robot = "robot" + std::to_string(i + 1) + "::";
+    const auto qi = vec(robot + "q", 7), dqi = vec(robot + "dq", 7), tau = vec(robot + "torque", 7);
+    for (int k = 0; k < 7; ++k) {
+      EXPECT_EQ(qi[k], s.arms[i].q[k]);
+      EXPECT_EQ(dqi[k], s.arms[i].qd[k]);
+      EXPECT_EQ(tau[k], s.torques[i][k]);
+    }
+  }
+  // Written as the reference framework's plotter reads them: a JSON array string, no spaces.
+  EXPECT_EQ(server_.cli("GET coopmanip::object::position").find(' '), std::string::npos);
+}
+
+TEST_F(RedisBridgeTest, InputKeysAreCheckedLikeSetAndGarbageIsNeverApplied) {
+  io::LiveCommand cmd;
+  const auto next = [&] {
+    return eventually([&] { return channel_->poll(cmd); }, 2.0);
+  };
+  server_.cli("SET coopmanip::input::tension -10");
+  ASSERT_TRUE(next());
+  EXPECT_STREQ(cmd.assignment.data(), "controller.internal_tension=-10.0");
+  server_.cli("SET coopmanip::input::trajectory_type circle_xy");
+  ASSERT_TRUE(next());
+  EXPECT_STREQ(cmd.assignment.data(), "trajectory.type=circle_xy");
+  server_.cli("SET coopmanip::input::pause 1");
+  ASSERT_TRUE(next());
+  EXPECT_EQ(cmd.kind, io::LiveCommand::Kind::kPause);
+
+  for (const char* garbage : {"SET coopmanip::input::amplitude abc", "SET coopmanip::input::period '[3]'",
+                              "SET coopmanip::input::period NaN", "SET coopmanip::input::tension 5000",
+                              "SET coopmanip::input::trajectory_type zigzag", "SET coopmanip::input::pause maybe"})
+    server_.cli(garbage);
+  ASSERT_TRUE(eventually([&] { return bridge_->rejected() == 6; })) << bridge_->rejected();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_FALSE(channel_->poll(cmd)) << "a rejected value reached the loop: " << cmd.assignment.data();
+  // A rejected value is not retried: the count stays until the value changes.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(bridge_->rejected(), 6u);
+  server_.cli("SET coopmanip::input::period 2.5");
+  ASSERT_TRUE(next());
+  EXPECT_STREQ(cmd.assignment.data(), "trajectory.period=2.5");
+}
+
+TEST_F(RedisBridgeTest, AServerKilledAndRestartedIsReconnectedTo) {
+  cycles(50);
+  ASSERT_TRUE(eventually([&] { return !server_.cli("GET coopmanip::sim::time").empty(); }));
+  server_.kill();
+  cycles(200);  // the loop goes on while the server is away
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  server_.start();
+  EXPECT_TRUE(eventually([&] { return bridge_->reconnects() == 1; }, 5.0));
+  cycles(50);
+  const std::string t = formatNumber(data_->sample.t);
+  EXPECT_TRUE(eventually([&] { return server_.cli("GET coopmanip::sim::time") == t; }));
+  EXPECT_EQ(channel_->frames_dropped.load(), 0u);
+}
+
+}  // namespace
+}  // namespace coopmanip::redis
