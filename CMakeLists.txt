@@ -100,7 +100,8 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
   add_library(coopmanip_redis STATIC
     src/redis/redis_client.cpp
-    src/redis/redis_bridge.cpp)
+    src/redis/redis_bridge.cpp
+    src/redis/remote_link.cpp)
   target_include_directories(coopmanip_redis PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(coopmanip_redis PUBLIC coopmanip_io PkgConfig::HIREDIS Threads::Threads)
   target_compile_options(coopmanip_redis PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
@@ -113,6 +114,7 @@ if(COOPMANIP_BUILD_APPS)
     apps/coopmanip/data_dir.cpp
     apps/coopmanip/grasp_command.cpp
     apps/coopmanip/plot_command.cpp
+    apps/coopmanip/remote_commands.cpp
     apps/coopmanip/run_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
   target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web coopmanip_redis CLI11::CLI11)

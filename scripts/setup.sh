@@ -21,6 +21,8 @@ packages=(
   gnuplot-nox                    # --plots and coopmanip plot
   libboost1.81-dev               # Boost.Beast (HTTP, WebSocket) and lockfree queues for the live page's server
   chromium                       # the live page's browser tests (driven by playwright-core)
+  libhiredis-dev                 # the Redis bridge (run --redis, sim, control)
+  redis-server                   # its tests start a real server on a free port
 )
 
 missing=()

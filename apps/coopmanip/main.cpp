@@ -6,6 +6,7 @@
 
 #include "grasp_command.hpp"
 #include "plot_command.hpp"
+#include "remote_commands.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   coopmanip::app::addGraspCommand(app, exit_code);
   coopmanip::app::addRunCommand(app, exit_code);
   coopmanip::app::addPlotCommand(app, exit_code);
+  coopmanip::app::addRemoteCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

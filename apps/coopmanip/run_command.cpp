@@ -19,6 +19,7 @@
 #include "coopmanip/sim/closed_loop.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
+#include "io/live_channel.hpp"
 #include "io/live_setting.hpp"
 #include "io/plots.hpp"
 #include "io/run_log.hpp"
@@ -27,7 +28,6 @@
 #include "plot_command.hpp"
 #include "redis/redis_bridge.hpp"
 #include "video/video_recorder.hpp"
-#include "io/live_channel.hpp"
 #include "web/scene_description.hpp"
 #include "web/web_server.hpp"
 
@@ -57,11 +57,41 @@ struct RunOptions {
   bool serve = true;  // false: --no-web
   std::string host = "127.0.0.1";
   int port = 8000;
-  bool web_asked = false;  // --host or --port given
-  std::string redis;  // empty: no Redis
+  bool web_asked = false;   // --host or --port given
+  std::string redis;        // empty: no Redis
   double redis_rate = 0.0;  // Hz; 0: every control cycle
   std::string redis_prefix = "coopmanip";
 };
+
+void progress(double fraction, double t, bool tty) {
+  if (!tty) return;
+  const int width = 30, filled = static_cast<int>(fraction * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
+               width - filled, "", static_cast<int>(fraction * 100.0), t);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
+                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model) {
+  const std::string data = dataDir();
+  const std::string models = (fs::path(data) / "models").string();
+  const std::string scenario_file =
+      file.empty() ? (fs::path(data) / "scenarios" / "two_puma_box.yaml").string() : file;
+  try {
+    scenario = io::loadScenario(scenario_file, settings, models);
+    if (duration > 0.0) scenario.duration = duration;
+    model = std::make_unique<sim::LoopModel>(scenario.loop);
+  } catch (const io::InputError& e) {
+    std::cerr << who << ": " << e.what() << "\n";
+    return false;
+  } catch (const std::runtime_error& e) {  // SimError, ModelError: the models do not fit together
+    std::cerr << who << ": " << scenario_file << ": " << e.what() << "\n";
+    return false;
+  }
+  return true;
+}
 
 std::string timestamp() {
   const std::time_t now = std::time(nullptr);
@@ -72,13 +102,7 @@ std::string timestamp() {
   return buffer;
 }
 
-void progress(double fraction, double t, bool tty) {
-  if (!tty) return;
-  const int width = 30, filled = static_cast<int>(fraction * width);
-  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
-               width - filled, "", static_cast<int>(fraction * 100.0), t);
-  std::fflush(stderr);
-}
+namespace {
 
 // One stretch of the run between resets: its log and summary (log.csv, summary.json; an earlier segment's
 // are renamed log.N.csv, summary.N.json when the page resets the run).
@@ -124,25 +148,11 @@ void printFigures(const Segment& seg, const fs::path& out) {
 }
 
 int runScenario(const RunOptions& options) {
-  const std::string data = dataDir();
-  const std::string models = (fs::path(data) / "models").string();
-  const std::string scenario_file = options.scenario.empty()
-                                        ? (fs::path(data) / "scenarios" / "two_puma_box.yaml").string()
-                                        : options.scenario;
-
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
-  try {
-    scenario = io::loadScenario(scenario_file, options.settings, models);
-    if (options.duration > 0.0) scenario.duration = options.duration;
-    model = std::make_unique<sim::LoopModel>(scenario.loop);
-  } catch (const io::InputError& e) {
-    std::cerr << "coopmanip run: " << e.what() << "\n";
+  if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
+                            model))
     return 2;
-  } catch (const std::runtime_error& e) {  // SimError, ModelError: the models do not fit together
-    std::cerr << "coopmanip run: " << scenario_file << ": " << e.what() << "\n";
-    return 2;
-  }
 
   const fs::path out =
       options.out.empty() ? fs::path("results") / (scenario.name + "-" + timestamp()) : fs::path(options.out);
@@ -212,12 +222,13 @@ int runScenario(const RunOptions& options) {
       return 2;
     }
     bo.prefix = options.redis_prefix;
-    if (options.redis_rate > 0) redis_every = std::max(1L, std::lround(1.0 / (options.redis_rate * model->control_period)));
+    if (options.redis_rate > 0)
+      redis_every = std::max(1L, std::lround(1.0 / (options.redis_rate * model->control_period)));
     redis_channel = std::make_unique<io::LiveChannel>();
     bridge = std::make_unique<redis::RedisBridge>(bo, *redis_channel, scenario);
     if (bridge->connectedAtStart())
-      std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n", bo.address.text().c_str(),
-                  bo.prefix.c_str(), redis_every);
+      std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n",
+                  bo.address.text().c_str(), bo.prefix.c_str(), redis_every);
   }
 
   sim::LoopData data_(*model);
@@ -483,9 +494,11 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--redis", options->redis,
                   "Publish the run to Redis and take setpoints from its input keys: HOST:PORT or "
                   "redis://[:password@]host:port/db");
-  cmd->add_option("--redis-rate", options->redis_rate, "Publish at this rate (Hz); default: every control cycle")
+  cmd->add_option("--redis-rate", options->redis_rate,
+                  "Publish at this rate (Hz); default: every control cycle")
       ->check(CLI::Range(0.1, 100000.0));
-  cmd->add_option("--redis-prefix", options->redis_prefix, "Key prefix; default coopmanip (coopmanip::object::position)");
+  cmd->add_option("--redis-prefix", options->redis_prefix,
+                  "Key prefix; default coopmanip (coopmanip::object::position)");
   cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
   cmd->add_option("--record", options->record,
                   "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");

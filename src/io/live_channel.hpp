@@ -1,9 +1,10 @@
 #pragma once
 
-// What passes between the simulation loop and a front end on its own thread (the web server, the Redis bridge),
-// in both directions, without the loop ever waiting: frames go out through a bounded lock-free queue (full: the frame is dropped and counted),
-// commands come in through another one that the loop polls once per cycle. Strings that change rarely (the
-// safety message, the log's path) sit behind a mutex the loop takes only when they change.
+// What passes between the simulation loop and a front end on its own thread (the web server, the Redis
+// bridge), in both directions, without the loop ever waiting: frames go out through a bounded lock-free queue
+// (full: the frame is dropped and counted), commands come in through another one that the loop polls once per
+// cycle. Strings that change rarely (the safety message, the log's path) sit behind a mutex the loop takes
+// only when they change.
 
 #include <array>
 #include <atomic>
@@ -30,9 +31,9 @@ struct LiveFrame {
   // Per grasp: point (3, m), frame axes as a row-major rotation (9), measured force (3, N) and moment (3, N
   // m) on the object, world.
   std::array<double, 18 * sim::kArms> grasps{};
-  std::array<double, 4> q_WO{};                   // object orientation, w x y z
-  std::array<double, 14 * sim::kArms> joints{};   // per arm: q (7; rad, m) then qdot (7; rad/s, m/s), measured
-  std::uint32_t segment = 0;  // counts resets: frames of an older segment are stale
+  std::array<double, 4> q_WO{};                  // object orientation, w x y z
+  std::array<double, 14 * sim::kArms> joints{};  // per arm: q (7; rad, m) then qdot (7; rad/s, m/s), measured
+  std::uint32_t segment = 0;                     // counts resets: frames of an older segment are stale
 };
 
 /// Fills a frame from the loop's state after a cycle. Allocates nothing.

@@ -44,10 +44,15 @@ Keys::Keys(const std::string& prefix) {
 }
 
 RedisBridge::RedisBridge(const BridgeOptions& options, io::LiveChannel& channel, const io::Scenario& scenario)
-    : options_(options), keys_(options.prefix), channel_(channel), scenario_(scenario), client_(options.address) {
+    : options_(options),
+      keys_(options.prefix),
+      channel_(channel),
+      scenario_(scenario),
+      client_(options.address) {
   connected_at_start_ = client_.connect();
   if (!connected_at_start_) {
-    std::fprintf(stderr, "%s: warning: cannot reach Redis at %s (%s); running locally, retrying in the background\n",
+    std::fprintf(stderr,
+                 "%s: warning: cannot reach Redis at %s (%s); running locally, retrying in the background\n",
                  options_.who.c_str(), options_.address.text().c_str(), client_.error().c_str());
     backoff_.failed();
     was_lost_ = true;
@@ -64,7 +69,8 @@ void RedisBridge::stop() {
 }
 
 void RedisBridge::lost() {
-  std::fprintf(stderr, "%s: warning: lost the connection to Redis at %s (%s); the run goes on, reconnecting\n",
+  std::fprintf(stderr,
+               "%s: warning: lost the connection to Redis at %s (%s); the run goes on, reconnecting\n",
                options_.who.c_str(), options_.address.text().c_str(), client_.error().c_str());
   client_.disconnect();
   was_lost_ = true;
@@ -121,9 +127,12 @@ void RedisBridge::pollInputs() {
     io::LiveCommand cmd;
     try {
       if (i == 4) {  // pause
-        if (value == "1" || value == "true") cmd.kind = io::LiveCommand::Kind::kPause;
-        else if (value == "0" || value == "false") cmd.kind = io::LiveCommand::Kind::kResume;
-        else throw RedisError("expected 1 or true (pause), 0 or false (resume)");
+        if (value == "1" || value == "true")
+          cmd.kind = io::LiveCommand::Kind::kPause;
+        else if (value == "0" || value == "false")
+          cmd.kind = io::LiveCommand::Kind::kResume;
+        else
+          throw RedisError("expected 1 or true (pause), 0 or false (resume)");
       } else {
         const std::string assignment = assignmentFor(i, value);
         io::checkLiveSetting(scenario_, assignment, keys_.inputs[i]);
@@ -135,9 +144,10 @@ void RedisBridge::pollInputs() {
     } catch (const std::exception& e) {  // RedisError or io::InputError (which names the key and the field)
       ++rejected_;
       const std::string why = e.what();
-      std::fprintf(stderr, "%s: warning: redis: rejected %s = '%.80s': %s; the setpoint stays as it was\n",
-                   options_.who.c_str(), keys_.inputs[i].c_str(), value.c_str(),
-                   why.rfind(keys_.inputs[i], 0) == 0 ? why.substr(keys_.inputs[i].size() + 2).c_str() : why.c_str());
+      std::fprintf(
+          stderr, "%s: warning: redis: rejected %s = '%.80s': %s; the setpoint stays as it was\n",
+          options_.who.c_str(), keys_.inputs[i].c_str(), value.c_str(),
+          why.rfind(keys_.inputs[i], 0) == 0 ? why.substr(keys_.inputs[i].size() + 2).c_str() : why.c_str());
       continue;
     }
     if (!channel_.send(cmd)) {
@@ -160,7 +170,8 @@ void RedisBridge::run() {
         backoff_.reset();
         if (was_lost_) {
           ++reconnects_;
-          std::fprintf(stderr, "%s: redis: connected to %s\n", options_.who.c_str(), options_.address.text().c_str());
+          std::fprintf(stderr, "%s: redis: connected to %s\n", options_.who.c_str(),
+                       options_.address.text().c_str());
         }
         was_lost_ = false;
       } else {

@@ -12,8 +12,8 @@ Address parseAddress(const std::string& text) {
   Address a;
   std::string rest = text;
   const auto bad = [&](const std::string& why) {
-    return RedisError("--redis: expected HOST:PORT or redis://[:password@]host:port/db, got '" + text + "' (" +
-                      why + ")");
+    return RedisError("--redis: expected HOST:PORT or redis://[:password@]host:port/db, got '" + text +
+                      "' (" + why + ")");
   };
   if (rest.rfind("redis://", 0) == 0) {
     rest = rest.substr(8);
@@ -27,7 +27,8 @@ Address parseAddress(const std::string& text) {
       rest = rest.substr(0, slash);
       if (!db.empty()) {
         const auto r = std::from_chars(db.data(), db.data() + db.size(), a.db);
-        if (r.ec != std::errc() || r.ptr != db.data() + db.size() || a.db < 0) throw bad("the database is not a number");
+        if (r.ec != std::errc() || r.ptr != db.data() + db.size() || a.db < 0)
+          throw bad("the database is not a number");
       }
     }
   }

@@ -79,7 +79,8 @@ class Backoff {
   std::chrono::milliseconds delay_{100};
 };
 
-// --- Values. ---------------------------------------------------------------------------------------------------
+// --- Values.
+// ---------------------------------------------------------------------------------------------------
 /// "[0.0,0.149,0.4]": shortest round-trip digits, no spaces.
 std::string formatVector(std::span<const double> v);
 /// A number alone, as a vector of one would read: "-15.0".

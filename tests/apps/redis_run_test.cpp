@@ -1,11 +1,15 @@
-// coopmanip run --redis against a real redis-server: the run's keys, a server that is absent or killed mid-run.
+// coopmanip run --redis against a real redis-server: the run's keys, a server that is absent or killed
+// mid-run.
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
 #include <thread>
 
 #include "support/redis_server.hpp"
@@ -17,9 +21,29 @@ namespace fs = std::filesystem;
 using coopmanip::test::CommandResult;
 using coopmanip::test::RedisServer;
 using coopmanip::test::runCommand;
+using coopmanip::test::Spawned;
+
+const std::string kBin = COOPMANIP_BIN;
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// Waits until `f` holds, up to `seconds`.
+template <typename F>
+bool eventually(F f, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return f();
+}
 
 std::string freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("coopmanip_redis_test_" + std::to_string(getpid())) / name;
+  const fs::path dir =
+      fs::temp_directory_path() / ("coopmanip_redis_test_" + std::to_string(getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -43,8 +67,8 @@ TEST(RunRedis, AnAbsentServerIsAWarningAndALocalRun) {
   const std::string address = server.address();
   server.kill();
   const std::string out = freshDir("absent");
-  const CommandResult r =
-      runCommand(std::string(COOPMANIP_BIN) + " run --headless --duration 1 --redis " + address + " --out " + out);
+  const CommandResult r = runCommand(std::string(COOPMANIP_BIN) + " run --headless --duration 1 --redis " +
+                                     address + " --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.err.find("warning: cannot reach Redis at " + address), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("running locally"), std::string::npos) << r.err;
@@ -71,6 +95,114 @@ TEST(RunRedis, AServerKilledMidRunLosesNoLogRowsAndIsReconnected) {
   EXPECT_EQ(countLines(out + "/log.csv"), 3001u) << "a header and 3000 rows";
   // The restarted server has the run's last state.
   EXPECT_NEAR(std::stod(server.cli("GET coopmanip::sim::time")), 2.999, 1e-9);
+}
+
+// The two-process mode against the single process: the simulation and the controller as separate programs
+// through Redis, with the sim pacing itself in real time.
+TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
+  RedisServer server;
+  const std::string out = freshDir("two"), single = freshDir("single");
+  Spawned control(kBin + " control --redis " + server.address());
+  const CommandResult sim =
+      runCommand(kBin + " sim --redis " + server.address() + " --duration 5 --out " + out);
+  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+  EXPECT_EQ(control.wait(), 0) << "the controller ends when the simulation says it has finished\n"
+                               << control.out();
+  const CommandResult one = runCommand(kBin + " run --headless --duration 5 --out " + single);
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto a = readJson(out + "/summary.json"), b = readJson(single + "/summary.json");
+  EXPECT_EQ(a["control_steps"], 5000);
+  EXPECT_TRUE(a["safety_events"].empty());
+  EXPECT_NEAR(a["tracking_rms_m"].get<double>(), b["tracking_rms_m"].get<double>(), 0.2e-3);
+  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 0.5e-3);
+  EXPECT_NEAR(a["tension_meas_mean_N"].get<double>(), b["tension_meas_mean_N"].get<double>(), 0.1);
+  EXPECT_NEAR(a["tension_meas_std_N"].get<double>(), b["tension_meas_std_N"].get<double>(), 0.1);
+  EXPECT_LE(a["internal_moment_meas_max_Nm"].get<double>(), 0.5);
+  EXPECT_NEAR(a["realtime_factor"].get<double>(), 1.0, 0.05) << "the simulation paces itself in real time";
+  EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
+}
+
+TEST(SimAndControl, TheSimulationHoldsTheArmsWhenTheControllerStopsAndResumes) {
+  RedisServer server;
+  const std::string out = freshDir("watchdog");
+  auto control = std::make_unique<Spawned>(kBin + " control --redis " + server.address());
+  Spawned sim(kBin + " sim --redis " + server.address() + " --duration 4 --out " + out);
+  ASSERT_TRUE(eventually([&] { return control->out().find("mode cooperative") != std::string::npos; }, 10.0))
+      << control->out() << control->err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  control->signal(SIGKILL);  // as a crash would
+  control->wait();
+  ASSERT_TRUE(eventually([&] { return sim.out().find("holding the arms") != std::string::npos; }, 2.0))
+      << sim.out();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  control = std::make_unique<Spawned>(kBin + " control --redis " + server.address());
+  EXPECT_EQ(sim.wait(), 0) << sim.err();
+  const std::string said = sim.out();
+  // "t = T s: watchdog: the last torque command answers t = C s (X ms old, limit 20.0 ms); holding ..."
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(said, m, std::regex(R"(answers t = [0-9.]+ s \(([0-9.]+) ms old, limit 20.0 ms\))")))
+      << said;
+  EXPECT_LE(std::stod(m[1]), 21.0 + 1e-9) << "the watchdog fired after the limit";
+  EXPECT_NE(said.find("fresh torque commands again"), std::string::npos) << said;
+  EXPECT_EQ(countLines(out + "/log.csv"), 4001u);
+  control->signal(SIGINT);
+  control->wait();
+}
+
+TEST(SimAndControl, TheControllerRefusesStaleAndGarbageSensorData) {
+  RedisServer server;
+  Spawned control(kBin + " control --redis " + server.address());
+  auto sim = std::make_unique<Spawned>(kBin + " sim --redis " + server.address() + " --duration 30 --out " +
+                                       freshDir("stale"));
+  ASSERT_TRUE(eventually([&] { return control.out().find("mode cooperative") != std::string::npos; }, 10.0))
+      << control.out();
+  sim->signal(SIGKILL);
+  sim->wait();
+  ASSERT_TRUE(
+      eventually([&] { return control.out().find("the sensor data is stale") != std::string::npos; }, 2.0))
+      << control.out();
+  const std::string before = server.cli("GET coopmanip::control::time");
+  server.cli("MSET coopmanip::sim::time 99.0 coopmanip::robot1::q '[1, 2'");  // one message, garbage in it
+  ASSERT_TRUE(
+      eventually([&] { return control.err().find("rejected the sensor message") != std::string::npos; }, 2.0))
+      << control.err();
+  EXPECT_NE(control.err().find("coopmanip::robot1::q: not JSON"), std::string::npos) << control.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(server.cli("GET coopmanip::control::time"), before) << "the controller acted on garbage";
+  control.signal(SIGINT);
+  EXPECT_EQ(control.wait(), 0);
+  EXPECT_NE(control.out().find("1 sensor messages rejected"), std::string::npos) << control.out();
+}
+
+TEST(SimAndControl, ARedisRestartMidRunIsRiddenOut) {
+  RedisServer server;
+  const std::string out = freshDir("restart");
+  Spawned control(kBin + " control --redis " + server.address());
+  Spawned sim(kBin + " sim --redis " + server.address() + " --duration 4 --out " + out);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  server.kill();
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  server.start();
+  EXPECT_EQ(sim.wait(), 0) << sim.err();
+  EXPECT_EQ(countLines(out + "/log.csv"), 4001u) << "no row lost";
+  EXPECT_EQ(count(sim.err(), "lost the connection to Redis"), 1u) << sim.err();
+  EXPECT_NE(sim.out().find("redis: connected to " + server.address() + " again"), std::string::npos)
+      << sim.out();
+  EXPECT_NE(sim.out().find("holding the arms"), std::string::npos) << sim.out();
+  EXPECT_NE(sim.out().find("fresh torque commands again"), std::string::npos) << sim.out() << control.out();
+  EXPECT_EQ(control.wait(), 0) << control.out() << control.err();
+}
+
+TEST(SimAndControl, WithoutAServerTheyRefuseToStart) {
+  RedisServer server;
+  const std::string address = server.address();
+  server.kill();
+  for (const std::string& cmd : {" sim --out " + freshDir("none"), std::string(" control")}) {
+    const CommandResult r = runCommand(kBin + cmd + " --redis " + address);
+    EXPECT_EQ(r.exit_code, 2) << cmd;
+    EXPECT_NE(r.err.find("cannot reach Redis at " + address), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace

@@ -3,7 +3,10 @@
 #include "support/run_command.hpp"
 
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -78,16 +81,17 @@ TEST(RunCommand, ServesThePageWhileRecordingAndWarnsOffLoopback) {
 
 TEST(RunCommand, ABusyPortIsAOneLineError) {
   // A listening socket of our own holds a port; the run is asked for it.
-  const std::string script = coopmanip::test::writeTempFile(
-      "hold_port.py",
-      "import socket, subprocess, sys\n"
-      "s = socket.socket()\n"
-      "s.bind(('127.0.0.1', 0))\n"
-      "s.listen()\n"
-      "sys.exit(subprocess.call(sys.argv[1:] + ['--port', str(s.getsockname()[1])]))\n");
-  const CommandResult r =
-      coopmanip::test::runCommand("python3 " + script + " " + COOPMANIP_BIN +
-                                  " run --headless --duration 0.01 --out " + freshDir("busy"));
+  const int held = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(bind(held, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(listen(held, 1), 0);
+  socklen_t n = sizeof a;
+  getsockname(held, reinterpret_cast<sockaddr*>(&a), &n);
+  const CommandResult r = coopmanip("run --headless --duration 0.01 --port " + std::to_string(ntohs(a.sin_port)) +
+                                    " --out " + freshDir("busy"));
+  close(held);
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("coopmanip run: cannot listen on 127.0.0.1:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--port 0 picks a free port"), std::string::npos) << r.err;

@@ -141,9 +141,7 @@ TEST_F(RedisBridgeTest, KeysHoldTheLoopsLatestState) {
 
 TEST_F(RedisBridgeTest, InputKeysAreCheckedLikeSetAndGarbageIsNeverApplied) {
   io::LiveCommand cmd;
-  const auto next = [&] {
-    return eventually([&] { return channel_->poll(cmd); }, 2.0);
-  };
+  const auto next = [&] { return eventually([&] { return channel_->poll(cmd); }, 2.0); };
   server_.cli("SET coopmanip::input::tension -10");
   ASSERT_TRUE(next());
   EXPECT_STREQ(cmd.assignment.data(), "controller.internal_tension=-10.0");
@@ -154,9 +152,10 @@ TEST_F(RedisBridgeTest, InputKeysAreCheckedLikeSetAndGarbageIsNeverApplied) {
   ASSERT_TRUE(next());
   EXPECT_EQ(cmd.kind, io::LiveCommand::Kind::kPause);
 
-  for (const char* garbage : {"SET coopmanip::input::amplitude abc", "SET coopmanip::input::period '[3]'",
-                              "SET coopmanip::input::period NaN", "SET coopmanip::input::tension 5000",
-                              "SET coopmanip::input::trajectory_type zigzag", "SET coopmanip::input::pause maybe"})
+  for (const char* garbage :
+       {"SET coopmanip::input::amplitude abc", "SET coopmanip::input::period '[3]'",
+        "SET coopmanip::input::period NaN", "SET coopmanip::input::tension 5000",
+        "SET coopmanip::input::trajectory_type zigzag", "SET coopmanip::input::pause maybe"})
     server_.cli(garbage);
   ASSERT_TRUE(eventually([&] { return bridge_->rejected() == 6; })) << bridge_->rejected();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -1,7 +1,7 @@
 #pragma once
 
-// A real redis-server for tests: started on a free loopback port in a temporary folder, stopped (SIGKILL, as a
-// crash would) and restarted on the same port when a test asks.
+// A real redis-server for tests: started on a free loopback port in a temporary folder, stopped (SIGKILL, as
+// a crash would) and restarted on the same port when a test asks.
 
 #include <sys/types.h>
 

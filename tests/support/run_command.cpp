@@ -1,12 +1,13 @@
 #include "support/run_command.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
-#include <cstdio>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -39,5 +40,53 @@ std::string writeTempFile(const std::string& name, const std::string& text) {
   std::ofstream(p) << text;
   return p.string();
 }
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+Spawned::Spawned(const std::string& command) {
+  static std::atomic<int> count{0};
+  const std::string base =
+      (fs::path(testing::TempDir()) / ("spawned_" + std::to_string(getpid()) + "_" + std::to_string(count++)))
+          .string();
+  out_ = base + ".out";
+  err_ = base + ".err";
+  pid_ = fork();
+  if (pid_ == 0) {
+    const std::string line = "exec " + command + " >" + out_ + " 2>" + err_;
+    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+}
+
+Spawned::~Spawned() {
+  if (pid_ > 0) {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+}
+
+void Spawned::signal(int sig) {
+  if (pid_ > 0) kill(pid_, sig);
+}
+
+int Spawned::wait() {
+  if (pid_ <= 0) return -1;
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string Spawned::out() const { return slurp(out_); }
+std::string Spawned::err() const { return slurp(err_); }
 
 }  // namespace coopmanip::test
