@@ -5,11 +5,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "support/redis_server.hpp"
@@ -74,6 +76,51 @@ TEST(RunRedis, AnAbsentServerIsAWarningAndALocalRun) {
   EXPECT_NE(r.err.find("running locally"), std::string::npos) << r.err;
   EXPECT_EQ(countLines(out + "/log.csv"), 1001u);
   EXPECT_EQ(runCommand(std::string(COOPMANIP_BIN) + " run --headless --redis host:port").exit_code, 2);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
+  return out;
+}
+
+TEST(RunRedis, KeysMatchTheLogAndInputKeysSetTheSetpoint) {
+  RedisServer server;
+  server.cli("SET coopmanip::input::tension -10");
+  server.cli("SET coopmanip::input::amplitude '[0.1'");  // garbage: refused, the scenario's 0.15 stays
+  const std::string out = freshDir("keys");
+  const CommandResult r =
+      runCommand(kBin + " run --headless --duration 2 --redis " + server.address() + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("rejected coopmanip::input::amplitude = '[0.1'"), std::string::npos) << r.err;
+  std::ifstream log(out + "/log.csv");
+  std::string header, row, last;
+  std::getline(log, header);
+  double max_y_d = 0.0;
+  while (std::getline(log, row)) {
+    last = row;
+    const auto cells = split(row);
+    max_y_d = std::max(max_y_d, std::stod(cells[10]));
+  }
+  const auto names = split(header), cells = split(last);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << name;
+    return std::stod(cells[it - names.begin()]);
+  };
+  EXPECT_EQ(column("tension_cmd"), -10.0) << "the input key set the tension";
+  EXPECT_NEAR(max_y_d, 0.15, 1e-3) << "the refused amplitude changed the trajectory";
+  const auto p = nlohmann::json::parse(server.cli("GET coopmanip::object::position"));
+  EXPECT_NEAR(p[0].get<double>(), column("obj_x"), 1e-8);
+  EXPECT_NEAR(p[1].get<double>(), column("obj_y"), 1e-8);
+  EXPECT_NEAR(p[2].get<double>(), column("obj_z"), 1e-8);
+  const auto q = nlohmann::json::parse(server.cli("GET coopmanip::robot2::q"));
+  EXPECT_NEAR(q[3].get<double>(), column("q2_4"), 1e-8);
+  const auto tau = nlohmann::json::parse(server.cli("GET coopmanip::robot1::torque"));
+  EXPECT_NEAR(tau[1].get<double>(), column("tau1_2"), 1e-6);
+  EXPECT_NEAR(std::stod(server.cli("GET coopmanip::tension::measured")), column("tension_meas"), 1e-6);
+  EXPECT_EQ(server.cli("GET coopmanip::controller::mode"), "cooperative");
 }
 
 TEST(RunRedis, AServerKilledMidRunLosesNoLogRowsAndIsReconnected) {
