@@ -143,9 +143,10 @@ int simulate(const RemoteOptions& o) {
     for (int i = 0; i < sim::kArms; ++i) sensors.wrenches[i] = data.sample.grasp[i];
     if (link.up() && !client->set(remote.sensorPairs(sensors))) link.lost();
 
-    // The controller's answer to this message, until this cycle's time is up (then the newest answer there
-    // is).
-    const auto deadline = start + seconds((in.t + 0.8 * model->control_period) * o.slowdown);
+    // The controller's answer to this message: until this cycle's time is up, and while the controller is
+    // answering, up to 3 ms more (a busy machine; the absolute pacing below catches up). Then the newest answer.
+    const auto deadline = start + seconds((in.t + 0.8 * model->control_period) * o.slowdown) +
+                          (holding ? Clock::duration::zero() : seconds(0.003));
     while (client->connected()) {
       if (!client->get(remote.commandKeys(), values)) {
         link.lost();
