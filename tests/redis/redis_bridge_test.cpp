@@ -152,12 +152,18 @@ TEST_F(RedisBridgeTest, InputKeysAreCheckedLikeSetAndGarbageIsNeverApplied) {
   ASSERT_TRUE(next());
   EXPECT_EQ(cmd.kind, io::LiveCommand::Kind::kPause);
 
-  for (const char* garbage :
-       {"SET coopmanip::input::amplitude abc", "SET coopmanip::input::period '[3]'",
-        "SET coopmanip::input::period NaN", "SET coopmanip::input::tension 5000",
-        "SET coopmanip::input::trajectory_type zigzag", "SET coopmanip::input::pause maybe"})
-    server_.cli(garbage);
-  ASSERT_TRUE(eventually([&] { return bridge_->rejected() == 6; })) << bridge_->rejected();
+  // One at a time: the bridge reads every 20 ms, and two values of one key between reads are one value.
+  const char* garbage[] = {"SET coopmanip::input::amplitude abc",
+                           "SET coopmanip::input::period '[3]'",
+                           "SET coopmanip::input::period NaN",
+                           "SET coopmanip::input::tension 5000",
+                           "SET coopmanip::input::trajectory_type zigzag",
+                           "SET coopmanip::input::pause maybe"};
+  for (std::uint64_t k = 0; k < std::size(garbage); ++k) {
+    server_.cli(garbage[k]);
+    ASSERT_TRUE(eventually([&] { return bridge_->rejected() == k + 1; }))
+        << garbage[k] << ": " << bridge_->rejected();
+  }
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_FALSE(channel_->poll(cmd)) << "a rejected value reached the loop: " << cmd.assignment.data();
   // A rejected value is not retried: the count stays until the value changes.
