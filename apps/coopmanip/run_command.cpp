@@ -283,6 +283,7 @@ int runScenario(const RunOptions& options) {
   control::Mode mode = control::Mode::kStabilising;
   int last_percent = -1;
   bool write_failed = false;
+  bool latched = false;  // in any segment: exit status 3 even after a reset
   // After a pause, a slowdown change or a reset: pacing and the real-time factor start from now.
   const auto rebase = [&] {
     base_wall = Clock::now();
@@ -293,17 +294,16 @@ int runScenario(const RunOptions& options) {
   };
 
   while (!g_stop) {
-    // Commands from the page: checked by the server already, applied here between two cycles.
+    // Commands from the page and from Redis input keys, already checked by the server or the bridge, applied
+    // here between two cycles.
     io::LiveCommand command;
-    // The page and Redis (when there) hand in commands the same way; the web channel's mirrors stay in step.
     while ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command))) {
       switch (command.kind) {
         case io::LiveCommand::Kind::kSet:
           try {
             io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
             std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
-          } catch (
-              const io::InputError& e) {  // cannot happen: the server checked it; never let it stop the run
+          } catch (const io::InputError& e) {  // checked already; whatever it is, it must not stop the run
             std::fprintf(stderr, "coopmanip run: %s\n", e.what());
           }
           break;
@@ -334,7 +334,6 @@ int runScenario(const RunOptions& options) {
           video_offset += data_.world.mj->time;
           data_.setpoint = scenario.setpoint;
           sim::reset(*model, data_);
-          seg.log.reset();
           seg.summary = io::RunSummary();
           seg.cycles = 0;
           seg.finished = false;
@@ -368,19 +367,17 @@ int runScenario(const RunOptions& options) {
                     std::string(control::modeName(s.mode)).c_str(), s.tension_meas);
       recorder->offer(data_.world.mj.get(), overlay);
     }
-    if (redis_channel && seg.cycles % redis_every == 0) {
-      io::fillFrame(*model, data_, segment, *frame);
-      redis_channel->publish(*frame);
-    }
+    const bool to_redis = redis_channel && seg.cycles % redis_every == 0;
+    const bool to_page = channel && seg.cycles % publish_every == 0;
+    if (to_redis || to_page) io::fillFrame(*model, data_, segment, *frame);
+    if (to_redis) redis_channel->publish(*frame);
+    if (to_page) channel->publish(*frame);
     if (channel) {
       channel->sim_time.store(s.t, std::memory_order_relaxed);
       channel->mode.store(static_cast<int>(s.mode), std::memory_order_relaxed);
-      if (seg.cycles % publish_every == 0) {
-        io::fillFrame(*model, data_, segment, *frame);
-        channel->publish(*frame);
-      }
     }
     if (event) {
+      latched = true;
       seg.summary.addEvent(*event);
       if (tty && options.headless) std::fputc('\n', stderr);
       std::printf("t = %.3f s: safety: %s: %s; latched the safe controller\n", event->t,
@@ -464,7 +461,7 @@ int runScenario(const RunOptions& options) {
     }
   }
   if (!live || options.headless || interrupted) printFigures(seg, out);
-  if (!seg.summary.events().empty()) return 3;
+  if (latched) return 3;
   return extras_failed ? 4 : 0;
 }
 
