@@ -302,6 +302,7 @@ int runScenario(const RunOptions& options) {
         case io::LiveCommand::Kind::kSet:
           try {
             io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
+            if (channel) channel->noteApplied(command.assignment.data());
             std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
           } catch (const io::InputError& e) {  // checked already; whatever it is, it must not stop the run
             std::fprintf(stderr, "coopmanip run: %s\n", e.what());

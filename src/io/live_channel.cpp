@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace coopmanip::io {
 
@@ -103,6 +104,16 @@ void LiveChannel::setSafety(const std::string& message) {
 void LiveChannel::setLogPath(const std::string& path) {
   std::lock_guard lock(mutex_);
   log_path_ = path;
+}
+
+void LiveChannel::noteApplied(const std::string& assignment) {
+  std::lock_guard lock(mutex_);
+  applied_.push_back(assignment);
+}
+
+std::vector<std::string> LiveChannel::takeApplied() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(applied_, {});
 }
 
 std::string LiveChannel::safety() const {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "coopmanip/sim/closed_loop.hpp"
 
@@ -59,6 +60,9 @@ class LiveChannel {
   bool poll(LiveCommand& command) { return commands_.pop(command); }
   void setSafety(const std::string& message);
   void setLogPath(const std::string& path);
+  /// Records a setting the loop applied (from any source), so the front end shows what is in force. Only on
+  /// a command, never in a plain cycle.
+  void noteApplied(const std::string& assignment);
 
   // --- Server side (one thread). ---------------------------------------------------------------------------
   bool take(LiveFrame& frame) { return frames_.pop(frame); }
@@ -66,6 +70,8 @@ class LiveChannel {
   bool send(const LiveCommand& command) { return commands_.push(command); }
   std::string safety() const;
   std::string logPath() const;
+  /// The settings applied since the last call, oldest first.
+  std::vector<std::string> takeApplied();
 
   // --- Either side. ----------------------------------------------------------------------------------------
   std::atomic<double> sim_time{0.0};         // s
@@ -81,6 +87,7 @@ class LiveChannel {
   boost::lockfree::spsc_queue<LiveCommand, boost::lockfree::capacity<kCommandQueue>> commands_;
   mutable std::mutex mutex_;
   std::string safety_, log_path_;
+  std::vector<std::string> applied_;
 };
 
 }  // namespace coopmanip::io

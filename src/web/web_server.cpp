@@ -462,6 +462,17 @@ json WebServer::Impl::status(const WsSession& s) const {
 
 void WebServer::Impl::tick() {
   drain();
+  // Settings the loop applied, from this page or elsewhere (Redis input keys): every page shows them.
+  if (const std::vector<std::string> applied = channel.takeApplied(); !applied.empty()) {
+    for (const std::string& a : applied) {
+      try {
+        io::applySetting(scenario, a, "live");
+      } catch (const io::InputError&) {  // the loop applied it, so it is valid; never stop serving over it
+      }
+    }
+    broadcast({text({{"type", "settings"}, {"settings", settingsOf(scenario, channel.slowdown.load())}}),
+               false, false});
+  }
   if (!fresh.empty() && have_latest) {
     broadcast({frameBytes(fresh), true, true});
     history.insert(history.end(), fresh.begin(), fresh.end());

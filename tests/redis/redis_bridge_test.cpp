@@ -188,5 +188,21 @@ TEST_F(RedisBridgeTest, AServerKilledAndRestartedIsReconnectedTo) {
   EXPECT_EQ(channel_->frames_dropped.load(), 0u);
 }
 
+// redis://:password@host:port/db: AUTH and SELECT against a server that requires a password.
+TEST(RedisClient, PasswordAndDatabaseFromTheUrl) {
+  test::RedisServer server("s3cret");
+  Client client(parseAddress("redis://:s3cret@127.0.0.1:" + std::to_string(server.port()) + "/3"));
+  ASSERT_TRUE(client.connect()) << client.error();
+  const std::pair<std::string, std::string> kv[] = {{"coopmanip::probe", "[1.0]"}};
+  ASSERT_TRUE(client.set(kv));
+  EXPECT_EQ(server.cli("-n 3 GET coopmanip::probe"), "[1.0]");
+  EXPECT_EQ(server.cli("-n 0 GET coopmanip::probe"), "") << "written to database 3 only";
+  Client wrong(parseAddress("redis://:nope@127.0.0.1:" + std::to_string(server.port())));
+  EXPECT_FALSE(wrong.connect());
+  EXPECT_FALSE(wrong.error().empty());
+  Client none(parseAddress("127.0.0.1:" + std::to_string(server.port())));
+  EXPECT_FALSE(none.connect()) << "PING without AUTH must be refused";
+}
+
 }  // namespace
 }  // namespace coopmanip::redis

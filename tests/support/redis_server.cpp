@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "support/run_command.hpp"
 
@@ -32,7 +33,9 @@ int freePort() {
 
 }  // namespace
 
-RedisServer::RedisServer() : port_(freePort()) { start(); }
+RedisServer::RedisServer(std::string password) : port_(freePort()), password_(std::move(password)) {
+  start();
+}
 
 RedisServer::~RedisServer() { kill(); }
 
@@ -42,8 +45,10 @@ void RedisServer::start() {
     freopen("/dev/null", "w", stdout);  // its start-up warnings are not the test's output
     freopen("/dev/null", "w", stderr);
     const std::string port = std::to_string(port_);
+    const char* requirepass = password_.empty() ? nullptr : "--requirepass";
     execlp("redis-server", "redis-server", "--port", port.c_str(), "--bind", "127.0.0.1", "--save", "",
-           "--appendonly", "no", "--dir", "/tmp", "--loglevel", "warning", static_cast<char*>(nullptr));
+           "--appendonly", "no", "--dir", "/tmp", "--loglevel", "warning", requirepass, password_.c_str(),
+           static_cast<char*>(nullptr));
     _exit(127);
   }
   for (int k = 0; k < 200; ++k) {
@@ -63,7 +68,9 @@ void RedisServer::kill() {
 }
 
 std::string RedisServer::cli(const std::string& args) const {
-  std::string out = runCommand("redis-cli -p " + std::to_string(port_) + " " + args + " 2>/dev/null").out;
+  const std::string auth = password_.empty() ? "" : " --no-auth-warning -a " + password_;
+  std::string out =
+      runCommand("redis-cli -p " + std::to_string(port_) + auth + " " + args + " 2>/dev/null").out;
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
 }

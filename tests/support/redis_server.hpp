@@ -11,7 +11,8 @@ namespace coopmanip::test {
 
 class RedisServer {
  public:
-  RedisServer();  // starts it; throws std::runtime_error if redis-server cannot be started
+  /// Starts it (requiring `password` when not empty); throws std::runtime_error if redis-server cannot start.
+  explicit RedisServer(std::string password = "");
   ~RedisServer();
   RedisServer(const RedisServer&) = delete;
   RedisServer& operator=(const RedisServer&) = delete;
@@ -25,6 +26,7 @@ class RedisServer {
 
  private:
   int port_ = 0;
+  std::string password_;
   pid_t pid_ = -1;
 };
 

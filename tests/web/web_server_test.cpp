@@ -15,9 +15,9 @@
 #include <fstream>
 #include <thread>
 
+#include "io/live_channel.hpp"
 #include "io/scenario.hpp"
 #include "support/reference_scene.hpp"
-#include "io/live_channel.hpp"
 #include "web/scene_description.hpp"
 
 namespace coopmanip::web {
@@ -292,6 +292,16 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
   EXPECT_EQ(command.kind, io::LiveCommand::Kind::kSet);
   EXPECT_STREQ(command.assignment.data(), "controller.internal_tension=-25");
   EXPECT_EQ(client.nextText("settings")["settings"]["controller.internal_tension"], -25.0);
+  // A setting the loop applied from elsewhere (a Redis input key) reaches the page too.
+  channel_->noteApplied("trajectory.period=2.5");
+  for (int k = 0; k < 20; ++k) {
+    const json settings = client.nextText("settings")["settings"];
+    if (settings["trajectory.period"] == 2.5) {
+      EXPECT_EQ(settings["controller.internal_tension"], -25.0);
+      break;
+    }
+    ASSERT_LT(k, 19) << "the applied period never reached the page";
+  }
   EXPECT_TRUE(client.command({{"type", "pause"}})["ok"]);
   ASSERT_TRUE(channel_->poll(command));
   EXPECT_EQ(command.kind, io::LiveCommand::Kind::kPause);
