@@ -57,6 +57,20 @@ bool Client::fail(const std::string& what) {
   return false;
 }
 
+redisReply* Client::send() {
+  auto* reply = static_cast<redisReply*>(
+      redisCommandArgv(context_, static_cast<int>(argv_.size()), argv_.data(), argl_.data()));
+  if (!reply) fail(context_->errstr);
+  return reply;
+}
+
+bool Client::finish(redisReply* reply) {
+  const bool ok = reply->type != REDIS_REPLY_ERROR;
+  if (!ok) error_ = reply->str;
+  freeReplyObject(reply);
+  return ok || fail(error_);
+}
+
 bool Client::connect() {
   disconnect();
   const timeval timeout{0, 200000};
@@ -64,21 +78,15 @@ bool Client::connect() {
   if (!context_) return fail("out of memory");
   if (context_->err) return fail(context_->errstr);
   redisSetTimeout(context_, timeval{1, 0});  // a server that stops answering is a lost connection
-  const auto command = [&](std::vector<std::string> args) -> bool {
+  const auto command = [&](std::vector<std::string> args) {
     argv_.clear();
     argl_.clear();
-    for (const std::string& s : args) {
-      argv_.push_back(s.data());
-      argl_.push_back(s.size());
+    for (const std::string& a : args) {
+      argv_.push_back(a.data());
+      argl_.push_back(a.size());
     }
-    auto* reply = static_cast<redisReply*>(
-        redisCommandArgv(context_, static_cast<int>(argv_.size()), argv_.data(), argl_.data()));
-    if (!reply) return fail(context_->errstr);
-    const bool ok = reply->type != REDIS_REPLY_ERROR;
-    if (!ok) error_ = reply->str;
-    freeReplyObject(reply);
-    if (!ok) disconnect();
-    return ok;
+    redisReply* reply = send();
+    return reply && finish(reply);
   };
   if (!address_.password.empty() && !command({"AUTH", address_.password})) return false;
   if (address_.db != 0 && !command({"SELECT", std::to_string(address_.db)})) return false;
@@ -96,13 +104,8 @@ bool Client::set(std::span<const std::pair<std::string, std::string>> pairs) {
     argv_.push_back(v.data());
     argl_.push_back(v.size());
   }
-  auto* reply = static_cast<redisReply*>(
-      redisCommandArgv(context_, static_cast<int>(argv_.size()), argv_.data(), argl_.data()));
-  if (!reply) return fail(context_->errstr);
-  const bool ok = reply->type != REDIS_REPLY_ERROR;
-  if (!ok) error_ = reply->str;
-  freeReplyObject(reply);
-  return ok || fail(error_);
+  redisReply* reply = send();
+  return reply && finish(reply);
 }
 
 bool Client::get(std::span<const std::string> keys, std::vector<std::optional<std::string>>& values) {
@@ -115,9 +118,8 @@ bool Client::get(std::span<const std::string> keys, std::vector<std::optional<st
     argv_.push_back(k.data());
     argl_.push_back(k.size());
   }
-  auto* reply = static_cast<redisReply*>(
-      redisCommandArgv(context_, static_cast<int>(argv_.size()), argv_.data(), argl_.data()));
-  if (!reply) return fail(context_->errstr);
+  redisReply* reply = send();
+  if (!reply) return false;
   if (reply->type == REDIS_REPLY_ARRAY && reply->elements == keys.size()) {
     for (std::size_t i = 0; i < keys.size(); ++i)
       if (reply->element[i]->type == REDIS_REPLY_STRING)

@@ -13,6 +13,7 @@
 #include <vector>
 
 struct redisContext;
+struct redisReply;
 
 namespace coopmanip::redis {
 
@@ -56,6 +57,8 @@ class Client {
 
  private:
   bool fail(const std::string& what);
+  redisReply* send();              // argv_/argl_ as one command; the reply, or nullptr after fail()
+  bool finish(redisReply* reply);  // frees it; false (and disconnected) if it was an error
   Address address_;
   redisContext* context_ = nullptr;
   std::string error_;
