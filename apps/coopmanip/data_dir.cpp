@@ -5,28 +5,27 @@
 
 namespace coopmanip::app {
 
-std::string dataDir() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("COOPMANIP_DATA_DIR"); env && *env) return env;
+namespace {
+
+namespace fs = std::filesystem;
+
+// $env if set; else <prefix>/share/coopmanip/<sub> next to an installed binary, if `marker` is in it; else
+// `fallback` (the source or build tree this binary was built from).
+std::string locate(const char* env_name, const fs::path& sub, const char* marker, const char* fallback) {
+  if (const char* env = std::getenv(env_name); env && *env) return env;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "coopmanip";
-    if (fs::is_directory(installed / "models", ec)) return installed.string();
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "coopmanip" / sub;
+    if (fs::exists(installed / marker, ec)) return installed.lexically_normal().string();
   }
-  return COOPMANIP_SOURCE_DIR;
+  return fallback;
 }
 
-std::string webDir() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("COOPMANIP_WEB_DIR"); env && *env) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "coopmanip" / "web";
-    if (fs::is_regular_file(installed / "index.html", ec)) return installed.string();
-  }
-  return COOPMANIP_WEB_BUILD_DIR;
-}
+}  // namespace
+
+std::string dataDir() { return locate("COOPMANIP_DATA_DIR", "", "models", COOPMANIP_SOURCE_DIR); }
+
+std::string webDir() { return locate("COOPMANIP_WEB_DIR", "web", "index.html", COOPMANIP_WEB_BUILD_DIR); }
 
 }  // namespace coopmanip::app

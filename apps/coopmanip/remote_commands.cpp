@@ -144,7 +144,8 @@ int simulate(const RemoteOptions& o) {
     if (link.up() && !client->set(remote.sensorPairs(sensors))) link.lost();
 
     // The controller's answer to this message: until this cycle's time is up, and while the controller is
-    // answering, up to 3 ms more (a busy machine; the absolute pacing below catches up). Then the newest answer.
+    // answering, up to 3 ms more (a busy machine; the absolute pacing below catches up). Then the newest
+    // answer.
     const auto deadline = start + seconds((in.t + 0.8 * model->control_period) * o.slowdown) +
                           (holding ? Clock::duration::zero() : seconds(0.003));
     while (client->connected()) {
@@ -218,8 +219,14 @@ int simulate(const RemoteOptions& o) {
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   if (g_stop) std::printf("stopped at t = %.3f s; writing what was computed\n", data.world.mj->time);
   log.reset();
-  std::ofstream(out / "summary.json")
-      << summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
+  const std::string json =
+      summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
+  std::ofstream file(out / "summary.json");
+  file << json;
+  if (!file.flush()) {  // the log is written; show the summary rather than lose it
+    std::cerr << who << ": cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+    return 2;
+  }
   const io::RunSummary::Figures f = summary.figures();
   std::printf(
       "tracking %.2f mm RMS, %.2f mm max; tension %.2f +- %.2f N (asked %.1f); %.1f s in %.2f s\n"

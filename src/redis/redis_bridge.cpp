@@ -25,15 +25,12 @@ Keys::Keys(const std::string& prefix) {
     q.push_back(robot + "q");
     dq.push_back(robot + "dq");
     torque.push_back(robot + "torque");
+    grasp_wrench.push_back(robot + "grasp_wrench");
+    torque_command.push_back(robot + "torque_command");
   }
   linear_velocity = p + "object::linear_velocity";
   angular_velocity = p + "object::angular_velocity";
   sim_running = p + "sim::running";
-  for (int i = 1; i <= sim::kArms; ++i) {
-    const std::string robot = p + "robot" + std::to_string(i) + "::";
-    grasp_wrench.push_back(robot + "grasp_wrench");
-    torque_command.push_back(robot + "torque_command");
-  }
   command_time = p + "control::time";
   command_mode = p + "control::mode";
   command_desired = p + "control::desired_position";
