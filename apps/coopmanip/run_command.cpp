@@ -57,7 +57,9 @@ struct RunOptions {
   bool serve = true;  // false: --no-web
   std::string host = "127.0.0.1";
   int port = 8000;
-  bool web_asked = false;   // --host or --port given
+  bool web_asked = false;  // --host or --port given
+  std::string token;       // empty: a new one (unless --no-token)
+  bool no_token = false;
   std::string redis;        // empty: no Redis
   double redis_rate = 0.0;  // Hz; 0: every control cycle
   std::string redis_prefix = "coopmanip";
@@ -187,26 +189,34 @@ int runScenario(const RunOptions& options) {
   const bool live = options.serve && (!options.headless || options.web_asked);
   std::unique_ptr<io::LiveChannel> channel;
   std::unique_ptr<web::WebServer> server;
+  std::string page_url;  // with its token
   if (live) {
     channel = std::make_unique<io::LiveChannel>();
     channel->slowdown = options.slowdown;
+    const std::string token = options.no_token ? "" : options.token.empty() ? web::newToken() : options.token;
     try {
       web::ServerOptions so;
       so.host = options.host;
       so.port = options.port;
       so.root = webDir();
+      so.token = token;
       server = std::make_unique<web::WebServer>(so, *channel, scenario,
                                                 web::sceneDescription(model->world.mj.get()));
     } catch (const web::ServerError& e) {
       std::cerr << "coopmanip run: " << e.what()
-                << (options.port != 0 ? " (--port 0 picks a free port; --no-web runs without the page)" : "")
+                << (e.cannotListen() && options.port != 0
+                        ? " (--port 0 picks a free port; --no-web runs without the page)"
+                        : "")
                 << "\n";
       return 2;
     }
+    page_url = "http://" + options.host + ":" + std::to_string(server->port()) + "/" +
+               (token.empty() ? "" : "?token=" + token);
     if (!server->loopback())
       std::cerr
           << "coopmanip run: warning: --host " << options.host
-          << " is not a loopback address: anyone who can reach this machine can watch and command the run\n";
+          << " is not a loopback address: anyone who can reach this machine and has the token can watch and "
+             "command the run (HTTP, not encrypted)\n";
   }
 
   // Redis: publishing and input keys on the bridge's thread. A server that is not there is a warning.
@@ -259,7 +269,7 @@ int runScenario(const RunOptions& options) {
   std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
               std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
               options.headless ? ", headless" : "");
-  if (server) std::printf("Serving on http://%s:%d\n", options.host.c_str(), server->port());
+  if (server) std::printf("Serving on %s\n", page_url.c_str());
   std::fflush(stdout);
 
   g_stop = false;
@@ -486,6 +496,15 @@ void addRunCommand(CLI::App& app, int& exit_code) {
                                "(anything else is reachable from other machines: a warning says so)");
   auto* port = cmd->add_option("--port", options->port, "Port of the live page; default 8000, 0: a free one")
                    ->check(CLI::Range(0, 65535));
+  auto* token =
+      cmd->add_option("--token", options->token,
+                      "Access token of the live page (16-128 letters, digits, - . _ ~); default: a new "
+                      "random one, printed in the page's address");
+  cmd->add_flag(
+         "--no-token", options->no_token,
+         "Serve the page without a token (loopback --host only): any program on this machine may command "
+         "the run")
+      ->excludes(token);
   cmd->add_flag(
       "--no-web", [options](std::int64_t) { options->serve = false; },
       "Without --headless: run in real time without serving the page");

@@ -6,11 +6,14 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <random>
 #include <set>
 #include <thread>
 #include <vector>
@@ -49,9 +52,67 @@ const char* mimeType(const std::string& path) {
   return "application/octet-stream";
 }
 
+std::string newToken() {
+  std::random_device random;  // the system's random source (/dev/urandom)
+  std::string token;
+  static const char* hex = "0123456789abcdef";
+  for (int k = 0; k < 4; ++k)
+    for (std::uint32_t word = random(), b = 0; b < 8; ++b, word >>= 4) token += hex[word & 0xf];
+  return token;
+}
+
+std::string tokenProblem(const std::string& token) {
+  if (token.size() < 16 || token.size() > 128)
+    return "expected 16 to 128 characters, got " + std::to_string(token.size());
+  for (const char c : token)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '.' && c != '_' && c != '~')
+      return "expected letters, digits and - . _ ~ only (it goes into the page's address as it is)";
+  return {};
+}
+
 namespace {
 
 class WsSession;
+
+// The path of a request target, without its query.
+std::string_view targetPath(std::string_view target) { return target.substr(0, target.find_first_of("?#")); }
+
+// The value of `name` in a target's query string (empty when it is not there).
+std::string_view queryValue(std::string_view target, std::string_view name) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return {};
+  std::string_view query = target.substr(
+      q + 1, target.find('#') == std::string_view::npos ? std::string_view::npos : target.find('#') - q - 1);
+  while (!query.empty()) {
+    const auto amp = query.find('&');
+    const std::string_view part = query.substr(0, amp);
+    if (part.size() > name.size() && part.substr(0, name.size()) == name && part[name.size()] == '=')
+      return part.substr(name.size() + 1);
+    if (amp == std::string_view::npos) break;
+    query.remove_prefix(amp + 1);
+  }
+  return {};
+}
+
+// Equal strings, in a time that does not tell how much of a guess was right.
+bool sameSecret(std::string_view given, std::string_view secret) {
+  unsigned char diff = given.size() == secret.size() ? 0 : 1;
+  for (std::size_t k = 0; k < secret.size(); ++k)
+    diff |= static_cast<unsigned char>(secret[k] ^ (k < given.size() ? given[k] : 0));
+  return diff == 0;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// The host name of a Host header ("127.0.0.1:8000" -> "127.0.0.1", "[::1]:8000" -> "[::1]"), lower case.
+std::string hostName(std::string_view host) {
+  if (!host.empty() && host.front() == '[') return lower(host.substr(0, host.find(']') + 1));
+  return lower(host.substr(0, host.find(':')));
+}
 
 // One outgoing message, shared by every page it goes to.
 struct Outgoing {
@@ -104,7 +165,9 @@ struct WebServer::Impl {
 
   std::set<std::shared_ptr<WsSession>> sessions;
   std::atomic<std::size_t> session_count{0};
-  std::atomic<std::uint64_t> dropped{0}, rejected{0};
+  std::atomic<std::uint64_t> dropped{0}, rejected{0}, commands_dropped{0}, refused{0};
+  std::set<std::string> hosts;    // on loopback: the host names a request may name in its Host header
+  std::set<std::string> origins;  // the page's own origins ("http://127.0.0.1:8000", ...)
 
   // Samples of the current segment, for pages that connect later; the latest poses.
   std::deque<std::array<double, io::kSampleColumns>> history;
@@ -126,13 +189,19 @@ struct WebServer::Impl {
   void leave(const std::shared_ptr<WsSession>& s);
   json command(const std::string& message);
   http::message_generator respond(http::request<http::string_body>&& req);
+  // Why a request may not have what it asks (with the status to answer), or ok.
+  http::status refusal(const http::request<http::string_body>& req, bool upgrade, std::string& why) const;
 };
 
 namespace {
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket&& socket, WebServer::Impl& server) : ws_(std::move(socket)), server_(server) {}
+  WsSession(tcp::socket&& socket, WebServer::Impl& server)
+      : ws_(std::move(socket)),
+        server_(server),
+        allowance_(server.options.command_burst),
+        refilled_(std::chrono::steady_clock::now()) {}
 
   void run(http::request<http::string_body> req) {
     // A bounded send buffer: a page that stops reading backs up into our frame queue (where frames are
@@ -175,8 +244,21 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   std::uint64_t dropped() const { return dropped_; }
+  std::uint64_t commandsDropped() const { return commands_dropped_; }
 
  private:
+  // Token bucket: command_rate a second, command_burst at once.
+  bool allowCommand() {
+    const auto now = std::chrono::steady_clock::now();
+    allowance_ = std::min(
+        server_.options.command_burst,
+        allowance_ + server_.options.command_rate * std::chrono::duration<double>(now - refilled_).count());
+    refilled_ = now;
+    if (allowance_ < 1.0) return false;
+    allowance_ -= 1.0;
+    return true;
+  }
+
   void read() {
     ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
       if (ec) {  // closed, failed, or longer than max_message (Beast then closes with 1009)
@@ -184,6 +266,25 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         return;
       }
       json reply;
+      if (!self->allowCommand()) {
+        // A flood: dropped unread and counted; answered while this page reads its replies (a page that only
+        // sends would otherwise queue them without bound).
+        ++self->commands_dropped_;
+        self->server_.commands_dropped.fetch_add(1, std::memory_order_relaxed);
+        self->buffer_.consume(self->buffer_.size());
+        if (self->queue_.size() < 2 * self->server_.options.max_queued) {
+          char limit[32];
+          std::snprintf(limit, sizeof limit, "%g", self->server_.options.command_rate);
+          self->send({text({{"type", "reply"},
+                            {"ok", false},
+                            {"dropped", true},
+                            {"error", std::string("too many commands: at most ") + limit +
+                                          " a second; this one was dropped"}}),
+                      false, false});
+        }
+        self->read();
+        return;
+      }
       if (!self->ws_.got_text()) {
         reply = {{"type", "reply"}, {"ok", false}, {"error", "expected a JSON text message, got binary"}};
       } else if (self->buffer_.size() > self->server_.options.max_command) {
@@ -229,8 +330,19 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::deque<Outgoing> queue_;
   std::size_t queued_frames_ = 0;
   bool writing_ = false, closing_ = false;
-  std::uint64_t dropped_ = 0;
+  std::uint64_t dropped_ = 0, commands_dropped_ = 0;
+  double allowance_;  // commands this page may send now
+  std::chrono::steady_clock::time_point refilled_;
 };
+
+http::response<http::string_body> plain(http::status status, const std::string& body, unsigned version) {
+  http::response<http::string_body> res{status, version};
+  res.set(http::field::content_type, "text/plain; charset=utf-8");
+  res.set(http::field::cache_control, "no-store");
+  res.body() = body + "\n";
+  res.prepare_payload();
+  return res;
+}
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
@@ -248,7 +360,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
             return;
           }
           http::request<http::string_body> req = self->parser_->release();
-          if (websocket::is_upgrade(req) && req.target() == "/ws") {
+          const std::string_view target(req.target().data(), req.target().size());
+          const bool upgrade = websocket::is_upgrade(req) && targetPath(target) == "/ws";
+          std::string why;
+          if (const http::status refused = self->server_.refusal(req, upgrade, why);
+              refused != http::status::ok) {
+            self->server_.refused.fetch_add(1, std::memory_order_relaxed);
+            beast::async_write(self->stream_, http::message_generator(plain(refused, why, req.version())),
+                               [self](beast::error_code, std::size_t) {
+                                 beast::error_code ignored;
+                                 self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                               });
+            return;
+          }
+          if (upgrade) {
             self->stream_.expires_never();  // the WebSocket keeps its own timeouts
             std::make_shared<WsSession>(self->stream_.release_socket(), self->server_)->run(std::move(req));
             return;
@@ -273,15 +398,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
 };
 
-http::response<http::string_body> plain(http::status status, const std::string& body, unsigned version) {
-  http::response<http::string_body> res{status, version};
-  res.set(http::field::content_type, "text/plain; charset=utf-8");
-  res.set(http::field::cache_control, "no-store");
-  res.body() = body + "\n";
-  res.prepare_payload();
-  return res;
-}
-
 // The file under root that a URL path names, or empty: no "..", no backslashes or NULs, no percent escapes
 // (nothing served needs them), and the resolved file must be a regular file inside root (symlinks included).
 fs::path resolve(const fs::path& root, std::string_view target) {
@@ -303,6 +419,40 @@ fs::path resolve(const fs::path& root, std::string_view target) {
 
 }  // namespace
 
+http::status WebServer::Impl::refusal(const http::request<http::string_body>& req, bool upgrade,
+                                      std::string& why) const {
+  const std::string_view target(req.target().data(), req.target().size());
+  const std::string host(req[http::field::host]);
+  // On loopback only loopback names: a page of another site whose name was made to resolve to 127.0.0.1 (DNS
+  // rebinding) sends its own name here.
+  if (loopback && !hosts.count(hostName(host))) {
+    why = "Host '" + host + "' is not this server's (open http://127.0.0.1:" + std::to_string(port) + "/)";
+    return http::status::forbidden;
+  }
+  if (upgrade) {
+    // Browsers name the page that opens a WebSocket; only the page served here may. Beyond loopback the page
+    // is reached under whatever address the user typed, which the Host header says (the token is mandatory
+    // there).
+    const std::string origin = lower(std::string(req[http::field::origin]));
+    if (!origin.empty() && !origins.count(origin) && (loopback || origin != "http://" + lower(host))) {
+      why = "Origin '" + origin + "' is not this page's: only the page served here may open /ws";
+      return http::status::forbidden;
+    }
+  }
+  if (!options.token.empty() && (upgrade || targetPath(target) == "/api/log.csv")) {
+    std::string_view given = queryValue(target, "token");
+    const std::string_view auth(req[http::field::authorization].data(),
+                                req[http::field::authorization].size());
+    if (given.empty() && auth.substr(0, 7) == "Bearer ") given = auth.substr(7);
+    if (!sameSecret(given, options.token)) {
+      why = given.empty() ? "a token is needed: open the address coopmanip run printed (.../?token=...)"
+                          : "wrong token: open the address coopmanip run printed (.../?token=...)";
+      return http::status::unauthorized;
+    }
+  }
+  return http::status::ok;
+}
+
 http::message_generator WebServer::Impl::respond(http::request<http::string_body>&& req) {
   const unsigned version = req.version();
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
@@ -311,8 +461,9 @@ http::message_generator WebServer::Impl::respond(http::request<http::string_body
     return res;
   }
   const std::string_view target(req.target().data(), req.target().size());
-  if (target == "/ws") return plain(http::status::bad_request, "/ws takes a WebSocket upgrade", version);
-  if (target.substr(0, target.find('?')) == "/api/log.csv") {
+  if (targetPath(target) == "/ws")
+    return plain(http::status::bad_request, "/ws takes a WebSocket upgrade", version);
+  if (targetPath(target) == "/api/log.csv") {
     // The run's log so far, up to its last whole row (the loop's writer thread may be mid-row).
     std::ifstream file(channel.logPath(), std::ios::binary);
     std::string body((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
@@ -457,6 +608,7 @@ json WebServer::Impl::status(const WsSession& s) const {
           {"safety", safety.empty() ? json(nullptr) : json(safety)},
           {"dropped", s.dropped()},
           {"dropped_by_loop", channel.frames_dropped.load()},
+          {"commands_dropped", s.commandsDropped()},
           {"pages", sessions.size()}};
 }
 
@@ -542,6 +694,11 @@ WebServer::WebServer(const ServerOptions& options, io::LiveChannel& channel, con
   s.root = fs::weakly_canonical(options.root, fec);
   if (fec || !fs::is_regular_file(s.root / "index.html", fec))
     throw ServerError("the web folder " + options.root + " has no index.html (was the page built?)");
+  if (!options.token.empty())
+    if (const std::string problem = tokenProblem(options.token); !problem.empty())
+      throw ServerError("--token: " + problem);
+  if (!(options.command_rate > 0.0) || !(options.command_burst >= 1.0))
+    throw ServerError("the command rate must be positive and the burst at least 1");
   beast::error_code ec;
   tcp::resolver resolver(s.io);
   const auto results = resolver.resolve(options.host, std::to_string(options.port), ec);
@@ -549,13 +706,20 @@ WebServer::WebServer(const ServerOptions& options, io::LiveChannel& channel, con
     throw ServerError("--host: cannot resolve '" + options.host + "': " + ec.message());
   const tcp::endpoint endpoint = *results.begin();
   const auto where = options.host + ":" + std::to_string(options.port);
+  if (!endpoint.address().is_loopback() && options.token.empty())
+    throw ServerError(
+        "--host " + options.host +
+        " is not a loopback address: beyond loopback the page needs its token (drop --no-token)");
   s.acceptor.open(endpoint.protocol(), ec);
   if (!ec) s.acceptor.set_option(asio::socket_base::reuse_address(true), ec);
   if (!ec) s.acceptor.bind(endpoint, ec);
   if (!ec) s.acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) throw ServerError("cannot listen on " + where + ": " + ec.message());
+  if (ec) throw ServerError("cannot listen on " + where + ": " + ec.message(), true);
   s.port = s.acceptor.local_endpoint().port();
   s.loopback = endpoint.address().is_loopback();
+  const std::string host = endpoint.address().is_v6() ? "[" + lower(options.host) + "]" : lower(options.host);
+  s.hosts = {"localhost", "127.0.0.1", "[::1]", lower(options.host), host};
+  for (const std::string& h : s.hosts) s.origins.insert("http://" + h + ":" + std::to_string(s.port));
   s.accept();
   s.tick();
   s.thread = std::thread([&s] { s.io.run(); });
@@ -599,5 +763,7 @@ bool WebServer::loopback() const { return impl_->loopback; }
 std::size_t WebServer::clients() const { return impl_->session_count.load(); }
 std::uint64_t WebServer::framesDropped() const { return impl_->dropped.load(); }
 std::uint64_t WebServer::commandsRejected() const { return impl_->rejected.load(); }
+std::uint64_t WebServer::commandsDropped() const { return impl_->commands_dropped.load(); }
+std::uint64_t WebServer::requestsRefused() const { return impl_->refused.load(); }
 
 }  // namespace coopmanip::web

@@ -2,8 +2,8 @@
 
 #include "support/run_command.hpp"
 
-#include <gtest/gtest.h>
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -79,6 +80,39 @@ TEST(RunCommand, ServesThePageWhileRecordingAndWarnsOffLoopback) {
   EXPECT_EQ(lines(out + "/log.csv").size(), 1001u);
 }
 
+// The page's address carries its access token: a new random one, or --token's; --no-token only on loopback.
+TEST(RunCommand, ThePagesAddressCarriesItsToken) {
+  const CommandResult fresh =
+      coopmanip("run --headless --duration 0.01 --port 0 --out " + freshDir("token-new"));
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.out << fresh.err;
+  const std::regex served(R"(Serving on http://127\.0\.0\.1:\d+/\?token=([0-9a-f]{32})\n)");
+  std::smatch first, second;
+  ASSERT_TRUE(std::regex_search(fresh.out, first, served)) << fresh.out;
+  const CommandResult again =
+      coopmanip("run --headless --duration 0.01 --port 0 --out " + freshDir("token-new"));
+  ASSERT_TRUE(std::regex_search(again.out, second, served)) << again.out;
+  EXPECT_NE(first[1], second[1]) << "every run gets a token of its own";
+
+  const CommandResult own = coopmanip(
+      "run --headless --duration 0.01 --port 0 --token my-own-token-0123 --out " + freshDir("token-own"));
+  EXPECT_NE(own.out.find("/?token=my-own-token-0123\n"), std::string::npos) << own.out;
+  const CommandResult none =
+      coopmanip("run --headless --duration 0.01 --port 0 --no-token --out " + freshDir("token-none"));
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_TRUE(std::regex_search(none.out, std::regex(R"(Serving on http://127\.0\.0\.1:\d+/\n)")))
+      << none.out;
+
+  for (const std::string& bad : {std::string("--host 0.0.0.0 --no-token"), std::string("--token short"),
+                                 std::string("--token 'with spaces in it, long enough'")}) {
+    const std::string out = freshDir("token-bad");
+    const CommandResult r = coopmanip("run --headless --duration 0.01 --port 0 " + bad + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.out << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_TRUE(r.err.find("--token") != std::string::npos || r.err.find("--no-token") != std::string::npos)
+        << r.err;
+  }
+}
+
 TEST(RunCommand, ABusyPortIsAOneLineError) {
   // A listening socket of our own holds a port; the run is asked for it.
   const int held = socket(AF_INET, SOCK_STREAM, 0);
@@ -89,8 +123,8 @@ TEST(RunCommand, ABusyPortIsAOneLineError) {
   ASSERT_EQ(listen(held, 1), 0);
   socklen_t n = sizeof a;
   getsockname(held, reinterpret_cast<sockaddr*>(&a), &n);
-  const CommandResult r = coopmanip("run --headless --duration 0.01 --port " + std::to_string(ntohs(a.sin_port)) +
-                                    " --out " + freshDir("busy"));
+  const CommandResult r = coopmanip("run --headless --duration 0.01 --port " +
+                                    std::to_string(ntohs(a.sin_port)) + " --out " + freshDir("busy"));
   close(held);
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("coopmanip run: cannot listen on 127.0.0.1:"), std::string::npos) << r.err;

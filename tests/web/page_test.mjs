@@ -2,6 +2,7 @@
 // Debian's Chromium headless. Run by ctest: node page_test.mjs BIN MODULES_DIR ARTIFACTS_DIR
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
+import http from 'node:http';
 import os from 'node:os';
 import path from 'node:path';
 import assert from 'node:assert/strict';
@@ -32,7 +33,7 @@ function startRun(args, out) {
     const timer = setTimeout(() => reject(new Error(`no "Serving on" line:\n${child.output}`)), 30000);
     const onData = (d) => {
       child.output += d;
-      const m = /Serving on (http:\/\/127\.0\.0\.1:(\d+))/.exec(child.output);
+      const m = /Serving on (http:\/\/127\.0\.0\.1:(\d+)\/\?token=[0-9a-f]{32})\n/.exec(child.output);
       if (m) { clearTimeout(timer); resolve(m[1]); }
     };
     child.stdout.on('data', onData);
@@ -81,6 +82,45 @@ try {
     await page.waitForFunction(() => window.coopmanip.frames > 5, null, { timeout: 15000 });
     assert.match(await page.textContent('#conn'), /connected/);
     assert.match(await page.textContent('#title'), /two_puma_box \(friction grasp\)/);
+  });
+
+  await check('without its token the page is refused and says what to open', async () => {
+    const other = await context.newPage();
+    try {
+      const bare = url.replace(/\?token=.*/, '');
+      assert.equal((await other.goto(bare)).status(), 200, 'the page itself is public');
+      await other.waitForFunction(() => /not connected: open the address/.test(document.getElementById('conn').textContent),
+                                  null, { timeout: 10000 });
+      assert.equal(await other.evaluate(() => window.coopmanip.frames), 0);
+      const csv = await other.evaluate(async () => (await fetch('api/log.csv')).status);
+      assert.equal(csv, 401);
+    } finally {
+      await other.close();
+    }
+  });
+
+  await check('a page of another origin cannot open the WebSocket, even with the token', async () => {
+    // Cross-site WebSocket hijacking, as a web site open in the same browser would try it.
+    const wsUrl = url.replace('http://', 'ws://').replace('/?token=', '/ws?token=');
+    const evil = http.createServer((req, res) => {
+      res.writeHead(200, { 'content-type': 'text/html' });
+      res.end('<!doctype html><title>elsewhere</title>');
+    });
+    await new Promise((resolve) => evil.listen(0, '127.0.0.1', resolve));
+    const other = await context.newPage();
+    try {
+      await other.goto(`http://localhost:${evil.address().port}/`);
+      const outcome = await other.evaluate((target) => new Promise((resolve) => {
+        const ws = new WebSocket(target);
+        ws.onopen = () => { ws.close(); resolve('opened'); };
+        ws.onclose = () => resolve('refused');
+        setTimeout(() => resolve('timeout'), 5000);
+      }), wsUrl);
+      assert.equal(outcome, 'refused');
+    } finally {
+      await other.close();
+      evil.close();
+    }
   });
 
   await check('the 3D canvas is drawn, with the scene and at >= 30 Hz', async () => {
@@ -179,7 +219,7 @@ try {
 
   await check('malformed and oversized messages are answered; the run goes on', async () => {
     const replies = await page.evaluate(() => new Promise((resolve) => {
-      const ws = new WebSocket(`ws://${location.host}/ws`);
+      const ws = new WebSocket(`ws://${location.host}/ws${location.search}`);
       const got = [];
       ws.onopen = () => { ws.send('{not json'); ws.send(JSON.stringify({ type: 'set', path: 'x'.repeat(6000) })); };
       ws.onmessage = (e) => {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 
+#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -36,12 +37,16 @@ struct Response {
   std::string type, body;
 };
 
-Response get(int port, const std::string& target, http::verb verb = http::verb::get) {
+using Headers = std::vector<std::pair<http::field, std::string>>;
+
+Response get(int port, const std::string& target, http::verb verb = http::verb::get,
+             const Headers& headers = {}) {
   asio::io_context io;
   beast::tcp_stream stream(io);
   stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
   http::request<http::string_body> req{verb, target, 11};
   req.set(http::field::host, "127.0.0.1");
+  for (const auto& [field, value] : headers) req.set(field, value);
   http::write(stream, req);
   beast::flat_buffer buffer;
   http::response_parser<http::string_body> parser;
@@ -51,15 +56,32 @@ Response get(int port, const std::string& target, http::verb verb = http::verb::
   return {res.result_int(), std::string(res[http::field::content_type]), res.body()};
 }
 
+// The status a WebSocket handshake to `target` is answered with (101: accepted), sent with these Host and
+// Origin headers (no Origin header when empty, as from a program rather than a browser).
+unsigned handshakeStatus(int port, const std::string& target, const std::string& origin,
+                         const std::string& host = "127.0.0.1", const Headers& headers = {}) {
+  asio::io_context io;
+  websocket::stream<beast::tcp_stream> ws(io);
+  beast::get_lowest_layer(ws).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  ws.set_option(websocket::stream_base::decorator([origin, headers](websocket::request_type& req) {
+    if (!origin.empty()) req.set(http::field::origin, origin);
+    for (const auto& [field, value] : headers) req.set(field, value);
+  }));
+  websocket::response_type res;
+  beast::error_code ec;
+  ws.handshake(res, host, target, ec);
+  return res.result_int();
+}
+
 // A WebSocket client that reads messages synchronously with a deadline.
 class Client {
  public:
-  explicit Client(int port, int receive_buffer = 0) : ws_(io_) {
+  explicit Client(int port, int receive_buffer = 0, const std::string& target = "/ws") : ws_(io_) {
     auto& socket = beast::get_lowest_layer(ws_).socket();
     socket.open(tcp::v4());
     if (receive_buffer > 0) socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
     beast::get_lowest_layer(ws_).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
-    ws_.handshake("127.0.0.1", "/ws");
+    ws_.handshake("127.0.0.1", target);
   }
 
   // The next text message of that type (binary ones are skipped; text ones of other types are kept for
@@ -389,6 +411,164 @@ TEST(WebServerOptions, ABusyPortOrAMissingPageIsAClearError) {
   options.root = COOPMANIP_WEB_BUILD_DIR;
   options.host = "no-such-host.invalid";
   EXPECT_THROW(WebServer(options, channel, scenario, json::object()), ServerError);
+}
+
+// A server with an access token, as `coopmanip run` starts it.
+class WebServerAccess : public WebServerTest {
+ protected:
+  void SetUp() override {
+    channel_ = std::make_unique<io::LiveChannel>();
+    ServerOptions options;
+    options.port = 0;
+    options.root = COOPMANIP_WEB_BUILD_DIR;
+    options.token = token_;
+    server_ =
+        std::make_unique<WebServer>(options, *channel_, *scenario_, sceneDescription(model_->world.mj.get()));
+    port_ = std::to_string(server_->port());
+    own_ = "http://127.0.0.1:" + port_;
+  }
+  const std::string token_ = "c0ffee-0123456789abcdef";
+  std::string port_, own_;
+};
+
+TEST_F(WebServerAccess, OnlyThePagesOwnOriginMayOpenTheWebSocket) {
+  const int port = server_->port();
+  const std::string ws = "/ws?token=" + token_;
+  EXPECT_EQ(handshakeStatus(port, ws, own_), 101u);
+  EXPECT_EQ(handshakeStatus(port, ws, "http://localhost:" + port_), 101u);
+  EXPECT_EQ(handshakeStatus(port, ws, "HTTP://LOCALHOST:" + port_), 101u) << "origins compare without case";
+  EXPECT_EQ(handshakeStatus(port, ws, "http://[::1]:" + port_), 101u);
+  for (const std::string& foreign : std::vector<std::string>{
+           "http://evil.example", "https://evil.example:" + port_, "http://127.0.0.1:1" + port_,
+           "http://127.0.0.1", "https://127.0.0.1:" + port_, "null", "http://localhost.evil.example:" + port_,
+           "http://127.0.0.1:" + port_ + ".evil.example"})
+    EXPECT_EQ(handshakeStatus(port, ws, foreign), 403u) << foreign;
+  // A program (no Origin) with the token may; the refused ones never became pages.
+  EXPECT_EQ(handshakeStatus(port, ws, ""), 101u);
+  EXPECT_EQ(server_->requestsRefused(), 8u);
+  io::LiveCommand command;
+  EXPECT_FALSE(channel_->poll(command));
+}
+
+TEST_F(WebServerAccess, TheWebSocketAndTheLogNeedTheToken) {
+  const int port = server_->port();
+  EXPECT_EQ(handshakeStatus(port, "/ws", own_), 401u);
+  EXPECT_EQ(handshakeStatus(port, "/ws", ""), 401u);
+  EXPECT_EQ(handshakeStatus(port, "/ws?token=", own_), 401u);
+  EXPECT_EQ(handshakeStatus(port, "/ws?token=c0ffee", own_), 401u) << "a prefix of the token";
+  EXPECT_EQ(handshakeStatus(port, "/ws?token=" + token_ + "0", own_), 401u);
+  EXPECT_EQ(handshakeStatus(port, "/ws?tokens=" + token_, own_), 401u);
+  EXPECT_EQ(handshakeStatus(port, "/ws?x=1&token=" + token_, own_), 101u);
+  EXPECT_EQ(handshakeStatus(port, "/ws", "", "127.0.0.1", {{http::field::authorization, "Bearer " + token_}}),
+            101u);
+  EXPECT_EQ(handshakeStatus(port, "/ws", "", "127.0.0.1", {{http::field::authorization, "Bearer nope"}}),
+            401u);
+
+  const fs::path log = fs::temp_directory_path() / "coopmanip-web-token-log.csv";
+  std::ofstream(log) << "t,x\n0,1\n";
+  channel_->setLogPath(log.string());
+  const Response refused = get(port, "/api/log.csv");
+  EXPECT_EQ(refused.status, 401u);
+  EXPECT_NE(refused.body.find("token"), std::string::npos);
+  EXPECT_EQ(refused.body.find("t,x"), std::string::npos);
+  EXPECT_EQ(get(port, "/api/log.csv?token=wrong-but-long-enough").status, 401u);
+  EXPECT_EQ(get(port, "/api/log.csv?token=" + token_).body, "t,x\n0,1\n");
+  // The page's files are the same for everyone: it reads the token from its own address.
+  EXPECT_EQ(get(port, "/").status, 200u);
+  EXPECT_EQ(get(port, "/app.js").status, 200u);
+}
+
+TEST_F(WebServerAccess, OnLoopbackOtherHostNamesAreRefused) {
+  // DNS rebinding: a page of evil.example whose name now resolves to 127.0.0.1 sends its own Host and Origin.
+  const int port = server_->port();
+  const std::string evil = "evil.example:" + port_;
+  EXPECT_EQ(handshakeStatus(port, "/ws?token=" + token_, "http://" + evil, evil), 403u);
+  EXPECT_EQ(get(port, "/api/log.csv?token=" + token_, http::verb::get, {{http::field::host, evil}}).status,
+            403u);
+  EXPECT_EQ(get(port, "/", http::verb::get, {{http::field::host, evil}}).status, 403u);
+  EXPECT_EQ(get(port, "/", http::verb::get, {{http::field::host, "localhost:" + port_}}).status, 200u);
+}
+
+TEST_F(WebServerAccess, AFloodOfCommandsIsAnsweredCountedAndDropped) {
+  Client flood(server_->port(), 0, "/ws?token=" + token_);
+  flood.nextText("hello");
+  // The loop's side: takes commands as a run does, once a cycle.
+  std::atomic<bool> done{false};
+  std::atomic<int> reached{0};
+  std::thread loop([&] {
+    io::LiveCommand command;
+    while (!done) {
+      while (channel_->poll(command)) ++reached;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  const int sent = 10000;
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < sent; ++k)
+    flood.sendText(
+        json({{"type", "set"}, {"path", "trajectory.amplitude"}, {"value", 0.1 + 1e-6 * k}}).dump());
+  int replies = 0, dropped_replies = 0;
+  for (;;) {  // every command is answered while the page reads its replies
+    const json r = flood.nextText("reply");
+    ++replies;
+    if (r.value("dropped", false)) {
+      ++dropped_replies;
+      EXPECT_NE(r["error"].get<std::string>().find("too many commands: at most 20 a second"),
+                std::string::npos);
+    }
+    if (server_->commandsDropped() + server_->commandsRejected() + reached.load() >=
+            static_cast<unsigned>(sent) &&
+        replies >= 1 + dropped_replies)
+      break;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  done = true;
+  loop.join();
+  // What got through is the burst plus the rate over the flood's duration; the rest was dropped and counted.
+  EXPECT_GE(reached.load(), 40);
+  EXPECT_LE(reached.load(), 40 + 20 * seconds + 1) << seconds << " s";
+  EXPECT_EQ(server_->commandsDropped(), static_cast<std::uint64_t>(sent - reached.load()));
+  EXPECT_GT(dropped_replies, 0);
+  EXPECT_EQ(flood.nextText("status")["commands_dropped"], sent - reached.load());
+  // The page may go on once it keeps to the rate.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  flood.sendText(json({{"type", "pause"}, {"id", "after"}}).dump());
+  json reply;
+  do reply = flood.nextText("reply");  // answers to the flood still on their way come first
+  while (reply.value("id", "") != "after");
+  EXPECT_TRUE(reply["ok"]);
+}
+
+TEST(WebServerOptions, BeyondLoopbackTheTokenIsMandatory) {
+  const io::Scenario scenario = test::referenceScenario();
+  auto channel = std::make_unique<io::LiveChannel>();
+  ServerOptions options;
+  options.port = 0;
+  options.root = COOPMANIP_WEB_BUILD_DIR;
+  options.host = "0.0.0.0";
+  try {
+    WebServer server(options, *channel, scenario, json::object());
+    FAIL() << "served beyond loopback without a token";
+  } catch (const ServerError& e) {
+    EXPECT_NE(std::string(e.what()).find("beyond loopback the page needs its token"), std::string::npos)
+        << e.what();
+    EXPECT_FALSE(e.cannotListen());
+  }
+  options.host = "127.0.0.1";
+  options.token = "short";
+  try {
+    WebServer server(options, *channel, scenario, json::object());
+    FAIL() << "took a 5-character token";
+  } catch (const ServerError& e) {
+    EXPECT_EQ(std::string(e.what()), "--token: expected 16 to 128 characters, got 5");
+  }
+  EXPECT_NE(tokenProblem("sixteen-or-more/?&"), "");
+  EXPECT_EQ(tokenProblem("Sixteen_or.more~-"), "");
+  const std::string a = newToken(), b = newToken();
+  EXPECT_EQ(a.size(), 32u);
+  EXPECT_EQ(tokenProblem(a), "");
+  EXPECT_NE(a, b);
 }
 
 }  // namespace

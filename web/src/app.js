@@ -5,6 +5,9 @@ import { Scene3D } from './scene3d.js';
 import { Plots } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
+// The access token coopmanip run printed in the page's address (?token=...): the WebSocket and the CSV need it.
+const token = new URLSearchParams(location.search).get('token');
+const withToken = (url) => (token ? `${url}?token=${encodeURIComponent(token)}` : url);
 const state = { ws: null, hello: null, scene: null, plots: null, frames: 0, status: null, nextId: 1,
                 pending: new Map(), settings: {}, replies: [] };
 window.coopmanip = state;  // for the browser tests and for users poking at the console
@@ -94,12 +97,17 @@ function onFrame(buffer) {
 }
 
 function connect() {
-  const ws = new WebSocket(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
+  const ws = new WebSocket(withToken(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`));
   ws.binaryType = 'arraybuffer';
   state.ws = ws;
-  ws.onopen = () => { $('conn').textContent = 'connected'; $('conn').className = 'conn'; };
+  let opened = false;
+  ws.onopen = () => { opened = true; $('conn').textContent = 'connected'; $('conn').className = 'conn'; };
   ws.onclose = (e) => {
-    $('conn').textContent = e.code === 1001 ? 'the run has ended' : `disconnected (${e.code})`;
+    // A handshake refused (wrong or missing token, another origin) closes before it opens: browsers do not
+    // tell why, so say what to check.
+    $('conn').textContent = e.code === 1001 ? 'the run has ended'
+      : opened ? `disconnected (${e.code})`
+        : 'not connected: open the address coopmanip run printed, with its ?token=';
     $('conn').className = 'conn closed';
     setTimeout(connect, 2000);  // a new run on the same port picks the page up again
   };
@@ -143,4 +151,5 @@ function animate(now) {
   requestAnimationFrame(animate);
 }
 requestAnimationFrame(animate);
+$('csv').href = withToken('api/log.csv');
 connect();
