@@ -35,6 +35,7 @@ add_library(coopmanip
   src/control/trajectory.cpp
   src/control/cooperative_controller.cpp
   src/control/safety_monitor.cpp
+  src/sim/cell.cpp
   src/sim/world.cpp
   src/sim/closed_loop.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
@@ -53,7 +54,9 @@ set_target_properties(coopmanip PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION 
 if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   find_package(yaml-cpp REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
   add_library(coopmanip_io STATIC
+    src/io/cell_scene.cpp
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
     src/io/input_error.cpp
@@ -67,7 +70,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
   find_package(Threads REQUIRED)
   find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)
   target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Boost::headers
-    Threads::Threads)
+    Threads::Threads PRIVATE tinyxml2::tinyxml2)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
@@ -115,7 +118,8 @@ if(COOPMANIP_BUILD_APPS)
     apps/coopmanip/grasp_command.cpp
     apps/coopmanip/plot_command.cpp
     apps/coopmanip/remote_commands.cpp
-    apps/coopmanip/run_command.cpp)
+    apps/coopmanip/run_command.cpp
+    apps/coopmanip/scene_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
   target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web coopmanip_redis CLI11::CLI11)
   add_dependencies(coopmanip_app coopmanip_page)

@@ -25,7 +25,7 @@ struct Scene {
     const std::string src = COOPMANIP_SOURCE_DIR;
     std::vector<std::string> overrides;
     if (weld) overrides.push_back("grasp.type=weld");
-    scenario = io::loadScenario(src + "/scenarios/two_puma_box.yaml", overrides, src + "/models");
+    scenario = io::loadScenario(src + "/scenarios/two_puma_box.yaml", overrides);
     model = std::make_unique<sim::LoopModel>(scenario.loop);
     data = std::make_unique<sim::LoopData>(*model);
     data->setpoint = scenario.setpoint;

@@ -1,6 +1,7 @@
-// 02: the closed loop from C++, without the command line or a scenario file: two PUMAs carry the box for 3 s
-// with the weld grasp, then the same again with the internal tension raised to -25 N, and the measured
-// tension of both runs is printed beside the commanded one.
+// 02: the closed loop from C++, without the command line or a scenario file: the cell (two PUMAs and the box)
+// described in code and composed into the world, the PUMAs carry the box for 3 s with the weld grasp, then
+// the same again with the internal tension raised to -25 N, and the measured tension of both runs is printed
+// beside the commanded one.
 //
 //   build/bin/02_carry_the_box [MODELS_DIR]
 
@@ -9,23 +10,32 @@
 #include <cstdio>
 #include <string>
 
+#include "io/cell_scene.hpp"
+
 int main(int argc, char** argv) {
   using namespace coopmanip;
   const std::string models = argc > 1 ? argv[1] : COOPMANIP_MODELS_DIR;
 
-  sim::LoopConfig config;
-  config.world.scene_file = models + "/two_puma_box.xml";
-  config.world.grasp = sim::GraspType::kWeld;
-  config.arm_file = models + "/puma560_gripper.xml";
   const double deg = M_PI / 180.0;
-  const double q1[6] = {90, -22.5, 212, 90, 100, 180}, q2[6] = {90, 202.5, -28, -90, 97, 180};
-  model::ArmVector a(7), b(7);
-  for (int j = 0; j < 6; ++j) {
-    a[j] = q1[j] * deg;
-    b[j] = q2[j] * deg;
+  const double q[2][6] = {{90, -22.5, 212, 90, 100, 180}, {90, 202.5, -28, -90, 97, 180}};
+  sim::Cell cell;
+  for (int i = 0; i < 2; ++i) {
+    sim::CellArm arm;
+    arm.name = "robot" + std::to_string(i + 1);
+    arm.model_file = models + "/puma560_gripper.xml";
+    arm.p_WB = Eigen::Vector3d(0.15, i == 0 ? -0.6 : 0.6, 0.0);
+    arm.q0.setZero(7);  // six arm joints, then the gripper (open)
+    for (int j = 0; j < 6; ++j) arm.q0[j] = q[i][j] * deg;
+    cell.arms.push_back(arm);
   }
-  a[6] = b[6] = 0.0;  // grippers open
-  config.q0 = {a, b};
+  cell.object.inertia = Eigen::Vector3d(0.0012, 0.0012, 0.0022);  // the course's; size, mass, pose: defaults
+
+  sim::LoopConfig config;
+  config.world.scene_xml = io::composeScene(cell, "two_puma_box");
+  config.world.arms = cell.arms;
+  config.world.grasp = sim::GraspType::kWeld;
+  config.object.mass = cell.object.mass;
+  config.object.I_C = sim::objectInertia(cell.object).asDiagonal();
 
   const sim::LoopModel model(config);  // const: shared by every run below
   for (const double tension : {-15.0, -25.0}) {

@@ -3,20 +3,27 @@
 # Every value here can be overridden on the command line: coopmanip run --set controller.kp=40 ...
 # `coopmanip run --help` and README.md list every setting with its range and unit.
 
-scene: ../models/two_puma_box.xml       # the simulated world (paths relative to this file)
-arm_model: ../models/puma560_gripper.xml  # the controller's own model of each arm
-
+# The cell: coopmanip composes the simulated world from it (floor, cameras, each arm mounted at its base with its
+# names prefixed by the arm's name, the object); `coopmanip scene THIS_FILE --export cell.xml` writes it out.
 arms:
-  robot1:
-    initial_q_deg: [90, -22.5, 212, 90, 100, 180]
-    initial_gripper: 0.0          # m, open
-  robot2:
+  - name: robot1
+    model: ../models/puma560_gripper.xml  # one arm with its gripper (paths relative to this file)
+    base: {position: [0.15, -0.6, 0]}     # m, world; orientation: rpy_deg or quaternion (default: none)
+    initial_q_deg: [90, -22.5, 212, 90, 100, 180]  # one per arm joint
+    initial_gripper: 0.0                  # m, open
+    # end_effector: end_effector, grasp_site: grasp, gripper_joint: gripper (the defaults; none: no gripper)
+  - name: robot2
+    model: ../models/puma560_gripper.xml
+    base: {position: [0.15, 0.6, 0]}
     initial_q_deg: [90, 202.5, -28, -90, 97, 180]
     initial_gripper: 0.0
 
 object:
+  shape: box                      # box or cylinder
+  size: [0.35, 0.35, 0.05]        # m, full extents (cylinder: diameter, diameter, length)
   mass: 0.5                       # kg
-  inertia: [0.0012, 0.0012, 0.0022]  # kg m^2 about the COM (the course's values)
+  inertia: [0.0012, 0.0012, 0.0022]  # kg m^2 about the COM (the course's values; default: a solid box)
+  position: [0, 0.005, 0.405]     # m, world: resting on both palms
 
 grasp:
   type: friction                  # friction: pads squeeze the box; weld: rigid equality constraints

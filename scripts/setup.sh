@@ -11,6 +11,8 @@ packages=(
   libmujoco-dev                  # physics and the arms' rigid-body models (MuJoCo 2.2.2)
   libqhull-dev                   # named by Debian's MuJoCo CMake config (its include path), not pulled in by it
   libyaml-cpp-dev                # scenario and grasp-problem files
+  libtinyxml2-dev                # composing the world's MJCF from the arms' model files
+  libmujoco-samples              # MuJoCo's own tools (mujoco-compile, -testspeed): tests open the exported cell with them
   libcli11-dev                   # the command line
   nlohmann-json3-dev             # JSON output
   libgtest-dev libgmock-dev      # tests

@@ -22,6 +22,7 @@ coopmanip_add_test_binary(coopmanip_grasp_tests
 
 coopmanip_add_test_binary(coopmanip_io_tests
   SOURCES
+    io/cell_scene_test.cpp
     io/grasp_problem_test.cpp
     io/grasp_report_test.cpp
     io/run_log_test.cpp
@@ -64,7 +65,8 @@ coopmanip_add_test_binary(coopmanip_redis_tests
 
 if(TARGET coopmanip_app)
   coopmanip_add_test_binary(coopmanip_app_tests
-    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/video_plot_test.cpp apps/redis_run_test.cpp
+    SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
+      apps/redis_run_test.cpp
       support/run_command.cpp support/redis_server.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(coopmanip_app_tests coopmanip_app)

@@ -8,6 +8,7 @@
 #include "plot_command.hpp"
 #include "remote_commands.hpp"
 #include "run_command.hpp"
+#include "scene_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"coopmanip: cooperative manipulation with several arms"};
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   coopmanip::app::addGraspCommand(app, exit_code);
   coopmanip::app::addRunCommand(app, exit_code);
+  coopmanip::app::addSceneCommand(app, exit_code);
   coopmanip::app::addPlotCommand(app, exit_code);
   coopmanip::app::addRemoteCommands(app, exit_code);
   try {

@@ -77,12 +77,10 @@ void progress(double fraction, double t, bool tty) {
 
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
                           double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model) {
-  const std::string data = dataDir();
-  const std::string models = (fs::path(data) / "models").string();
   const std::string scenario_file =
-      file.empty() ? (fs::path(data) / "scenarios" / "two_puma_box.yaml").string() : file;
+      file.empty() ? (fs::path(dataDir()) / "scenarios" / "two_puma_box.yaml").string() : file;
   try {
-    scenario = io::loadScenario(scenario_file, settings, models);
+    scenario = io::loadScenario(scenario_file, settings);
     if (duration > 0.0) scenario.duration = duration;
     model = std::make_unique<sim::LoopModel>(scenario.loop);
   } catch (const io::InputError& e) {

@@ -5,9 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <numbers>
+#include <regex>
 #include <sstream>
 
+#include "coopmanip/model/robot_model.hpp"
+#include "io/cell_scene.hpp"
 #include "io/input_error.hpp"
 
 namespace coopmanip::io {
@@ -113,51 +117,111 @@ Field choiceField(std::string path, std::vector<std::string> choices,
           }};
 }
 
-Field fileField(std::string path, std::function<void(Scenario&, const std::string&)> apply) {
-  std::string expected = "a path to an MJCF file (relative to the scenario file)";
-  return {{path, expected}, [=](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
-            if (!n.IsScalar() || n.Scalar().empty())
-              fail(at, n, f, "expected " + expected + ", got " + describe(n));
-            fs::path p(n.Scalar());
-            if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
-            if (!fs::is_regular_file(p)) fail(at, n, f, "no such file: " + p.string());
-            apply(s, p.lexically_normal().string());
-          }};
-}
-
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-Field armField(int arm) {
-  const std::string name = "robot" + std::to_string(arm + 1);
-  return vectorField("arms." + name + ".initial_q_deg", 6, -720, 720, "(deg, the six arm joints)",
-                     [arm](Scenario& s, const Eigen::VectorXd& v) {
-                       for (int j = 0; j < 6; ++j) s.loop.q0[arm][j] = v[j] * kDeg;
-                     });
+// A field of one arm ("arms.<name>.<key>"): the arm's entry in the file, or --set by the arm's name.
+struct ArmField {
+  ScenarioField info;  // path "arms.<arm>.<key>"
+  std::string key;
+  std::function<void(sim::CellArm&, ArmSettings&, const Origin&, const YAML::Node&, const std::string&)> set;
+};
+
+Eigen::Quaterniond fromRpyDeg(const Eigen::VectorXd& rpy) {  // URDF-style: fixed-axis roll, pitch, yaw
+  return Eigen::AngleAxisd(rpy[2] * kDeg, Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(rpy[1] * kDeg, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy[0] * kDeg, Eigen::Vector3d::UnitX());
 }
 
-Field gripperField(int arm) {
-  const std::string name = "robot" + std::to_string(arm + 1);
-  return numberField("arms." + name + ".initial_gripper", -0.005, 0.068, "m",
-                     [arm](Scenario& s, double v) { s.loop.q0[arm][6] = v; });
+Eigen::Quaterniond unitQuaternion(const Origin& at, const YAML::Node& n, const std::string& f,
+                                  const std::string& expected) {
+  const Eigen::VectorXd v = numbers(at, n, f, 4, -1, 1, expected);
+  if (std::abs(v.norm() - 1.0) > 1e-6)
+    fail(at, n, f, "expected " + expected + " of length 1, got " + describe(n));
+  return Eigen::Quaterniond(v[0], v[1], v[2], v[3]).normalized();
+}
+
+std::string nameValue(const Origin& at, const YAML::Node& n, const std::string& f, bool none_allowed) {
+  const std::string expected =
+      none_allowed ? "a name in the arm's model, or none" : "a name in the arm's model";
+  if (!n.IsScalar() || n.Scalar().empty()) fail(at, n, f, "expected " + expected + ", got " + describe(n));
+  return none_allowed && n.Scalar() == "none" ? "" : n.Scalar();
+}
+
+const std::vector<ArmField>& armFields() {
+  static const std::vector<ArmField> table = [] {
+    std::vector<ArmField> f;
+    const auto add = [&](const std::string& key, const std::string& expected, auto set) {
+      f.push_back({{"arms.<arm>." + key, expected}, key, set});
+    };
+    add("model", "a path to the arm's MJCF file (relative to the scenario file)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          if (!n.IsScalar() || n.Scalar().empty())
+            fail(at, n, field, "expected a path to an MJCF file, got " + describe(n));
+          fs::path p(n.Scalar());
+          if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
+          if (!fs::is_regular_file(p)) fail(at, n, field, "no such file: " + p.string());
+          arm.model_file = p.lexically_normal().string();
+        });
+    add("base.position", "3 numbers [x, y, z] (m, world), each from -10 to 10",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.p_WB = numbers(at, n, field, 3, -10, 10, "3 numbers [x, y, z] (m, world), each from -10 to 10");
+        });
+    add("base.rpy_deg",
+        "3 numbers [roll, pitch, yaw] (deg, fixed axes x, y, z as in URDF), each from -360 to 360",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.q_WB = fromRpyDeg(numbers(at, n, field, 3, -360, 360, "3 numbers [roll, pitch, yaw] (deg)"));
+        });
+    add("base.quaternion", "4 numbers [w, x, y, z] of length 1 (world)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.q_WB = unitQuaternion(at, n, field, "4 numbers [w, x, y, z]");
+        });
+    add("initial_q_deg", "one number per arm joint (deg; m for slide joints), each from -720 to 720",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          if (!n.IsSequence() || n.size() < 1 || n.size() > static_cast<std::size_t>(model::kMaxArmDof))
+            fail(at, n, field, "expected a list of one number per arm joint (deg), got " + describe(n));
+          x.initial_q_deg = numbers(at, n, field, static_cast<int>(n.size()), -720, 720,
+                                    "one number per arm joint (deg), each from -720 to 720");
+        });
+    add("initial_gripper", "a number from -1 to 1 (m or rad: the gripper joint's initial position)",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          x.initial_gripper = number(at, n, field, -1, 1, "a number from -1 to 1 (m or rad)");
+        });
+    add("end_effector", "the name of the end-effector body in the arm's model (default end_effector)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.names.end_effector_body = nameValue(at, n, field, false);
+        });
+    add("grasp_site", "the name of the grasp-frame site on the end effector (default grasp)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.names.grasp_site = nameValue(at, n, field, false);
+        });
+    add("gripper_joint", "the name of the gripper joint, or none (default gripper)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.names.gripper_joint = nameValue(at, n, field, true);
+        });
+    return f;
+  }();
+  return table;
 }
 
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = [] {
     std::vector<Field> f;
-    f.push_back(fileField("scene", [](Scenario& s, const std::string& p) { s.loop.world.scene_file = p; }));
-    f.push_back(fileField("arm_model", [](Scenario& s, const std::string& p) { s.loop.arm_file = p; }));
-    for (int i = 0; i < sim::kArms; ++i) {
-      f.push_back(armField(i));
-      f.push_back(gripperField(i));
-    }
-    f.push_back(numberField("object.mass", 0.01, 100, "kg", [](Scenario& s, double v) {
-      s.loop.world.object_mass = v;
-      s.loop.object.mass = v;
+    f.push_back(choiceField("object.shape", {"box", "cylinder"}, [](Scenario& s, const std::string& v) {
+      sim::parseObjectShape(v, s.cell.object.shape);
     }));
-    f.push_back(vectorField("object.inertia", 3, 1e-7, 100, "[ixx, iyy, izz] (kg m^2, about the COM)",
-                            [](Scenario& s, const Eigen::VectorXd& v) {
-                              s.loop.object.I_C = Eigen::Vector3d(v[0], v[1], v[2]).asDiagonal();
-                            }));
+    f.push_back(vectorField("object.size", 3, 0.001, 10,
+                            "[x, y, z] (m, full extents; a cylinder: [diameter, diameter, length])",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.size = v; }));
+    f.push_back(
+        numberField("object.mass", 0.01, 100, "kg", [](Scenario& s, double v) { s.cell.object.mass = v; }));
+    f.push_back(vectorField("object.inertia", 3, 1e-7, 100,
+                            "[ixx, iyy, izz] (kg m^2, about the COM; default: a solid of its shape and mass)",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.inertia = v; }));
+    f.push_back(vectorField("object.position", 3, -10, 10, "[x, y, z] (m, world; its centre at the start)",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.p_WO = v; }));
+    f.push_back(
+        vectorField("object.rpy_deg", 3, -360, 360, "[roll, pitch, yaw] (deg, fixed axes)",
+                    [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.q_WO = fromRpyDeg(v); }));
     f.push_back(choiceField("grasp.type", {"friction", "weld"}, [](Scenario& s, const std::string& v) {
       sim::parseGraspType(v, s.loop.world.grasp);
     }));
@@ -219,6 +283,7 @@ const std::vector<Field>& fields() {
 std::string allowedPaths() {
   std::string out;
   for (const Field& f : fields()) out += (out.empty() ? "" : ", ") + f.info.path;
+  for (const ArmField& f : armFields()) out += ", " + f.info.path;
   return out;
 }
 
@@ -241,31 +306,145 @@ void leaves(const YAML::Node& node, const std::string& prefix,
   out.emplace_back(prefix, node);
 }
 
+std::string armNames(const Scenario& s) {
+  std::string out;
+  for (const sim::CellArm& arm : s.cell.arms) out += (out.empty() ? "" : ", ") + arm.name;
+  return out.empty() ? "none" : out;
+}
+
+// Sets "arms.<name>.<key>" (path) to node. False if path is not an arm's.
+bool setArmField(Scenario& s, const Origin& at, const std::string& path, const YAML::Node& node) {
+  if (path.rfind("arms.", 0) != 0) return false;
+  const auto dot = path.find('.', 5);
+  const std::string name = path.substr(5, dot == std::string::npos ? std::string::npos : dot - 5);
+  const std::string key = dot == std::string::npos ? "" : path.substr(dot + 1);
+  const auto arm = std::find_if(s.cell.arms.begin(), s.cell.arms.end(),
+                                [&](const sim::CellArm& a) { return a.name == name; });
+  if (arm == s.cell.arms.end())
+    fail(at, node, "arms." + name, "no arm named '" + name + "' (the arms: " + armNames(s) + ")");
+  if (key == "name") fail(at, node, path, "an arm's name is set in its entry of the arms list only");
+  for (const ArmField& f : armFields())
+    if (f.key == key) {
+      f.set(*arm, s.arm_settings[arm - s.cell.arms.begin()], at, node, path);
+      return true;
+    }
+  std::string keys;
+  for (const ArmField& f : armFields()) keys += (keys.empty() ? "" : ", ") + f.key;
+  fail(at, node, path, "unknown setting of an arm; an arm has: name, " + keys);
+}
+
+constexpr const char* kReservedNames[] = {"object", "ground", "front", "top", "sun", "world"};
+
+// The arms list: each entry's name first (so its other keys can be set by name), in order.
+void readArms(Scenario& s, const Origin& at, const YAML::Node& arms) {
+  if (!arms.IsDefined())
+    fail(at, arms, "arms",
+         "expected a list of 2 to " + std::to_string(sim::kMaxArms) +
+             " arms (each a map with name, model, base, initial_q_deg)");
+  if (!arms.IsSequence() || arms.size() < 2 || arms.size() > static_cast<std::size_t>(sim::kMaxArms))
+    fail(at, arms, "arms",
+         "expected a list of 2 to " + std::to_string(sim::kMaxArms) + " arms, got " + describe(arms));
+  static const std::regex identifier("[A-Za-z][A-Za-z0-9_]{0,31}");
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    const YAML::Node entry = arms[i];
+    const std::string field = "arms[" + std::to_string(i + 1) + "]";
+    if (!entry.IsMap())
+      fail(at, entry, field, "expected a map (name, model, base, initial_q_deg), got " + describe(entry));
+    const YAML::Node name = entry["name"];
+    if (!name.IsDefined()) fail(at, entry, field + ".name", "every arm needs a name");
+    if (!name.IsScalar() || !std::regex_match(name.Scalar(), identifier))
+      fail(at, name, field + ".name",
+           "expected a name of letters, digits and _ starting with a letter (at most 32), got " +
+               describe(name));
+    for (const char* reserved : kReservedNames)
+      if (name.Scalar() == reserved)
+        fail(at, name, field + ".name", "'" + name.Scalar() + "' names a part of the world");
+    for (const sim::CellArm& other : s.cell.arms)
+      if (other.name == name.Scalar())
+        fail(at, name, field + ".name", "two arms are named '" + name.Scalar() + "'");
+    if (!entry["model"].IsDefined())
+      fail(at, entry, "arms." + name.Scalar() + ".model", "every arm needs its model");
+    sim::CellArm arm;
+    arm.name = name.Scalar();
+    s.cell.arms.push_back(arm);
+    s.arm_settings.emplace_back();
+  }
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    std::vector<std::pair<std::string, YAML::Node>> values;
+    leaves(arms[i], "arms." + s.cell.arms[i].name, values, at);
+    for (const auto& [key, node] : values)
+      if (key != "arms." + s.cell.arms[i].name + ".name") setArmField(s, at, key, node);
+  }
+}
+
+// Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
+// joint count), its q0 in the model's joint order, the world composed.
+void finish(Scenario& s) {
+  const std::string& source = s.source;
+  for (std::size_t i = 0; i < s.cell.arms.size(); ++i) {
+    sim::CellArm& arm = s.cell.arms[i];
+    const ArmSettings& x = s.arm_settings[i];
+    const std::string field = "arms." + arm.name;
+    std::unique_ptr<model::RobotModel> robot;
+    try {
+      robot = std::make_unique<model::RobotModel>(arm.model_file, Eigen::Isometry3d::Identity(),
+                                                  Eigen::Vector3d(0, 0, -9.8), arm.names);
+    } catch (const model::ModelError& e) {
+      throw InputError(source, 0, field, e.what());
+    }
+    const mjModel* m = robot->mj();
+    const int gripper = robot->gripperDof();
+    const int arm_joints = robot->dof() - (gripper >= 0 ? 1 : 0);
+    if (x.initial_q_deg.size() != arm_joints)
+      throw InputError(
+          source, 0, field + ".initial_q_deg",
+          "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
+              fs::path(arm.model_file).filename().string() + "), got " +
+              (x.initial_q_deg.size() == 0 ? std::string("none") : std::to_string(x.initial_q_deg.size())));
+    arm.q0.resize(robot->dof());
+    for (int j = 0, k = 0; j < robot->dof(); ++j) {
+      if (j == gripper) {
+        arm.q0[j] = x.initial_gripper;
+        continue;
+      }
+      const bool hinge = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE;
+      arm.q0[j] = hinge ? x.initial_q_deg[k++] * kDeg : x.initial_q_deg[k++];
+    }
+    for (std::size_t k = 0; k < i; ++k)
+      if ((s.cell.arms[k].p_WB - arm.p_WB).norm() < 0.05)
+        throw InputError(
+            source, 0, field + ".base.position",
+            "the bases of '" + s.cell.arms[k].name + "' and '" + arm.name + "' are less than 5 cm apart");
+  }
+  const sim::CellObject& o = s.cell.object;
+  if (o.shape == sim::ObjectShape::kCylinder && o.size.x() != o.size.y())
+    throw InputError(source, 0, "object.size", "a cylinder's size is [diameter, diameter, length]");
+  s.loop.world.arms = s.cell.arms;
+  s.loop.world.scene_name = s.name + ".xml";
+  s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));
+  s.loop.object.mass = o.mass;
+  s.loop.object.I_C = sim::objectInertia(o).asDiagonal();
+}
+
 }  // namespace
+
+SceneOptions sceneOptions(const Scenario& s) {
+  SceneOptions o;
+  o.grasp = s.loop.world.grasp;
+  o.friction = s.loop.world.friction;
+  o.timestep = s.loop.world.timestep;
+  o.impratio = s.loop.world.impratio;
+  return o;
+}
 
 const std::vector<ScenarioField>& scenarioFields() {
   static const std::vector<ScenarioField> list = [] {
     std::vector<ScenarioField> v;
+    for (const ArmField& f : armFields()) v.push_back(f.info);
     for (const Field& f : fields()) v.push_back(f.info);
     return v;
   }();
   return list;
-}
-
-Scenario defaultScenario(const std::string& models_dir) {
-  Scenario s;
-  s.loop.world.scene_file = (fs::path(models_dir) / "two_puma_box.xml").string();
-  s.loop.arm_file = (fs::path(models_dir) / "puma560_gripper.xml").string();
-  const double q1[6] = {90, -22.5, 212, 90, 100, 180};
-  const double q2[6] = {90, 202.5, -28, -90, 97, 180};
-  model::ArmVector a(7), b(7);
-  for (int j = 0; j < 6; ++j) {
-    a[j] = q1[j] * kDeg;
-    b[j] = q2[j] * kDeg;
-  }
-  a[6] = b[6] = 0.0;
-  s.loop.q0 = {a, b};
-  return s;
 }
 
 void applySetting(Scenario& scenario, const std::string& assignment, const std::string& source) {
@@ -275,20 +454,24 @@ void applySetting(Scenario& scenario, const std::string& assignment, const std::
     throw InputError(source, 0, assignment, "expected key=value, e.g. controller.kp=40");
   const std::string path = assignment.substr(0, eq);
   const Field* field = findField(path);
-  if (!field) throw InputError(source, 0, path, "unknown setting; allowed: " + allowedPaths());
+  if (!field && path.rfind("arms.", 0) != 0)
+    throw InputError(source, 0, path, "unknown setting; allowed: " + allowedPaths());
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
     throw InputError(source, 0, path,
-                     "expected " + field->info.expected + ", got '" + assignment.substr(eq + 1) + "'");
+                     "expected " + (field ? field->info.expected : std::string("a YAML value")) + ", got '" +
+                         assignment.substr(eq + 1) + "'");
   }
-  field->set(scenario, at, value, path);
+  if (field)
+    field->set(scenario, at, value, path);
+  else
+    setArmField(scenario, at, path, value);
 }
 
-Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides,
-                      const std::string& models_dir) {
-  Scenario s = defaultScenario(models_dir);
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  Scenario s;
   s.source = path;
   s.name = fs::path(path).stem().string();
   const Origin at{path, fs::path(path).parent_path().string()};
@@ -300,17 +483,23 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
   } catch (const YAML::ParserException& e) {
     throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
-  if (root.IsDefined() && !root.IsNull()) {
-    if (!root.IsMap()) fail(at, root, "", "expected a map of settings, got " + describe(root));
-    std::vector<std::pair<std::string, YAML::Node>> values;
-    leaves(root, "", values, at);
-    for (const auto& [key, node] : values) {
-      const Field* field = findField(key);
-      if (!field) fail(at, node, key, "unknown setting; allowed: " + allowedPaths());
-      field->set(s, at, node, key);
-    }
+  if (!root.IsMap())
+    fail(at, root, "", "expected a map of settings (arms, object, ...), got " + describe(root));
+  readArms(s, at, root["arms"]);
+  std::vector<std::pair<std::string, YAML::Node>> values;
+  for (const auto& kv : root) {
+    if (kv.first.IsScalar() && kv.first.Scalar() == "arms") continue;
+    YAML::Node one;
+    one[kv.first] = kv.second;
+    leaves(one, "", values, at);
+  }
+  for (const auto& [key, node] : values) {
+    const Field* field = findField(key);
+    if (!field) fail(at, node, key, "unknown setting; allowed: arms, " + allowedPaths());
+    field->set(s, at, node, key);
   }
   for (const std::string& o : overrides) applySetting(s, o, "--set");
+  finish(s);
   return s;
 }
 

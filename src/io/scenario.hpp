@@ -8,13 +8,23 @@
 #include <vector>
 
 #include "coopmanip/sim/closed_loop.hpp"
+#include "io/cell_scene.hpp"
 
 namespace coopmanip::io {
 
+/// What a scenario says of an arm beyond the cell's data: its initial pose as written (the arm joints only,
+/// deg), which loadScenario turns into CellArm::q0 in its model's joint order.
+struct ArmSettings {
+  Eigen::VectorXd initial_q_deg;
+  double initial_gripper = 0.0;  // m (rad for a hinge gripper)
+};
+
 struct Scenario {
-  std::string name = "two_puma_box";  // the file's stem
-  std::string source;                 // the file it came from
-  sim::LoopConfig loop;               // world, arm model, initial state, gains, safety
+  std::string name = "two_puma_box";      // the file's stem
+  std::string source;                     // the file it came from
+  sim::Cell cell;                         // the arms and the object, as described
+  std::vector<ArmSettings> arm_settings;  // per arm of the cell
+  sim::LoopConfig loop;  // made from the cell by loadScenario (the composed world), gains, safety
   control::Setpoint<sim::kArms> setpoint;
   double duration = 10.0;  // s of sim time
 };
@@ -25,19 +35,22 @@ struct ScenarioField {
   std::string expected;  // "a number from 0 to 1e9 (1/s^2)", "one of: sine, hold, ..."
 };
 
-/// Every dotted path a scenario file or --set may use.
+/// Every dotted path a scenario file or --set may use; an arm's own are "arms.<arm>.<key>" ("arms.robot1.
+/// initial_q_deg" on the command line, a key of that arm's entry in the file's arms list).
 const std::vector<ScenarioField>& scenarioFields();
 
-/// The homework's setup with every model file resolved against `models_dir`.
-Scenario defaultScenario(const std::string& models_dir);
+/// Reads a scenario file: the cell (`arms:`, a list of 2 to 8 arms, each with its name, model file, base pose
+/// and initial pose; `object:`) and any other settings (not given: the defaults; paths are relative to the
+/// file), then applies `overrides` ("path=value", value in YAML: 0.2, weld, [0, 0, 0.4]), checks every arm
+/// against its model and composes the world. Throws InputError naming the file and line (or "--set"), the
+/// field and what it expected; an unknown path lists every allowed one.
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides);
 
-/// Reads a scenario file (values not given keep the defaults; paths in it are relative to the file), then
-/// applies `overrides` ("path=value", value in YAML: 0.2, weld, [0, 0, 0.4]). Throws InputError naming the
-/// file and line (or "--set"), the field and what it expected; an unknown path lists every allowed one.
-Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides,
-                      const std::string& models_dir);
+/// How the scenario sets up its world beyond the cell (grasp, contact and solver settings), for composeScene.
+SceneOptions sceneOptions(const Scenario& scenario);
 
-/// Applies one "path=value" to a scenario, with the same checks. `source` names where it came from in errors.
+/// Applies one "path=value" to a loaded scenario, with the same checks. `source` names where it came from in
+/// errors. The cell's own fields (arms.*, object.*) take effect only through loadScenario.
 void applySetting(Scenario& scenario, const std::string& assignment, const std::string& source);
 
 }  // namespace coopmanip::io

@@ -8,12 +8,18 @@ namespace coopmanip::sim {
 namespace {
 
 control::ControllerModel<kArms> controllerModel(const LoopConfig& config, const WorldModel& world) {
+  if (static_cast<int>(world.arms.size()) != kArms)
+    throw SimError("the closed loop runs " + std::to_string(kArms) + " arms, the cell has " +
+                   std::to_string(world.arms.size()));
   control::ControllerModel<kArms> c;
   WorldData scratch(world);
-  reset(world, scratch, config.q0);
+  reset(world, scratch);
   const mjModel* m = world.mj.get();
   const Eigen::Vector3d g_W(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
-  for (int i = 0; i < kArms; ++i) c.arms.emplace_back(config.arm_file, basePose(world, scratch, i), g_W);
+  for (int i = 0; i < kArms; ++i) {
+    const CellArm& arm = config.world.arms[i];
+    c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names);
+  }
   c.object = config.object;
   c.object.mass = m->body_mass[world.object_body];
   c.gains = config.gains;
@@ -32,12 +38,9 @@ grasp::GraspLayout<kArms> lineLayout() {
 }  // namespace
 
 LoopModel::LoopModel(const LoopConfig& config)
-    : world(config.world), controller(controllerModel(config, world)), safety(config.safety), q0(config.q0) {
+    : world(config.world), controller(controllerModel(config, world)), safety(config.safety) {
   // A welded object cannot drop; the free fingers must not be taken for a drop.
   if (world.grasp == GraspType::kWeld) safety.drop_gripper_q = std::numeric_limits<double>::infinity();
-  if (static_cast<int>(world.arms.size()) != kArms)
-    throw SimError("the closed loop runs " + std::to_string(kArms) + " arms, the scene has " +
-                   std::to_string(world.arms.size()));
   const double dt = world.mj->opt.timestep;
   const double ratio = 1.0 / (config.control_rate * dt);
   steps_per_cycle = static_cast<int>(std::lround(ratio));
@@ -57,7 +60,7 @@ LoopData::LoopData(const LoopModel& model)
 }
 
 void reset(const LoopModel& model, LoopData& data) {
-  reset(model.world, data.world, model.q0);
+  reset(model.world, data.world);
   data.controller = control::ControllerData<kArms>(model.controller);
   data.safety = control::SafetyMonitor(model.safety);
   data.events.clear();

@@ -2,15 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <memory>
-#include <regex>
 
 #include "model/mjcf_loading.hpp"
 
 namespace coopmanip::sim {
-
-namespace fs = std::filesystem;
 
 std::string_view graspTypeName(GraspType type) { return type == GraspType::kWeld ? "weld" : "friction"; }
 
@@ -22,57 +18,6 @@ bool parseGraspType(std::string_view name, GraspType& type) {
   else
     return false;
   return true;
-}
-
-namespace {
-
-std::string readFile(const fs::path& path) {
-  std::optional<std::string> text = model::detail::readText(path.string());
-  if (!text) throw SimError("cannot read " + path.string());
-  return std::move(*text);
-}
-
-// The worldbody content of an included arm file, every name prefixed.
-std::string armContent(const fs::path& file, const std::string& prefix) {
-  const std::string text = readFile(file);
-  const auto begin = text.find("<worldbody>");
-  const auto end = text.find("</worldbody>");
-  if (begin == std::string::npos || end == std::string::npos || end < begin)
-    throw SimError(file.string() + ": an included arm file needs one <worldbody>...</worldbody>");
-  const std::string body = text.substr(begin + 11, end - begin - 11);
-  if (body.find("class=") != std::string::npos || body.find("childclass=") != std::string::npos)
-    throw SimError(file.string() + ": an included arm file may not use default classes");
-  static const std::regex name_attr(R"re(\bname="([^"]*)")re");
-  return std::regex_replace(body, name_attr, "name=\"" + prefix + "_$1\"");
-}
-
-}  // namespace
-
-std::string expandScene(const std::string& scene_file) {
-  const fs::path scene_path(scene_file);
-  std::string text = readFile(scene_path);
-  static const std::regex include(R"re(<include\s+file="([^"]+)"\s*/>)re");
-  static const std::regex body_name(R"re(<body\b[^>]*\bname="([^"]+)")re");
-  std::smatch match;
-  std::string out;
-  std::string rest = text;
-  while (std::regex_search(rest, match, include)) {
-    const std::string before = match.prefix().str();
-    const std::string done = out + before;
-    // The enclosing body: the last <body ...> opened before the include and not closed since.
-    const auto open = done.rfind("<body");
-    const auto close = done.rfind("</body>");
-    std::smatch name;
-    const std::string tag =
-        open == std::string::npos ? "" : done.substr(open, done.find('>', open) - open + 1);
-    if (open == std::string::npos || (close != std::string::npos && close > open) ||
-        !std::regex_search(tag, name, body_name))
-      throw SimError(scene_file + ": <include file=\"" + match[1].str() +
-                     "\"/> must sit directly inside a named <body> (its name prefixes the included names)");
-    out += before + armContent(scene_path.parent_path() / match[1].str(), name[1].str());
-    rest = match.suffix().str();
-  }
-  return out + rest;
 }
 
 namespace {
@@ -99,9 +44,23 @@ bool inSubtree(const mjModel* m, int body, int root) {
 
 }  // namespace
 
+namespace {
+
+// Places every arm at its initial joint positions at rest (the object where the model put it) and runs the
+// forward dynamics.
+void place(const WorldModel& model, mjData* d) {
+  const mjModel* m = model.mj.get();
+  mj_resetData(m, d);
+  for (const ArmIndex& arm : model.arms)
+    for (std::size_t j = 0; j < arm.qpos.size(); ++j) d->qpos[arm.qpos[j]] = arm.q0[static_cast<int>(j)];
+  mj_forward(m, d);
+}
+
+}  // namespace
+
 WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
-  const std::string& file = config.scene_file;
-  mj = loadFromString(file, expandScene(file));
+  const std::string& file = config.scene_name;
+  mj = loadFromString(file, config.scene_xml);
   mjModel* m = mj.get();
   object_body = requireId(m, mjOBJ_BODY, config.object_body, file, "body");
   const int object_joint = m->body_jntadr[object_body];
@@ -110,31 +69,42 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   object_qpos = m->jnt_qposadr[object_joint];
   object_dof = m->jnt_dofadr[object_joint];
   if (m->body_geomnum[object_body] < 1) throw SimError(file + ": the object has no geom");
-  const int object_geom = m->body_geomadr[object_body];
-  object_thickness =
-      2.0 * *std::min_element(m->geom_size + 3 * object_geom, m->geom_size + 3 * object_geom + 3);
 
   if (config.arms.empty() || config.arms.size() > static_cast<std::size_t>(kMaxArms))
     throw SimError(file + ": a world has 1 to " + std::to_string(kMaxArms) + " arms, " +
                    std::to_string(config.arms.size()) + " were named");
-  for (const std::string& prefix : config.arms) {
+  for (const CellArm& cell_arm : config.arms) {
+    const std::string& prefix = cell_arm.name;
+    const model::ArmNames& names = cell_arm.names;
     ArmIndex arm;
     arm.prefix = prefix;
+    const auto need = [&](mjtObj type, const std::string& name, const char* what) {
+      const int id = mj_name2id(m, type, (prefix + "_" + name).c_str());
+      if (id < 0)
+        throw SimError(file + ": arm '" + prefix + "': its model " + cell_arm.model_file + " has no " + what +
+                       " named '" + name + "'");
+      return id;
+    };
     arm.mount_body = requireId(m, mjOBJ_BODY, prefix, file, "mount body");
-    arm.ee_body = requireId(m, mjOBJ_BODY, prefix + "_end_effector", file, "body");
-    arm.grasp_site = requireId(m, mjOBJ_SITE, prefix + "_grasp", file, "site");
+    arm.ee_body = need(mjOBJ_BODY, names.end_effector_body, "body");
+    arm.grasp_site = need(mjOBJ_SITE, names.grasp_site, "site");
+    const int gripper_joint =
+        names.gripper_joint.empty() ? -1 : need(mjOBJ_JOINT, names.gripper_joint, "joint");
     for (int j = 0; j < m->njnt; ++j) {
       if (!inSubtree(m, m->jnt_bodyid[j], arm.mount_body)) continue;
       if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)
         throw SimError(file + ": arm '" + prefix + "' may have hinge and slide joints only");
-      const char* name = mj_id2name(m, mjOBJ_JOINT, j);
-      if (name && std::string(name) == prefix + "_gripper") arm.gripper = static_cast<int>(arm.qpos.size());
+      if (j == gripper_joint) arm.gripper = static_cast<int>(arm.qpos.size());
       arm.qpos.push_back(m->jnt_qposadr[j]);
       arm.dof.push_back(m->jnt_dofadr[j]);
     }
     if (arm.qpos.empty() || arm.qpos.size() > static_cast<std::size_t>(model::kMaxArmDof))
       throw SimError(file + ": arm '" + prefix + "' has " + std::to_string(arm.qpos.size()) +
                      " joints (1 to " + std::to_string(model::kMaxArmDof) + " allowed)");
+    if (cell_arm.q0.size() != static_cast<Eigen::Index>(arm.qpos.size()))
+      throw SimError(file + ": arm '" + prefix + "': " + std::to_string(cell_arm.q0.size()) +
+                     " initial joint positions for its " + std::to_string(arm.qpos.size()) + " joints");
+    arm.q0 = cell_arm.q0;
     for (int g = 0; g < m->ngeom; ++g)
       if (inSubtree(m, m->geom_bodyid[g], arm.mount_body) && (m->geom_contype[g] || m->geom_conaffinity[g]))
         arm.pad_geoms.push_back(g);
@@ -166,29 +136,13 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   // Derived constants (subtree masses, ...) after the overrides.
   model::MjDataPtr scratch(mj_makeData(m));
   mj_setConst(m, scratch.get());
-}
-
-WorldData::WorldData(const WorldModel& model) : mj(mj_makeData(model.mj.get())) {
-  if (!mj) throw SimError("MuJoCo could not allocate the world's data");
-}
-
-void reset(const WorldModel& model, WorldData& data, const std::vector<model::ArmVector>& q0) {
-  const mjModel* m = model.mj.get();
-  mjData* d = data.mj.get();
-  mj_resetData(m, d);
-  data.warnings_seen.fill(0);
-  for (std::size_t i = 0; i < model.arms.size() && i < q0.size(); ++i) {
-    const ArmIndex& arm = model.arms[i];
-    for (std::size_t j = 0; j < arm.qpos.size() && j < static_cast<std::size_t>(q0[i].size()); ++j)
-      d->qpos[arm.qpos[j]] = q0[i][static_cast<int>(j)];
-  }
-  mj_forward(m, d);
-  if (model.grasp == GraspType::kWeld) {
-    // MuJoCo fixed the weld's relative pose at compile time (q = 0): take it from this placement instead.
-    mjModel* mm = model.mj.get();
-    for (const ArmIndex& arm : model.arms) {
-      const int b1 = arm.ee_body, b2 = model.object_body;
-      mjtNum* eq = mm->eq_data + mjNEQDATA * arm.weld;
+  if (grasp == GraspType::kWeld) {
+    // MuJoCo fixed the welds' relative poses at compile time (q = 0): take them from the initial placement.
+    place(*this, scratch.get());
+    const mjData* d = scratch.get();
+    for (const ArmIndex& arm : arms) {
+      const int b1 = arm.ee_body, b2 = object_body;
+      mjtNum* eq = m->eq_data + mjNEQDATA * arm.weld;
       mjtNum dp[3], q1inv[4];
       mju_sub3(dp, d->xpos + 3 * b2, d->xpos + 3 * b1);
       mju_rotVecMatT(eq + 3, dp, d->xmat + 9 * b1);  // body2 position in body1 axes
@@ -196,8 +150,22 @@ void reset(const WorldModel& model, WorldData& data, const std::vector<model::Ar
       mju_mulQuat(eq + 6, q1inv, d->xquat + 4 * b2);  // body2 orientation relative to body1
       mju_zero3(eq);                                  // anchor at body2's origin
     }
-    mj_forward(m, d);
   }
+}
+
+void weldPose(const WorldModel& model, int arm, Eigen::Vector3d& p_EO, Eigen::Quaterniond& q_EO) {
+  const mjtNum* eq = model.mj->eq_data + mjNEQDATA * model.arms[arm].weld;
+  p_EO = Eigen::Vector3d(eq[3], eq[4], eq[5]);
+  q_EO = Eigen::Quaterniond(eq[6], eq[7], eq[8], eq[9]);
+}
+
+WorldData::WorldData(const WorldModel& model) : mj(mj_makeData(model.mj.get())) {
+  if (!mj) throw SimError("MuJoCo could not allocate the world's data");
+}
+
+void reset(const WorldModel& model, WorldData& data) {
+  place(model, data.mj.get());
+  data.warnings_seen.fill(0);
 }
 
 void setTorques(const WorldModel& model, WorldData& data, int arm, const model::ArmVector& tau) {

@@ -20,6 +20,8 @@
 #include <string>
 #include <thread>
 
+#include "support/cell_yaml.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -164,8 +166,8 @@ TEST(RunCommand, BadInputIsOneLineAndExit2) {
     EXPECT_FALSE(r.err.empty()) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
   }
-  const std::string scenario =
-      coopmanip::test::writeTempFile("bad_scenario.yaml", "controller:\n  kp: fast\n");
+  const std::string scenario = coopmanip::test::writeTempFile(
+      "bad_scenario.yaml", "controller:\n  kp: fast\n" + coopmanip::test::twoPumaArms());
   const CommandResult r = coopmanip("run " + scenario + " --headless --out " + freshDir("bad2"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad_scenario.yaml:2: controller.kp: expected a number"), std::string::npos) << r.err;

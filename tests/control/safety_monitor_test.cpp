@@ -18,8 +18,8 @@ class SafetyMonitorTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const io::Scenario s = test::referenceScenario();
-    model.arms.emplace_back(s.loop.arm_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
-    model.arms.emplace_back(s.loop.arm_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+    model.arms.emplace_back(s.cell.arms[0].model_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+    model.arms.emplace_back(s.cell.arms[0].model_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
     for (int i = 0; i < 2; ++i) {
       in.arms[i].q = model::ArmVector::Zero(7);
       in.arms[i].qd = model::ArmVector::Zero(7);

@@ -37,14 +37,82 @@ TEST(Scenario, TheDefaultFileIsTheHomeworksSetup) {
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.amplitude, 0.15);
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.period, 3.0);
   EXPECT_EQ(s.loop.world.grasp, sim::GraspType::kFriction);
-  EXPECT_NEAR(s.loop.q0[0][2], 212.0 * M_PI / 180.0, 1e-12);
-  EXPECT_NEAR(s.loop.q0[1][1], 202.5 * M_PI / 180.0, 1e-12);
   EXPECT_DOUBLE_EQ(s.loop.safety.torque_limit, 200.0);
-  // The file's values equal the built-in defaults: a scenario that leaves a key out gets the same setup.
-  const io::Scenario built_in = io::defaultScenario(test::sourcePath("models"));
-  EXPECT_DOUBLE_EQ(built_in.loop.gains.kp, s.loop.gains.kp);
-  EXPECT_DOUBLE_EQ(built_in.setpoint.internal_tension, s.setpoint.internal_tension);
-  EXPECT_TRUE(Eigen::VectorXd(built_in.loop.q0[0]).isApprox(Eigen::VectorXd(s.loop.q0[0])));
+  // The cell: two PUMAs at the seed's bases, their joint angles in their model's order, the gripper last.
+  ASSERT_EQ(s.cell.arms.size(), 2u);
+  EXPECT_EQ(s.cell.arms[0].name, "robot1");
+  EXPECT_EQ(s.cell.arms[1].name, "robot2");
+  EXPECT_TRUE(s.cell.arms[1].p_WB.isApprox(Eigen::Vector3d(0.15, 0.6, 0.0)));
+  ASSERT_EQ(s.cell.arms[0].q0.size(), 7);
+  EXPECT_NEAR(s.cell.arms[0].q0[2], 212.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(s.cell.arms[1].q0[1], 202.5 * M_PI / 180.0, 1e-12);
+  EXPECT_EQ(s.cell.arms[1].q0[6], 0.0);
+  EXPECT_EQ(s.cell.object.shape, sim::ObjectShape::kBox);
+  EXPECT_TRUE(s.cell.object.size.isApprox(Eigen::Vector3d(0.35, 0.35, 0.05)));
+  EXPECT_DOUBLE_EQ(s.loop.object.mass, 0.5);
+  EXPECT_DOUBLE_EQ(s.loop.object.I_C(2, 2), 0.0022);
+  // The world the loop runs is the one composed from this cell.
+  EXPECT_EQ(s.loop.world.arms.size(), 2u);
+  EXPECT_NE(s.loop.world.scene_xml.find("<body name=\"robot2\" pos=\"0.15 0.6 0\">"), std::string::npos);
+}
+
+TEST(Scenario, ArmsAreSetByName) {
+  const io::Scenario s = test::referenceScenario(
+      {"arms.robot2.initial_q_deg=[90, 200, -28, -90, 97, 180]", "arms.robot1.base.position=[0.2, -0.6, 0]",
+       "arms.robot1.base.rpy_deg=[0, 0, 90]", "arms.robot2.initial_gripper=0.01"});
+  EXPECT_NEAR(s.cell.arms[1].q0[1], 200.0 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.cell.arms[1].q0[6], 0.01);
+  EXPECT_DOUBLE_EQ(s.cell.arms[0].p_WB.x(), 0.2);
+  EXPECT_TRUE((s.cell.arms[0].q_WB * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_NE(s.loop.world.scene_xml.find("<body name=\"robot1\" pos=\"0.2 -0.6 0\" quat="), std::string::npos);
+}
+
+TEST(Scenario, BadCellsNameTheArmAndTheField) {
+  const std::string puma = test::sourcePath("models/puma560_gripper.xml");
+  const auto arm = [&](const std::string& name, const std::string& more = "") {
+    return "  - name: " + name + "\n    model: " + puma +
+           "\n    initial_q_deg: [90, -22.5, 212, 90, 100, 180]\n" + more;
+  };
+  const auto load = [&](const std::string& text, const std::vector<std::string>& set = {}) {
+    return errorOf([&] { io::loadScenario(test::writeTempFile("cell.yaml", text), set); });
+  };
+  const std::string two = "arms:\n" + arm("left") + arm("right", "    base: {position: [0, 1, 0]}\n");
+  EXPECT_EQ(load(two), "(no error)");
+  EXPECT_NE(load("arms:\n" + arm("left")).find("arms: expected a list of 2 to 8 arms, got a list of 1"),
+            std::string::npos);
+  std::string nine = "arms:\n";
+  for (int i = 0; i < 9; ++i) nine += arm("a" + std::to_string(i));
+  EXPECT_NE(load(nine).find("arms: expected a list of 2 to 8 arms, got a list of 9"), std::string::npos);
+  EXPECT_NE(load("arms:\n" + arm("left") + arm("left")).find("two arms are named 'left'"), std::string::npos);
+  EXPECT_NE(load("arms:\n" + arm("left") + arm("object")).find("'object' names a part of the world"),
+            std::string::npos);
+  EXPECT_NE(load("arms:\n" + arm("left") + arm("2nd")).find("arms[2].name: expected a name"),
+            std::string::npos);
+  EXPECT_NE(load("controller:\n  kp: 30\n").find("arms: expected a list of 2 to 8 arms"), std::string::npos);
+  const std::string short_pose = load(two, {"arms.right.initial_q_deg=[1, 2, 3, 4, 5]"});
+  EXPECT_NE(short_pose.find("arms.right.initial_q_deg: expected 6 numbers (deg, one per arm joint of "
+                            "puma560_gripper.xml), got 5"),
+            std::string::npos)
+      << short_pose;
+  const std::string site = load(two, {"arms.left.grasp_site=palm"});
+  EXPECT_NE(site.find("arms.left: "), std::string::npos) << site;
+  EXPECT_NE(site.find("palm"), std::string::npos) << site;
+  EXPECT_NE(load(two, {"arms.right.gripper_joint=fingers"}).find("fingers"), std::string::npos);
+  EXPECT_NE(load(two, {"arms.right.base.position=[0, 0.01, 0]"})
+                .find("arms.right.base.position: the bases of 'left' and 'right' are less than 5 cm apart"),
+            std::string::npos);
+  EXPECT_NE(load(two, {"arms.middle.base.position=[0, 0, 0]"})
+                .find("no arm named 'middle' (the arms: left, right)"),
+            std::string::npos);
+  EXPECT_NE(load(two, {"arms.left.reach=2"}).find("arms.left.reach: unknown setting of an arm"),
+            std::string::npos);
+  EXPECT_NE(load("arms:\n" + arm("left") + "  - name: right\n    model: nowhere.xml\n")
+                .find("arms.right.model: no such file"),
+            std::string::npos);
+  EXPECT_NE(load(two, {"arms.left.base.quaternion=[1, 1, 0, 0]"}).find("of length 1"), std::string::npos);
+  EXPECT_NE(load(two, {"object.shape=cylinder", "object.size=[0.1, 0.2, 0.3]"})
+                .find("object.size: a cylinder's size is [diameter, diameter"),
+            std::string::npos);
 }
 
 TEST(Scenario, TheIssuesPathsCanAllBeSet) {
@@ -62,8 +130,9 @@ TEST(Scenario, TheIssuesPathsCanAllBeSet) {
   EXPECT_DOUBLE_EQ(s.setpoint.internal_tension, -12.0);
   EXPECT_DOUBLE_EQ(s.setpoint.internal_moments[4], -0.1);
   EXPECT_DOUBLE_EQ(s.loop.gains.gripper_force, 20.0);
-  EXPECT_DOUBLE_EQ(*s.loop.world.object_mass, 0.6);
+  EXPECT_DOUBLE_EQ(s.cell.object.mass, 0.6);
   EXPECT_DOUBLE_EQ(s.loop.object.mass, 0.6);
+  EXPECT_NE(s.loop.world.scene_xml.find("mass=\"0.6\""), std::string::npos);
   EXPECT_EQ(s.loop.world.grasp, sim::GraspType::kWeld);
   EXPECT_DOUBLE_EQ(*s.loop.world.friction, 0.7);
   EXPECT_DOUBLE_EQ(*s.loop.world.timestep, 0.0005);
@@ -81,7 +150,7 @@ TEST(Scenario, TheIssuesPathsCanAllBeSet) {
 
 TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   const std::string unknown = errorOf([] { test::referenceScenario({"controller.kq=3"}); });
-  EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: scene,"), std::string::npos)
+  EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: object.shape,"), std::string::npos)
       << unknown;
   EXPECT_NE(unknown.find("controller.kp"), std::string::npos);
   const std::string range = errorOf([] { test::referenceScenario({"controller.kp=-1"}); });
@@ -101,39 +170,34 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
 }
 
 TEST(Scenario, BadFilesPointAtTheLine) {
-  const std::string models = test::sourcePath("models");
-  const std::string unknown = test::writeTempFile("unknown.yaml", "controller:\n  kp: 30\n  kd: 4\n");
-  EXPECT_NE(
-      errorOf([&] { io::loadScenario(unknown, {}, models); }).find(":3: controller.kd: unknown setting"),
-      std::string::npos);
-  const std::string range = test::writeTempFile("range.yaml", "gripper:\n  force: -3\n");
-  EXPECT_NE(errorOf([&] {
-              io::loadScenario(range, {}, models);
-            }).find(":2: gripper.force: expected a number from 0"),
+  const std::string arms = test::twoPumaArms();
+  const std::string unknown = test::writeTempFile("unknown.yaml", "controller:\n  kp: 30\n  kd: 4\n" + arms);
+  EXPECT_NE(errorOf([&] { io::loadScenario(unknown, {}); }).find(":3: controller.kd: unknown setting"),
+            std::string::npos);
+  const std::string range = test::writeTempFile("range.yaml", "gripper:\n  force: -3\n" + arms);
+  EXPECT_NE(errorOf([&] { io::loadScenario(range, {}); }).find(":2: gripper.force: expected a number from 0"),
             std::string::npos);
   const std::string broken = test::writeTempFile("broken.yaml", "controller: [kp: 30\n");
-  EXPECT_NE(errorOf([&] { io::loadScenario(broken, {}, models); }).find("not valid YAML"), std::string::npos);
-  const std::string missing_scene = test::writeTempFile("scene.yaml", "scene: nowhere.xml\n");
-  EXPECT_NE(errorOf([&] { io::loadScenario(missing_scene, {}, models); }).find("scene: no such file"),
+  EXPECT_NE(errorOf([&] { io::loadScenario(broken, {}); }).find("not valid YAML"), std::string::npos);
+  EXPECT_NE(errorOf([&] { io::loadScenario("/nonexistent.yaml", {}); }).find("cannot read"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { io::loadScenario("/nonexistent.yaml", {}, models); }).find("cannot read"),
-            std::string::npos);
-  // An empty file is the default scenario.
+  // A file without its cell says what it lacks.
   const std::string empty = test::writeTempFile("empty.yaml", "");
-  EXPECT_DOUBLE_EQ(io::loadScenario(empty, {}, models).loop.gains.kp, 30.0);
+  EXPECT_NE(errorOf([&] { io::loadScenario(empty, {}); }).find("expected a map of settings (arms, object"),
+            std::string::npos);
 }
 
 }  // namespace
 
 namespace {
 
-TEST(Scenario, TheReadmeDocumentsEverySetting) {
-  std::ifstream in(coopmanip::test::sourcePath("README.md"));
+TEST(Scenario, TheReferenceDocumentsEverySetting) {
+  std::ifstream in(coopmanip::test::sourcePath("docs/scenarios.md"));
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_FALSE(readme.empty());
   for (const coopmanip::io::ScenarioField& f : coopmanip::io::scenarioFields())
     EXPECT_NE(readme.find("`" + f.path + "`"), std::string::npos)
-        << f.path << " is not in README's settings table";
+        << f.path << " is not in docs/scenarios.md's settings table";
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// The simulated world: scene expansion, grasp kinds, the sign and size of the measured grasp wrenches, the
-// weld's relative pose, and MuJoCo's silent reset surfacing as a warning.
+// The simulated world: the composed cell's arms, grasp kinds, the sign and size of the measured grasp
+// wrenches, the weld's relative pose, and MuJoCo's silent reset surfacing as a warning.
 
 #include "coopmanip/sim/world.hpp"
 
@@ -22,42 +22,67 @@ sim::WorldConfig referenceWorld(sim::GraspType grasp) {
   return c;
 }
 
-std::vector<model::ArmVector> initialQ() { return test::referenceScenario().loop.q0; }
+bool holdStill(const sim::WorldModel& world, sim::WorldData& data, double gripper_force, int steps);
 
-TEST(World, IncludesArePrefixedWithTheMountBody) {
-  const std::string xml = sim::expandScene(test::sourcePath("models/two_puma_box.xml"));
-  EXPECT_EQ(xml.find("<include"), std::string::npos);
-  EXPECT_NE(xml.find("name=\"robot1_end_effector\""), std::string::npos);
-  EXPECT_NE(xml.find("name=\"robot2_gripper\""), std::string::npos);
-  EXPECT_EQ(xml.find("name=\"end_effector\""), std::string::npos);
-  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+TEST(World, ArmsAreMountedWithTheirNamesPrefixed) {
+  const sim::WorldConfig config = referenceWorld(sim::GraspType::kFriction);
+  EXPECT_NE(config.scene_xml.find("name=\"robot1_end_effector\""), std::string::npos);
+  EXPECT_NE(config.scene_xml.find("name=\"robot2_gripper\""), std::string::npos);
+  EXPECT_EQ(config.scene_xml.find("name=\"end_effector\""), std::string::npos);
+  const sim::WorldModel world(config);
   ASSERT_EQ(world.arms.size(), 2u);
   for (const sim::ArmIndex& arm : world.arms) {
     EXPECT_EQ(arm.qpos.size(), 7u);
     EXPECT_EQ(arm.gripper, 6);
     EXPECT_EQ(arm.pad_geoms.size(), 2u);  // palm and finger
   }
-  EXPECT_NEAR(world.object_thickness, 0.05, 1e-12);
+  EXPECT_EQ(mj_name2id(world.mj.get(), mjOBJ_BODY, "robot2"), world.arms[1].mount_body);
+  EXPECT_NEAR(world.mj->body_pos[3 * world.arms[1].mount_body + 1], 0.6, 1e-15);
 }
 
-TEST(World, BadScenesAreClearErrors) {
-  const std::string arm = test::sourcePath("models/puma560_gripper.xml");
-  const std::string loose = test::writeTempFile(
-      "loose.xml", "<mujoco><worldbody><include file=\"" + arm + "\"/></worldbody></mujoco>");
-  try {
-    sim::expandScene(loose);
-    FAIL() << "expected SimError";
-  } catch (const sim::SimError& e) {
-    EXPECT_NE(std::string(e.what()).find("inside a named <body>"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(sim::expandScene("/nonexistent/scene.xml"), sim::SimError);
+TEST(World, BadCellsAreClearErrors) {
+  const auto errorOf = [](const sim::WorldConfig& c) {
+    try {
+      sim::WorldModel world(c);
+    } catch (const sim::SimError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
   sim::WorldConfig c = referenceWorld(sim::GraspType::kFriction);
-  c.arms = {"robot1", "robot7"};
-  try {
-    sim::WorldModel world(c);
-    FAIL() << "expected SimError";
-  } catch (const sim::SimError& e) {
-    EXPECT_NE(std::string(e.what()).find("'robot7'"), std::string::npos) << e.what();
+  c.arms[1].names.grasp_site = "palm";
+  EXPECT_NE(errorOf(c).find("arm 'robot2': its model"), std::string::npos) << errorOf(c);
+  EXPECT_NE(errorOf(c).find("has no site named 'palm'"), std::string::npos) << errorOf(c);
+  c = referenceWorld(sim::GraspType::kFriction);
+  c.arms[0].names.gripper_joint = "fingers";
+  EXPECT_NE(errorOf(c).find("has no joint named 'fingers'"), std::string::npos) << errorOf(c);
+  c = referenceWorld(sim::GraspType::kFriction);
+  c.arms[0].q0.resize(6);
+  EXPECT_NE(errorOf(c).find("arm 'robot1': 6 initial joint positions for its 7 joints"), std::string::npos)
+      << errorOf(c);
+  c = referenceWorld(sim::GraspType::kFriction);
+  c.arms[1].name = "robot7";
+  EXPECT_NE(errorOf(c).find("'robot7'"), std::string::npos) << errorOf(c);
+}
+
+TEST(World, TheWeldPoseIsFixedOnceWhenTheModelIsBuilt) {
+  // Many runs share one const model: resetting one must not write into it.
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kWeld));
+  const std::vector<mjtNum> eq(world.mj->eq_data, world.mj->eq_data + mjNEQDATA * world.mj->neq);
+  sim::WorldData a(world), b(world);
+  sim::reset(world, a);
+  holdStill(world, a, 0.0, 50);
+  sim::reset(world, b);
+  EXPECT_EQ(std::vector<mjtNum>(world.mj->eq_data, world.mj->eq_data + mjNEQDATA * world.mj->neq), eq);
+  // The weld holds the object where the initial placement put it, in the end effector's frame.
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Vector3d p_EO;
+    Eigen::Quaterniond q_EO;
+    sim::weldPose(world, i, p_EO, q_EO);
+    const int e = world.arms[i].ee_body, o = world.object_body;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WE(b.mj->xmat + 9 * e);
+    const Eigen::Vector3d p_WE(b.mj->xpos + 3 * e), p_WO(b.mj->xpos + 3 * o);
+    EXPECT_TRUE((R_WE * p_EO + p_WE).isApprox(p_WO, 1e-12));
   }
 }
 
@@ -91,7 +116,7 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
   // Held still and squeezed with the gripper force: after settling the grasps carry the weight, nothing else.
   const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
   sim::WorldData data(world);
-  sim::reset(world, data, initialQ());
+  sim::reset(world, data);
   ASSERT_TRUE(holdStill(world, data, 15.0, 300));
   std::vector<sim::GraspWrench> w(2);
   sim::graspWrenches(world, data, w);
@@ -109,7 +134,7 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
 TEST(World, WeldGraspKeepsThePlacedPoseAndMeasuresTheConstraintWrench) {
   const sim::WorldModel world(referenceWorld(sim::GraspType::kWeld));
   sim::WorldData data(world);
-  sim::reset(world, data, initialQ());
+  sim::reset(world, data);
   const mjData* d = data.mj.get();
   for (const sim::ArmIndex& arm : world.arms) {
     EXPECT_EQ(world.mj->eq_active[arm.weld], 1);
@@ -144,7 +169,7 @@ TEST(World, OverridesReachTheModel) {
 TEST(World, ABadNumberSurfacesAsAWarningInsteadOfASilentReset) {
   const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
   sim::WorldData data(world);
-  sim::reset(world, data, initialQ());
+  sim::reset(world, data);
   EXPECT_TRUE(sim::step(world, data).empty());
   model::ArmVector tau = model::ArmVector::Zero(7);
   tau[1] = std::numeric_limits<double>::quiet_NaN();

@@ -6,15 +6,12 @@
 #include <vector>
 
 #include "io/scenario.hpp"
+#include "support/cell_yaml.hpp"
 
 namespace coopmanip::test {
 
-inline std::string sourcePath(const std::string& relative) {
-  return std::string(COOPMANIP_SOURCE_DIR) + "/" + relative;
-}
-
 inline io::Scenario referenceScenario(const std::vector<std::string>& overrides = {}) {
-  return io::loadScenario(sourcePath("scenarios/two_puma_box.yaml"), overrides, sourcePath("models"));
+  return io::loadScenario(sourcePath("scenarios/two_puma_box.yaml"), overrides);
 }
 
 }  // namespace coopmanip::test

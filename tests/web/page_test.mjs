@@ -270,8 +270,9 @@ try {
 
   await check('camera presets and the force arrows', async () => {
     await page.click('#camera-presets button:text("top")');
-    const z = await page.evaluate(() => window.coopmanip.scene.camera.position.z);
-    assert.ok(Math.abs(z - 2.0) < 1e-6, `camera at z = ${z} after "top"`);
+    const [z, want] = await page.evaluate(() => [window.coopmanip.scene.camera.position.z,
+      window.coopmanip.hello.scene.cameras.find((c) => c.name === 'top').pos[2]]);
+    assert.ok(want > 1.5 && Math.abs(z - want) < 1e-6, `camera at z = ${z} after "top", the scene's is at ${want}`);
     await page.check('#show-forces');
     await page.waitForTimeout(200);
     const arrows = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => g.arrow.visible));

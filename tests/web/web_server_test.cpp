@@ -333,9 +333,10 @@ TEST_F(WebServerTest, AnOversizedMessageClosesThatConnectionOnly) {
   Client big(server_->port()), other(server_->port());
   big.nextText("hello");
   other.nextText("hello");
-  big.sendText(std::string(200000, 'x'));
-  beast::flat_buffer buffer;
   beast::error_code ec;
+  big.ws().text(true);
+  big.ws().write(asio::buffer(std::string(200000, 'x')), ec);  // the server may close before it is all written
+  beast::flat_buffer buffer;
   for (int k = 0; k < 20 && !ec; ++k) big.ws().read(buffer, ec);  // status messages, then the close
   // Beast answers with close code 1009; whether the client sees the code or only the reset depends on how
   // much of its message was still being written when the server closed.

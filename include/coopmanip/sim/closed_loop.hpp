@@ -19,10 +19,8 @@ namespace coopmanip::sim {
 inline constexpr int kArms = 2;
 
 struct LoopConfig {
-  WorldConfig world;
-  std::string arm_file;              // the controller's arm model (MJCF), the same for every arm
-  std::vector<model::ArmVector> q0;  // initial joint positions per arm (rad, m)
-  model::ObjectInertia object;       // the controller's object model (mass overridden by the world's)
+  WorldConfig world;            // the world and its arms: the controller models each arm from its own file
+  model::ObjectInertia object;  // the controller's object model (mass overridden by the world's)
   control::ControllerGains gains;
   control::SafetyConfig safety;
   double control_rate = 1000.0;  // Hz; must divide the sim rate (1 / timestep)
@@ -35,7 +33,6 @@ struct LoopModel {
   WorldModel world;
   control::ControllerModel<kArms> controller;
   control::SafetyConfig safety;
-  std::vector<model::ArmVector> q0;
   int steps_per_cycle = 1;        // sim steps per control cycle
   double control_period = 0.001;  // s
 };
@@ -81,12 +78,13 @@ void reset(const LoopModel& model, LoopData& data);
 void sense(const LoopModel& model, LoopData& data);
 
 /// The end of a cycle: sends data.output's torques, steps the world one control period, measures the grasp
-/// wrenches and the internal forces they make, and fills data.sample (its commanded values from data.output and
-/// data.setpoint). The simulation of a remote controller is sense(), torques from elsewhere, actuate().
+/// wrenches and the internal forces they make, and fills data.sample (its commanded values from data.output
+/// and data.setpoint). The simulation of a remote controller is sense(), torques from elsewhere, actuate().
 void actuate(const LoopModel& model, LoopData& data);
 
-/// One control cycle, sense() + controller + safety monitor + actuate(); data.sample holds its record afterwards. Returns the safety event that latched in it,
-/// if any (also appended to data.events). Allocates nothing unless an event latches.
+/// One control cycle, sense() + controller + safety monitor + actuate(); data.sample holds its record
+/// afterwards. Returns the safety event that latched in it, if any (also appended to data.events). Allocates
+/// nothing unless an event latches.
 const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data);
 
 }  // namespace coopmanip::sim

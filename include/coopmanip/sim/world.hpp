@@ -1,8 +1,9 @@
 #pragma once
 
-// The simulated world: a MuJoCo scene with N arms mounted on named bodies and one free object. It is the
-// "real robots" of the toolkit: it takes joint torques and reports what sensors would (joint states, object
-// pose and twist), plus what only a simulation knows exactly (the wrench each gripper applies to the object).
+// The simulated world: a MuJoCo scene with N arms mounted on named bodies and one free object (composed from
+// a cell by io::composeScene). It is the "real robots" of the toolkit: it takes joint torques and reports
+// what sensors would (joint states, object pose and twist), plus what only a simulation knows exactly (the
+// wrench each gripper applies to the object).
 
 #include <mujoco/mujoco.h>
 
@@ -16,6 +17,7 @@
 
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/model/robot_model.hpp"
+#include "coopmanip/sim/cell.hpp"
 
 namespace coopmanip::sim {
 
@@ -38,8 +40,9 @@ class SimError : public std::runtime_error {
 };
 
 struct WorldConfig {
-  std::string scene_file;                             // MJCF scene (see expandScene)
-  std::vector<std::string> arms{"robot1", "robot2"};  // mount bodies, in arm order
+  std::string scene_xml;                // the world's MJCF text (io::composeScene)
+  std::string scene_name = "cell.xml";  // its name in errors and in MuJoCo's virtual file system
+  std::vector<CellArm> arms;            // in arm order: arm i is mounted on body arms[i].name
   std::string object_body = "object";
   GraspType grasp = GraspType::kFriction;
   std::optional<double> friction;     // override: sliding friction of pads and object
@@ -47,12 +50,6 @@ struct WorldConfig {
   std::optional<double> timestep;     // override (s)
   std::optional<double> impratio;     // override: frictional-to-normal constraint impedance ratio
 };
-
-/// Reads an MJCF scene and expands `<include file="ARM.xml"/>` placed directly inside a body: the included
-/// file's worldbody content goes in its place with every name prefixed by "<body name>_". MuJoCo 2.2's own
-/// include cannot name-space, so the same arm file could not be included twice otherwise. Included files must
-/// not use default classes or refer to names. Throws SimError.
-std::string expandScene(const std::string& scene_file);
 
 /// Indices of one arm in the world model.
 struct ArmIndex {
@@ -64,11 +61,14 @@ struct ArmIndex {
   std::vector<int> dof;   // world dof address of each arm joint
   int gripper = -1;       // index into qpos/dof of the gripper joint, -1 if none
   std::vector<int> pad_geoms;
-  int weld = -1;  // equality constraint id (weld grasp)
+  int weld = -1;        // equality constraint id (weld grasp)
+  model::ArmVector q0;  // initial joint positions, one per entry of qpos (rad, m)
 };
 
-/// Const part of the world (after the overrides of the config).
+/// Const part of the world (after the overrides of the config). For the weld grasp each weld holds the
+/// relative pose of the initial placement, fixed here once: nothing changes the model after it is built.
 struct WorldModel {
+  /// Throws SimError naming the arm and what its model lacks, or what does not fit.
   explicit WorldModel(const WorldConfig& config);
 
   model::MjModelPtr mj;
@@ -77,7 +77,6 @@ struct WorldModel {
   int object_qpos = -1;  // free joint: position (3), quaternion w x y z (4)
   int object_dof = -1;   // free joint: linear (world, 3), angular (body axes, 3)
   GraspType grasp = GraspType::kFriction;
-  double object_thickness = 0.0;  // m, smallest extent of the object's first geom
 };
 
 /// Per-run part: MuJoCo data and the warning counters seen so far.
@@ -88,9 +87,11 @@ struct WorldData {
   std::array<int, mjNWARNING> warnings_seen{};
 };
 
-/// Puts every arm at its initial joint positions (rad, m) at rest, the object where the scene put it, and for
-/// the weld grasp fixes each weld at the relative pose of that placement.
-void reset(const WorldModel& model, WorldData& data, const std::vector<model::ArmVector>& q0);
+/// Puts every arm at its initial joint positions at rest and the object where the scene put it.
+void reset(const WorldModel& model, WorldData& data);
+
+/// The relative pose weld i holds: the object's origin and orientation in arm i's end-effector frame.
+void weldPose(const WorldModel& model, int arm, Eigen::Vector3d& p_EO, Eigen::Quaterniond& q_EO);
 
 /// Joint torques for arm i, held until changed (N m, N).
 void setTorques(const WorldModel& model, WorldData& data, int arm, const model::ArmVector& tau);

@@ -1,0 +1,51 @@
+#pragma once
+
+// A cell: the arms (each its own MJCF model, mounted at a base pose in the world) and the one object they
+// carry. Plain data: a scenario file describes it (io::loadScenario), io::composeScene turns it into the
+// world's MJCF, and the world and the controller take their arms from it.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "coopmanip/model/robot_model.hpp"
+
+namespace coopmanip::sim {
+
+/// One arm of a cell.
+struct CellArm {
+  std::string name;        // "robot1": prefixes every name of its model in the world ("robot1_grasp")
+  std::string model_file;  // MJCF of the arm alone with its gripper, base at the model's origin
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();            // mount position, world (m)
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  // mount orientation, world
+  model::ArmNames names;  // in its model: end-effector body, grasp site, gripper joint ("": none)
+  model::ArmVector q0;    // initial positions of every joint of the model, in its order (rad, m)
+};
+
+enum class ObjectShape { kBox, kCylinder };
+
+std::string_view objectShapeName(ObjectShape shape);
+bool parseObjectShape(std::string_view name, ObjectShape& shape);
+
+/// The carried object: one rigid body with a free joint and one collision geom.
+struct CellObject {
+  ObjectShape shape = ObjectShape::kBox;
+  Eigen::Vector3d size{0.35, 0.35, 0.05};  // full extents (m); cylinder: diameter, diameter, length (along z)
+  double mass = 0.5;                       // kg
+  std::optional<Eigen::Vector3d> inertia;  // principal moments about the COM, object axes (kg m^2)
+  Eigen::Vector3d p_WO{0.0, 0.005, 0.405};                   // position of its centre, world (m)
+  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();  // orientation, world
+};
+
+/// The principal moments of inertia the object has: the given ones, else a solid of its shape and mass.
+Eigen::Vector3d objectInertia(const CellObject& object);
+
+struct Cell {
+  std::vector<CellArm> arms;  // 2 to kMaxArms, names distinct
+  CellObject object;
+};
+
+}  // namespace coopmanip::sim

@@ -1,0 +1,327 @@
+#include "io/cell_scene.hpp"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "io/input_error.hpp"
+
+namespace coopmanip::io {
+
+namespace fs = std::filesystem;
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+using tinyxml2::XMLNode;
+
+namespace {
+
+// The shortest text that reads back as the same double (so the composed model has exactly the cell's
+// numbers).
+std::string fmt(double v) {
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, v).ptr;
+  return std::string(buffer, end);
+}
+
+std::string fmt(const Eigen::Vector3d& v) { return fmt(v.x()) + " " + fmt(v.y()) + " " + fmt(v.z()); }
+std::string fmt(const Eigen::Quaterniond& q) {
+  return fmt(q.w()) + " " + fmt(q.x()) + " " + fmt(q.y()) + " " + fmt(q.z());
+}
+
+// Attributes that name an element, or refer to one by name: all of them get the arm's prefix.
+constexpr const char* kNameAttributes[] = {
+    "name",     "class", "childclass", "body",   "body1",         "body2",  "joint",      "joint1",
+    "joint2",   "site",  "geom",       "geom1",  "geom2",         "tendon", "actuator",   "objname",
+    "material", "mesh",  "texture",    "hfield", "jointinparent", "target", "slidersite", "cranksite"};
+
+void prefixNames(XMLElement* e, const std::string& prefix) {
+  for (const char* attr : kNameAttributes)
+    if (const char* value = e->Attribute(attr)) e->SetAttribute(attr, (prefix + "_" + value).c_str());
+  for (XMLElement* child = e->FirstChildElement(); child; child = child->NextSiblingElement())
+    prefixNames(child, prefix);
+}
+
+// What one arm file brings, parsed once.
+struct ArmFile {
+  XMLDocument doc;
+  XMLElement* root = nullptr;
+  std::string angle = "degree", eulerseq = "xyz", autolimits = "false";  // MuJoCo 2.2.2's defaults
+  fs::path dir, meshdir, texturedir;
+};
+
+[[noreturn]] void armFail(const sim::CellArm& arm, const std::string& problem) {
+  throw InputError(arm.model_file, 0, "arms." + arm.name + ".model", problem);
+}
+
+void readArm(const sim::CellArm& arm, ArmFile& file) {
+  if (file.doc.LoadFile(arm.model_file.c_str()) != tinyxml2::XML_SUCCESS)
+    armFail(arm, file.doc.ErrorID() == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
+                         file.doc.ErrorID() == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED
+                     ? "cannot read the file"
+                     : std::string("not valid XML: ") + file.doc.ErrorStr());
+  file.root = file.doc.FirstChildElement("mujoco");
+  if (!file.root) armFail(arm, "expected an MJCF file (a <mujoco> element)");
+  if (!file.root->FirstChildElement("worldbody"))
+    armFail(arm, "expected a <worldbody> with the arm's bodies");
+  if (file.root->FirstChildElement("include"))
+    armFail(arm, "an arm file may not <include> others (merge them into it)");
+  file.dir = fs::absolute(fs::path(arm.model_file)).parent_path();
+  fs::path assetdir = file.dir;
+  file.meshdir = file.texturedir = file.dir;
+  if (const XMLElement* c = file.root->FirstChildElement("compiler")) {
+    if (const char* v = c->Attribute("angle")) file.angle = v;
+    if (const char* v = c->Attribute("eulerseq")) file.eulerseq = v;
+    if (const char* v = c->Attribute("autolimits")) file.autolimits = v;
+    if (const char* v = c->Attribute("assetdir")) file.meshdir = file.texturedir = file.dir / v;
+    if (const char* v = c->Attribute("meshdir")) file.meshdir = file.dir / v;
+    if (const char* v = c->Attribute("texturedir")) file.texturedir = file.dir / v;
+  }
+}
+
+// Appends a deep copy of every child element of `from` to `to`.
+void copyChildren(const XMLElement* from, XMLElement* to) {
+  for (const XMLElement* c = from->FirstChildElement(); c; c = c->NextSiblingElement())
+    to->InsertEndChild(c->DeepClone(to->GetDocument()));
+}
+
+XMLElement* element(XMLNode* parent, const char* name) {
+  XMLElement* e = parent->GetDocument()->NewElement(name);
+  parent->InsertEndChild(e);
+  return e;
+}
+
+// Friction and, for the weld grasp, no collisions, on every colliding geom of an arm's subtree.
+void setCollisions(XMLElement* e, const SceneOptions& options) {
+  if (std::string(e->Name()) == "geom") {
+    const bool collides = e->IntAttribute("contype", 1) != 0 || e->IntAttribute("conaffinity", 1) != 0;
+    if (collides && options.grasp == sim::GraspType::kWeld) {
+      e->SetAttribute("contype", 0);
+      e->SetAttribute("conaffinity", 0);
+    } else if (collides && options.friction) {
+      std::string rest = " 0.005 0.0001";  // MuJoCo's torsional and rolling defaults
+      if (const char* f = e->Attribute("friction")) {
+        const std::string given(f);
+        const auto space = given.find(' ');
+        rest = space == std::string::npos ? rest : given.substr(space);
+      }
+      e->SetAttribute("friction", (fmt(*options.friction) + rest).c_str());
+    }
+  }
+  for (XMLElement* child = e->FirstChildElement(); child; child = child->NextSiblingElement())
+    setCollisions(child, options);
+}
+
+}  // namespace
+
+std::string composeScene(const sim::Cell& cell, const std::string& name, const SceneOptions& options) {
+  const std::vector<WeldPose>* welds = options.welds.empty() ? nullptr : &options.welds;
+  std::vector<std::unique_ptr<ArmFile>> files;
+  for (const sim::CellArm& arm : cell.arms) {
+    files.push_back(std::make_unique<ArmFile>());
+    readArm(arm, *files.back());
+    const ArmFile& first = *files.front();
+    const ArmFile& f = *files.back();
+    if (f.angle != first.angle || f.eulerseq != first.eulerseq || f.autolimits != first.autolimits)
+      armFail(arm, "its <compiler> (angle " + f.angle + ", eulerseq " + f.eulerseq + ", autolimits " +
+                       f.autolimits + ") differs from arm '" + cell.arms.front().name + "' (" + first.angle +
+                       ", " + first.eulerseq + ", " + first.autolimits + "): one world has one compiler");
+  }
+
+  XMLDocument doc;
+  doc.InsertEndChild(doc.NewComment(
+      (" The world of the cell '" + name +
+       "', composed by coopmanip from its scenario: each arm's model mounted "
+       "at its base, names prefixed with the arm's name. Standalone: MuJoCo's own tools open it. ")
+          .c_str()));
+  XMLElement* mujoco = element(&doc, "mujoco");
+  mujoco->SetAttribute("model", name.c_str());
+  XMLElement* compiler = element(mujoco, "compiler");
+  compiler->SetAttribute("angle", files.empty() ? "radian" : files.front()->angle.c_str());
+  compiler->SetAttribute("eulerseq", files.empty() ? "XYZ" : files.front()->eulerseq.c_str());
+  compiler->SetAttribute("autolimits", files.empty() ? "true" : files.front()->autolimits.c_str());
+  // The friction grasp holds only with the Newton solver, elliptic cones and impratio 10 (docs/models.md).
+  XMLElement* option = element(mujoco, "option");
+  option->SetAttribute("timestep", options.timestep ? fmt(*options.timestep).c_str() : "0.001");
+  option->SetAttribute("gravity", "0 0 -9.8");
+  option->SetAttribute("solver", "Newton");
+  option->SetAttribute("cone", "elliptic");
+  option->SetAttribute("impratio", options.impratio ? fmt(*options.impratio).c_str() : "10");
+  option->SetAttribute("iterations", "50");
+  const int n = static_cast<int>(cell.arms.size());
+  XMLElement* size = element(mujoco, "size");
+  size->SetAttribute("njmax", 300 * std::max(n, 2));
+  size->SetAttribute("nconmax", 60 * std::max(n, 2));
+  XMLElement* visual = element(mujoco, "visual");
+  XMLElement* global = element(visual, "global");
+  global->SetAttribute("offwidth", 1280);
+  global->SetAttribute("offheight", 720);
+  element(visual, "quality")->SetAttribute("shadowsize", 2048);
+
+  // Each arm's default classes, as class "<arm>" (its top-level defaults) and "<arm>_<class>" under it.
+  XMLElement* defaults = nullptr;
+  std::vector<bool> has_defaults(cell.arms.size(), false);
+  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+    const XMLElement* d = files[i]->root->FirstChildElement("default");
+    if (!d) continue;
+    if (!defaults) defaults = element(mujoco, "default");
+    XMLElement* copy = d->DeepClone(&doc)->ToElement();
+    prefixNames(copy, cell.arms[i].name);
+    copy->SetAttribute("class", cell.arms[i].name.c_str());
+    defaults->InsertEndChild(copy);
+    has_defaults[i] = true;
+  }
+
+  XMLElement* asset = element(mujoco, "asset");
+  XMLElement* grid = element(asset, "texture");
+  grid->SetAttribute("name", "grid");
+  grid->SetAttribute("type", "2d");
+  grid->SetAttribute("builtin", "checker");
+  grid->SetAttribute("rgb1", "0.82 0.82 0.84");
+  grid->SetAttribute("rgb2", "0.72 0.72 0.75");
+  grid->SetAttribute("width", 300);
+  grid->SetAttribute("height", 300);
+  XMLElement* floor_material = element(asset, "material");
+  floor_material->SetAttribute("name", "floor");
+  floor_material->SetAttribute("texture", "grid");
+  floor_material->SetAttribute("texrepeat", "6 6");
+  floor_material->SetAttribute("reflectance", "0.05");
+  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+    const XMLElement* a = files[i]->root->FirstChildElement("asset");
+    if (!a) continue;
+    for (const XMLElement* c = a->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      XMLElement* copy = c->DeepClone(&doc)->ToElement();
+      prefixNames(copy, cell.arms[i].name);
+      const fs::path& dir = std::string(c->Name()) == "mesh" ? files[i]->meshdir : files[i]->texturedir;
+      for (const char* attr :
+           {"file", "fileright", "fileleft", "fileup", "filedown", "filefront", "fileback"})
+        if (const char* value = copy->Attribute(attr))
+          copy->SetAttribute(attr, fs::absolute(dir / value).lexically_normal().string().c_str());
+      asset->InsertEndChild(copy);
+    }
+  }
+
+  // Where the cell is: around the object, out to the farthest base. The floor is centred on the world origin.
+  const Eigen::Vector3d& p_WO = cell.object.p_WO;
+  double reach = 0.0, extent = p_WO.head<2>().cwiseAbs().maxCoeff();
+  for (const sim::CellArm& arm : cell.arms) {
+    reach = std::max(reach, (arm.p_WB - p_WO).head<2>().norm());
+    extent = std::max(extent, arm.p_WB.head<2>().cwiseAbs().maxCoeff());
+  }
+  const double half_floor = std::max(1.5, extent + 0.9);
+  const double back = std::max(1.5, 1.6 * reach);  // camera distance
+  const Eigen::Vector3d look = p_WO + Eigen::Vector3d(0.0, 0.0, 0.1);
+
+  XMLElement* world = element(mujoco, "worldbody");
+  XMLElement* light = element(world, "light");
+  light->SetAttribute("name", "sun");
+  light->SetAttribute("pos", "0.5 0 3");
+  light->SetAttribute("dir", "-0.2 0 -1");
+  light->SetAttribute("directional", "true");
+  light->SetAttribute("diffuse", "0.7 0.7 0.7");
+  XMLElement* ground = element(world, "geom");
+  ground->SetAttribute("name", "ground");
+  ground->SetAttribute("type", "box");
+  ground->SetAttribute("size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05").c_str());
+  ground->SetAttribute("pos", "0 0 0");
+  ground->SetAttribute("material", "floor");
+  XMLElement* front = element(world, "camera");
+  front->SetAttribute("name", "front");
+  front->SetAttribute("pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0)).c_str());
+  front->SetAttribute("xyaxes", "0 1 0 0 0 1");
+  XMLElement* top = element(world, "camera");
+  top->SetAttribute("name", "top");
+  top->SetAttribute("pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5)).c_str());
+  top->SetAttribute("xyaxes", ("0 1 0 -1.5 0 " + fmt(back)).c_str());  // looking down at the object
+
+  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+    const sim::CellArm& arm = cell.arms[i];
+    XMLElement* mount = element(world, "body");
+    mount->SetAttribute("name", arm.name.c_str());
+    mount->SetAttribute("pos", fmt(arm.p_WB).c_str());
+    if (!arm.q_WB.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
+      mount->SetAttribute("quat", fmt(arm.q_WB).c_str());
+    if (has_defaults[i]) mount->SetAttribute("childclass", arm.name.c_str());
+    const XMLElement* wb = files[i]->root->FirstChildElement("worldbody");
+    for (const XMLElement* c = wb->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      XMLElement* copy = c->DeepClone(&doc)->ToElement();
+      prefixNames(copy, arm.name);
+      setCollisions(copy, options);
+      mount->InsertEndChild(copy);
+    }
+  }
+
+  const sim::CellObject& o = cell.object;
+  const Eigen::Vector3d inertia = sim::objectInertia(o);
+  XMLElement* object = element(world, "body");
+  object->SetAttribute("name", "object");
+  object->SetAttribute("pos", fmt(o.p_WO).c_str());
+  if (!o.q_WO.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
+    object->SetAttribute("quat", fmt(o.q_WO).c_str());
+  element(object, "freejoint")->SetAttribute("name", "object");
+  XMLElement* inertial = element(object, "inertial");
+  inertial->SetAttribute("pos", "0 0 0");
+  inertial->SetAttribute("mass", fmt(o.mass).c_str());
+  inertial->SetAttribute("diaginertia", fmt(inertia).c_str());
+  XMLElement* geom = element(object, "geom");
+  geom->SetAttribute("name", "object");
+  if (o.shape == sim::ObjectShape::kBox) {
+    geom->SetAttribute("type", "box");
+    geom->SetAttribute("size", fmt(Eigen::Vector3d(o.size / 2.0)).c_str());
+  } else {
+    geom->SetAttribute("type", "cylinder");
+    geom->SetAttribute("size", (fmt(o.size.x() / 2.0) + " " + fmt(o.size.z() / 2.0)).c_str());
+  }
+  // Stiff contacts: the friction grasp needs them (docs/models.md).
+  geom->SetAttribute("solref", "0.008 1");
+  geom->SetAttribute("solimp", "0.99 0.999 0.001");
+  geom->SetAttribute("friction",
+                     ((options.friction ? fmt(*options.friction) : "0.5") + " 0.005 0.0001").c_str());
+  geom->SetAttribute("condim", "3");
+  geom->SetAttribute("rgba", "0.85 0.55 0.2 1");
+
+  // The arms' own contact, tendon and equality sections, then one weld per arm.
+  const auto merge = [&](const char* section, bool classed) {
+    XMLElement* out = nullptr;
+    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+      const XMLElement* s = files[i]->root->FirstChildElement(section);
+      if (!s) continue;
+      if (!out) out = element(mujoco, section);
+      for (const XMLElement* c = s->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        XMLElement* copy = c->DeepClone(&doc)->ToElement();
+        prefixNames(copy, cell.arms[i].name);
+        if (classed && has_defaults[i] && !copy->Attribute("class"))
+          copy->SetAttribute("class", cell.arms[i].name.c_str());
+        out->InsertEndChild(copy);
+      }
+    }
+    return out;
+  };
+  merge("contact", false);
+  merge("tendon", true);
+  XMLElement* equality = merge("equality", true);
+  if (!equality) equality = element(mujoco, "equality");
+  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+    const sim::CellArm& arm = cell.arms[i];
+    XMLElement* weld = element(equality, "weld");
+    weld->SetAttribute("name", (arm.name + "_grasp").c_str());
+    weld->SetAttribute("body1", (arm.name + "_" + arm.names.end_effector_body).c_str());
+    weld->SetAttribute("body2", "object");
+    weld->SetAttribute("active", options.grasp == sim::GraspType::kWeld ? "true" : "false");
+    if (welds && i < welds->size())
+      weld->SetAttribute("relpose", (fmt((*welds)[i].p_EO) + " " + fmt((*welds)[i].q_EO)).c_str());
+    weld->SetAttribute("solref", "0.002 1");
+    weld->SetAttribute("solimp", "0.9999 0.9999 0.001");
+  }
+  merge("actuator", true);
+  merge("sensor", false);
+
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+}  // namespace coopmanip::io
