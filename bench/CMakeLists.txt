@@ -8,7 +8,7 @@ target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_WEB_BUILD_DIR="${PR
 add_dependencies(coopmanip_bench coopmanip_page)
 
 if(COOPMANIP_BUILD_TESTS)
-  # A smoke run, so a benchmark that breaks fails the suite; the figures themselves are read by hand (README).
+  # A smoke run, so a benchmark that breaks fails the suite; the figures themselves are read by hand (docs/performance.md).
   add_test(NAME bench_smoke
     COMMAND coopmanip_bench --benchmark_min_time=0.001 --benchmark_filter=/2$|/8$|Fixed|ControlStep|/0$|LiveLoop/20)
 endif()

@@ -89,9 +89,9 @@ add_test(NAME package_consumer
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)
 
-# Docs stay true to the code: README's example output is what the binary prints.
+# Docs stay true to the code: docs/grasp.md's example output is what the binary prints.
 if(TARGET coopmanip_app)
-  add_test(NAME readme_table_output
+  add_test(NAME docs_grasp_output
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_output.cmake)
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/grasp_doc_output.cmake)
 endif()

@@ -305,7 +305,8 @@ int runScenario(const RunOptions& options) {
     // Commands from the page and from Redis input keys, already checked by the server or the bridge, applied
     // here between two cycles.
     io::LiveCommand command;
-    while ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command))) {
+    while (!g_stop &&
+           ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command)))) {
       switch (command.kind) {
         case io::LiveCommand::Kind::kSet:
           try {
@@ -345,8 +346,16 @@ int runScenario(const RunOptions& options) {
           sim::reset(*model, data_);
           seg.summary = io::RunSummary();
           seg.cycles = 0;
+          try {
+            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+          } catch (const io::InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
+            std::cerr << "coopmanip run: cannot start a new log after the reset (" << e.what()
+                      << "); stopping, the run so far is in log." << n << ".csv\n";
+            write_failed = true;
+            g_stop = true;
+            break;
+          }
           seg.finished = false;
-          seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
           seg.start = Clock::now();
           mode = control::Mode::kStabilising;
           if (channel) {

@@ -71,12 +71,22 @@ void addGripperForce(const ControllerGains& gains, const model::RobotModel& robo
 
 }  // namespace
 
+namespace {
+
+// The arm count, checked before anything is sized by it.
 template <int N>
-ControllerData<N>::ControllerData(const ControllerModel<N>& model)
-    : grasp(placeholderLayout<N>(static_cast<int>(model.arms.size()))) {
+int checkedArmCount(const ControllerModel<N>& model) {
   if (static_cast<int>(model.arms.size()) != N)
     throw model::ModelError("the controller is built for " + std::to_string(N) + " arms, the model has " +
                             std::to_string(model.arms.size()));
+  return N;
+}
+
+}  // namespace
+
+template <int N>
+ControllerData<N>::ControllerData(const ControllerModel<N>& model)
+    : grasp(placeholderLayout<N>(checkedArmCount(model))) {
   arms.reserve(N);
   for (int i = 0; i < N; ++i) {
     arms.emplace_back(model.arms[i]);

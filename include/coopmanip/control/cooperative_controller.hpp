@@ -4,14 +4,20 @@
 //
 //   stabilising:  Gamma_i = J_i^T (p_L / N) - A_i k_d qdot_i + g_i           until every gripper is still
 //   cooperative:  F* = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)        (orientation error from
-//   quaternions)
-//                 F_plus = Lambda_plus F* + mu_plus + p_L
-//                 [f; m] = G^-1 [F_plus; t_d; tau_d]                          (G rebuilt every cycle)
-//                 Gamma_i = J_Gi^T [f_i; m_i] + g_i                            (each arm's gravity in joint
-//                 space)
+//   quaternions,
+//                                                                            xdot low-pass filtered)
+//                 F_i = Lambda_i F* + mu_i                                   what arm i spends on itself (at
+//                 the COM) F_L = Lambda_L F* + mu_L + p_L                             what the object needs
+//                 [f; m] = G^-1 [F_L; t_d; tau_d]                            (G rebuilt every cycle, closed
+//                 form) Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_i + g_i              (each arm's gravity in
+//                 joint space)
 //   safe:         Gamma_i = g_i - A_i k_d qdot_i, clamped to the torque limit
-// plus the constant gripper force on every gripper joint. The controller sees only measured joint states and
-// the measured object state; it owns its own model of every arm.
+// plus the constant gripper force on every gripper joint. The sum of the arms' and the object's shares is the
+// augmented object's F_plus = Lambda_plus F* + mu_plus + p_plus. The course's form sends all of F_plus
+// through G^-1 instead; that splits the arms' inertia evenly between the grasps, so unequal arms squeeze the
+// difference through the object as an internal-force error (docs/run.md, "How the controller works"). The
+// controller sees only measured joint states and the measured object state; it owns its own model of every
+// arm.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -126,8 +132,8 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
 
 /// Changes the trajectory while running, without a jump: for `blend_time` seconds from `t` the desired state
 /// goes smoothly from the old trajectory to `next`. A new trajectory type starts its own clock at t; the same
-/// type with new parameters keeps the clock (an amplitude change keeps the phase). Before the cooperative phase
-/// the change is simply made.
+/// type with new parameters keeps the clock (an amplitude change keeps the phase). Before the cooperative
+/// phase the change is simply made.
 template <int N>
 void changeTrajectory(ControllerData<N>& data, Setpoint<N>& setpoint, const TrajectoryConfig& next, double t,
                       double blend_time = 1.0);
