@@ -85,5 +85,6 @@ template GraspTypes<2>::Members defaultMembers<2>(const GraspTypes<2>::Points&);
 template GraspTypes<3>::Members defaultMembers<3>(const GraspTypes<3>::Points&);
 template GraspTypes<4>::Members defaultMembers<4>(const GraspTypes<4>::Points&);
 template GraspTypes<kDynamic>::Members defaultMembers<kDynamic>(const GraspTypes<kDynamic>::Points&);
+template GraspTypes<kBounded>::Members defaultMembers<kBounded>(const GraspTypes<kBounded>::Points&);
 
 }  // namespace coopmanip::grasp

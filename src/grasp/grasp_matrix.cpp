@@ -452,5 +452,6 @@ template class GraspMatrix<2>;
 template class GraspMatrix<3>;
 template class GraspMatrix<4>;
 template class GraspMatrix<kDynamic>;
+template class GraspMatrix<kBounded>;
 
 }  // namespace coopmanip::grasp

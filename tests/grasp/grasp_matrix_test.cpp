@@ -253,6 +253,48 @@ void expectNoAllocation() {
 TEST(GraspMatrix, FixedSizeTwoAllocatesNothing) { expectNoAllocation<2>(); }
 TEST(GraspMatrix, FixedSizeThreeAllocatesNothing) { expectNoAllocation<3>(); }
 
+// Bounded sizes (N known at run time, at most kMaxGrasps): the same, for every N from 2 to 8, and the same
+// numbers as the dynamic linkage to the last bit.
+TEST(GraspMatrix, BoundedSizesAllocateNothingAndAgreeWithDynamic) {
+  using Bounded = GraspMatrix<kBounded>;
+  std::mt19937_64 rng(17);
+  for (int n = 2; n <= kMaxGrasps; ++n) {
+    const Layout dynamic = randomLayout(rng, n);
+    GraspLayout<kBounded> layout;
+    layout.p_W = dynamic.p_W;
+    layout.p_WO = dynamic.p_WO;
+    layout.z_W = *dynamic.z_W;
+    Bounded grasp(layout);
+    const Grasp reference(dynamic);
+    EXPECT_EQ(relativeError(grasp.G(), reference.G()), 0.0) << "n = " << n;
+    Bounded::Points p = layout.p_W;
+    const Bounded::Wrench F = Bounded::Wrench::Ones();
+    Bounded::Tensions t;
+    t.setConstant(grasp.memberCount(), -5.0);
+    Bounded::InternalMoments tau;
+    tau.setConstant(grasp.internalMomentCount(), 0.1);
+    Bounded::Stacked f, m;
+    Bounded::Wrench F_back;
+    Bounded::Tensions t_back;
+    Bounded::InternalMoments tau_back;
+    std::size_t allocations = 0;
+    if (test::allocationCountingAvailable()) {
+      test::AllocationCounter counter;
+      for (int k = 0; k < 20; ++k) {
+        p(0, 0) += 1e-5;
+        grasp.update(p, *layout.p_WO, *layout.z_W);
+        grasp.solve(F, t, tau, f, m);
+        grasp.decompose(f, m, F_back, t_back, tau_back);
+      }
+      allocations = counter.count();
+    }
+    EXPECT_EQ(allocations, 0u) << "n = " << n;
+    EXPECT_TRUE(F_back.isApprox(F, 1e-8)) << "n = " << n;
+    EXPECT_TRUE(t_back.isApprox(t, 1e-8)) << "n = " << n;
+    EXPECT_TRUE(tau_back.isApprox(tau, 1e-8)) << "n = " << n;
+  }
+}
+
 // The counter itself sees both operator new and Eigen's aligned malloc, so the tests above can fail.
 TEST(AllocationCounter, SeesNewAndEigen) {
   if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocations are not counted in sanitizer builds";
