@@ -59,7 +59,7 @@ struct Scene {
   std::unique_ptr<sim::LoopData> data;
   mjData* snapshot = nullptr;
   int cycle_ = 0;
-  std::vector<std::array<model::ArmVector, 2>> torques;  // per cycle, per arm
+  std::vector<control::PerArm<model::ArmVector, sim::kN>> torques;  // per cycle, per arm
 };
 
 }  // namespace coopmanip::bench

@@ -1,7 +1,9 @@
-// The control step for the two-arm scene and its naive baseline (BM_ControlStep vs BM_ControlStepNaive), and
-// the closed-loop cycle (sim step + control + logging) against a bare mj_step of the same scene
-// (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp. The state is restored every
-// kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
+// The control step for the two-arm scene and its naive baseline (BM_ControlStep vs BM_ControlStepNaive), the
+// same step compiled for exactly two arms (BM_ControlStepFixedTwo: what a fixed-size path would gain), the
+// step for cells of N gantry arms against the naive baseline for each (BM_ControlStepArms/N,
+// BM_ControlStepArmsNaive/N), and the closed-loop cycle (sim step + control + logging) against a bare mj_step
+// of the same scene (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp. The state is
+// restored every kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
 
 #include <benchmark/benchmark.h>
 
@@ -16,6 +18,7 @@
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
+#include "support/gantry_cell.hpp"
 #include "support/naive_controller.hpp"
 
 namespace {
@@ -25,8 +28,8 @@ using bench::kRestoreEvery;
 using bench::Scene;
 using bench::worst;
 
-control::Measurement<2> measure(const Scene& s) {
-  control::Measurement<2> in;
+control::Measurement<sim::kN> measure(const Scene& s) {
+  control::Measurement<sim::kN> in;
   for (int i = 0; i < 2; ++i) sim::armState(s.model->world, s.data->world, i, in.arms[i]);
   sim::objectState(s.model->world, s.data->world, in.object);
   in.t = s.data->world.mj->time;
@@ -35,8 +38,8 @@ control::Measurement<2> measure(const Scene& s) {
 
 void BM_ControlStep(benchmark::State& state) {
   Scene s(false);
-  control::Measurement<2> in = measure(s);
-  control::ControlOutput<2> out;
+  control::Measurement<sim::kN> in = measure(s);
+  control::ControlOutput<sim::kN> out;
   for (auto _ : state) {
     in.t += 0.001;
     control::step(s.model->controller, s.data->controller, in, s.data->setpoint, out);
@@ -46,12 +49,79 @@ void BM_ControlStep(benchmark::State& state) {
 
 void BM_ControlStepNaive(benchmark::State& state) {
   Scene s(false);
-  control::Measurement<2> in = measure(s);
+  control::Measurement<sim::kN> in = measure(s);
   for (auto _ : state) {
     in.t += 0.001;
     auto tau = test::naiveCooperativeTorques(s.model->controller, s.data->controller, in, s.data->setpoint,
                                              s.data->controller.twist_filtered,
                                              in.t - s.data->controller.cooperative_start);
+    benchmark::DoNotOptimize(tau[0].data());
+  }
+}
+
+// The loop's controller (run-time arm count) rebuilt for exactly two arms, in the same state.
+void BM_ControlStepFixedTwo(benchmark::State& state) {
+  Scene s(false);
+  const auto& c = s.model->controller;
+  control::ControllerModel<2> model;
+  for (int i = 0; i < 2; ++i) {
+    const sim::CellArm& arm = s.scenario.cell.arms[i];
+    model.arms.emplace_back(arm.model_file, c.arms[i].X_WB(), c.g_W, arm.names);
+  }
+  model.object = c.object;
+  model.gains = c.gains;
+  model.g_W = c.g_W;
+  control::ControllerData<2> data(model);
+  data.mode = s.data->controller.mode;
+  data.cooperative_start = s.data->controller.cooperative_start;
+  data.twist_filtered = s.data->controller.twist_filtered;
+  data.last_t = s.data->controller.last_t;
+  control::Setpoint<2> setpoint;
+  setpoint.trajectory = s.data->setpoint.trajectory;
+  setpoint.internal_tension = s.data->setpoint.internal_tension;
+  const control::Measurement<sim::kN> any = measure(s);
+  control::Measurement<2> in;
+  in.t = any.t;
+  in.object = any.object;
+  for (int i = 0; i < 2; ++i) in.arms[i] = any.arms[i];
+  control::ControlOutput<2> out;
+  for (auto _ : state) {
+    in.t += 0.001;
+    control::step(model, data, in, setpoint, out);
+    benchmark::DoNotOptimize(out.torques[0].data());
+  }
+}
+
+// A gantry cell of N arms, one second into its cooperative phase.
+struct GantryScene {
+  explicit GantryScene(int n) : model(test::gantryCell(n)), data(model) {
+    sim::reset(model, data);
+    while (data.world.mj->time < 1.0) sim::cycle(model, data);
+    sim::sense(model, data);
+  }
+  sim::LoopModel model;
+  sim::LoopData data;
+};
+
+void BM_ControlStepArms(benchmark::State& state) {
+  GantryScene s(static_cast<int>(state.range(0)));
+  control::Measurement<sim::kN> in = s.data.measurement;
+  control::ControlOutput<sim::kN> out;
+  for (auto _ : state) {
+    in.t += 0.001;
+    control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
+    benchmark::DoNotOptimize(out.torques[0].data());
+  }
+}
+
+void BM_ControlStepArmsNaive(benchmark::State& state) {
+  GantryScene s(static_cast<int>(state.range(0)));
+  control::Measurement<sim::kN> in = s.data.measurement;
+  for (auto _ : state) {
+    in.t += 0.001;
+    auto tau = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
+                                             s.data.controller.twist_filtered,
+                                             in.t - s.data.controller.cooperative_start);
     benchmark::DoNotOptimize(tau[0].data());
   }
 }
@@ -90,5 +160,8 @@ void BM_BareStep(benchmark::State& state) {
 
 BENCHMARK(BM_ControlStep)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepNaive)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepFixedTwo)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);
 BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);

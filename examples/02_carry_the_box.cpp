@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
         std::printf("safety: %s\n", e->message.c_str());
       const sim::Sample& s = data.sample;
       if (s.mode == control::Mode::kCooperative && s.t > 1.0) {
-        sum += s.tension_meas;
+        sum += s.tension_meas[0];
         worst_mm = std::max(worst_mm, 1e3 * (s.desired.p - s.object.p_WC).norm());
         ++n;
       }

@@ -50,6 +50,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests
   SOURCES
     sim/world_test.cpp
     sim/closed_loop_test.cpp
+    support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
 

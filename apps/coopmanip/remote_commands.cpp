@@ -114,9 +114,8 @@ int simulate(const RemoteOptions& o) {
   sim::LoopData data(*model);
   data.setpoint = scenario.setpoint;
   sim::reset(*model, data);
-  control::ControllerData<sim::kArms> hold(
-      model->controller);  // the safe controller, while commands are stale
-  control::ControlOutput<sim::kArms> held;
+  control::ControllerData<sim::kN> hold(model->controller);  // the safe controller, while commands are stale
+  control::ControlOutput<sim::kN> held;
   redis::SensorMessage sensors;
   std::optional<redis::CommandMessage> command;
   std::vector<std::optional<std::string>> values;
@@ -137,7 +136,7 @@ int simulate(const RemoteOptions& o) {
   long k = 0;
   for (; k < cycles && !g_stop; ++k) {
     sim::sense(*model, data);
-    const control::Measurement<sim::kArms>& in = data.measurement;
+    const control::Measurement<sim::kN>& in = data.measurement;
     sensors.t = in.t;
     sensors.measurement = in;
     for (int i = 0; i < sim::kArms; ++i) sensors.wrenches[i] = data.sample.grasp[i];
@@ -169,7 +168,7 @@ int simulate(const RemoteOptions& o) {
 
     if (!command || command->t < in.t) ++late;  // this cycle runs on an older answer (or none)
     const bool fresh = command && in.t - command->t <= o.watchdog + 1e-9;
-    control::ControlOutput<sim::kArms>& out = data.output;
+    control::ControlOutput<sim::kN>& out = data.output;
     if (fresh) {
       if (holding) std::printf("t = %.3f s: watchdog: fresh torque commands again; applying them\n", in.t);
       holding = false;
@@ -248,10 +247,10 @@ int controlRemote(const RemoteOptions& o) {
   if (!connectOrSay(who, o.redis, client)) return 2;
   redis::RemoteLink remote(o.prefix);
   Link link{who, *client, {}};
-  auto controller = std::make_unique<control::ControllerData<sim::kArms>>(model->controller);
+  auto controller = std::make_unique<control::ControllerData<sim::kN>>(model->controller);
   auto safety = std::make_unique<control::SafetyMonitor>(model->safety);
-  control::Setpoint<sim::kArms> setpoint = scenario.setpoint;
-  control::ControlOutput<sim::kArms> out;
+  control::Setpoint<sim::kN> setpoint = scenario.setpoint;
+  control::ControlOutput<sim::kN> out;
   redis::CommandMessage command;
   std::vector<std::optional<std::string>> values, running(1);
   const std::vector<std::string> running_key = {remote.keys().sim_running};
@@ -318,7 +317,7 @@ int controlRemote(const RemoteOptions& o) {
     if (sensors->t < last_t) {  // a new simulation run
       std::printf("%s: sim time went back to %.3f s: a new run; the controller starts over\n", who,
                   sensors->t);
-      controller = std::make_unique<control::ControllerData<sim::kArms>>(model->controller);
+      controller = std::make_unique<control::ControllerData<sim::kN>>(model->controller);
       safety = std::make_unique<control::SafetyMonitor>(model->safety);
       mode = control::Mode::kStabilising;
     }

@@ -76,12 +76,20 @@ void progress(double fraction, double t, bool tty) {
 }  // namespace
 
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
-                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model) {
+                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model,
+                          bool two_arms_only) {
   const std::string scenario_file =
       file.empty() ? (fs::path(dataDir()) / "scenarios" / "two_puma_box.yaml").string() : file;
   try {
     scenario = io::loadScenario(scenario_file, settings);
     if (duration > 0.0) scenario.duration = duration;
+    if (two_arms_only && scenario.cell.arms.size() != static_cast<std::size_t>(sim::kArms))
+      throw io::InputError(
+          scenario_file, 0, "arms",
+          std::to_string(scenario.cell.arms.size()) +
+              " arms: the run's log, live page and Redis keys carry two arms today (the "
+              "library's closed loop, sim::LoopModel, runs 2 to 8; coopmanip scene shows and "
+              "exports the cell)");
     model = std::make_unique<sim::LoopModel>(scenario.loop);
   } catch (const io::InputError& e) {
     std::cerr << who << ": " << e.what() << "\n";
@@ -382,7 +390,7 @@ int runScenario(const RunOptions& options) {
     ++seg.cycles;
     if (recorder && recorder->due(video_offset + s.t)) {
       std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
-                    std::string(control::modeName(s.mode)).c_str(), s.tension_meas);
+                    std::string(control::modeName(s.mode)).c_str(), s.tension_meas[0]);
       recorder->offer(data_.world.mj.get(), overlay);
     }
     const bool to_redis = redis_channel && seg.cycles % redis_every == 0;
@@ -434,7 +442,7 @@ int runScenario(const RunOptions& options) {
             "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N  %.2fx real "
             "time\n",
             s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
-            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas, rt);
+            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[0], rt);
         std::fflush(stdout);
       }
     }

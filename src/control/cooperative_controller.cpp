@@ -40,9 +40,9 @@ grasp::GraspLayout<N> placeholderLayout(int n) {
 bool finite(const ArmState& s) { return s.q.allFinite() && s.qd.allFinite(); }
 
 template <int N>
-bool finite(const Measurement<N>& in) {
-  for (const ArmState& arm : in.arms)
-    if (!finite(arm)) return false;
+bool finite(const Measurement<N>& in, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!finite(in.arms[i])) return false;
   const model::ObjectState& o = in.object;
   return std::isfinite(in.t) && o.p_WC.allFinite() && o.q_WO.coeffs().allFinite() && o.v_WC.allFinite() &&
          o.w_WO.allFinite();
@@ -76,10 +76,12 @@ namespace {
 // The arm count, checked before anything is sized by it.
 template <int N>
 int checkedArmCount(const ControllerModel<N>& model) {
-  if (static_cast<int>(model.arms.size()) != N)
-    throw model::ModelError("the controller is built for " + std::to_string(N) + " arms, the model has " +
-                            std::to_string(model.arms.size()));
-  return N;
+  const int n = static_cast<int>(model.arms.size());
+  if (N == kAnyArms ? (n < 2 || n > kMaxArms) : n != N)
+    throw model::ModelError("the controller is built for " +
+                            (N == kAnyArms ? "2 to " + std::to_string(kMaxArms) : std::to_string(N)) +
+                            " arms, the model has " + std::to_string(n));
+  return n;
 }
 
 }  // namespace
@@ -87,8 +89,9 @@ int checkedArmCount(const ControllerModel<N>& model) {
 template <int N>
 ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     : grasp(placeholderLayout<N>(checkedArmCount(model))) {
-  arms.reserve(N);
-  for (int i = 0; i < N; ++i) {
+  const int n = static_cast<int>(model.arms.size());
+  arms.reserve(n);
+  for (int i = 0; i < n; ++i) {
     arms.emplace_back(model.arms[i]);
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
@@ -101,13 +104,16 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
 template <int N>
 void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
           const Setpoint<N>& setpoint, ControlOutput<N>& out) {
-  const bool in_finite = finite(in);
+  const int n = static_cast<int>(model.arms.size());
+  const bool in_finite = finite(in, n);
   out.mode = data.mode;
   out.model_ok = true;
-  for (int i = 0; i < N; ++i)
+  out.p_WG.resize(3, n);  // bounded sizes: nothing allocated
+  out.z_WG.resize(3, n);
+  for (int i = 0; i < n; ++i)
     if (finite(in.arms[i])) data.last_good[i] = in.arms[i];
   auto graspPoints = [&] {
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < n; ++i) {
       const Eigen::Isometry3d X_WG = model::graspPose(model.arms[i], data.arms[i]);
       out.p_WG.col(i) = X_WG.translation();
       out.z_WG.col(i) = X_WG.linear().col(2);
@@ -118,7 +124,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     graspPoints();
     return;
   }
-  for (int i = 0; i < N; ++i) model::update(model.arms[i], data.arms[i], in.arms[i].q, in.arms[i].qd);
+  for (int i = 0; i < n; ++i) model::update(model.arms[i], data.arms[i], in.arms[i].q, in.arms[i].qd);
   graspPoints();
   const model::ObjectState& obj = in.object;
 
@@ -126,13 +132,13 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   if (data.mode == Mode::kStabilising) {
     out.desired = sample(setpoint.trajectory, 0.0);
     bool all_still = true;
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < n; ++i) {
       const model::RobotModel& robot = model.arms[i];
       model::RobotData& arm = data.arms[i];
       ArmVector& tau = out.torques[i];
       model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, data.J_G);
       model::multiplyMass(robot, arm, arm.qd, tau);
-      tau = data.J_G.transpose() * (object.p / N) - model.gains.stabilise_damping * tau + arm.g;
+      tau = data.J_G.transpose() * (object.p / n) - model.gains.stabilise_damping * tau + arm.g;
       addGripperForce(model.gains, robot, tau);
       if (robot.gripperDof() >= 0 && std::abs(arm.qd[robot.gripperDof()]) >= model.gains.stabilise_speed)
         all_still = false;
@@ -156,7 +162,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   const DesiredState& d = out.desired;
   // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i
   // A_i^-1 J_i^T, factored; Lambda_i itself is never formed, only applied to vectors.
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n; ++i) {
     const model::RobotModel& robot = model.arms[i];
     const model::RobotData& arm = data.arms[i];
     model::ArmShare& share = data.shares[i];
@@ -195,7 +201,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   F_object.noalias() = object.Lambda * F_star;
   F_object += object.mu + object.p;
   out.F_plus = F_object;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n; ++i) {
     data.F_arm[i] = data.LambdaInv[i].solve(F_star + data.arm_bias[i]);
     out.F_plus += data.F_arm[i];
   }
@@ -209,12 +215,12 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     out.model_ok = false;
   }
   if (!out.model_ok) {
-    for (ArmVector& tau : out.torques) tau.setConstant(std::numeric_limits<double>::quiet_NaN());
+    for (int i = 0; i < n; ++i) out.torques[i].setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
   // Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_arm_i + g_i, with the grasp wrench moved to the COM point so one
   // Jacobian serves both: J_G^T [f; m] = J_C^T [f; m + (p_G - p_C) x f].
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n; ++i) {
     const model::RobotModel& robot = model.arms[i];
     const model::RobotData& arm = data.arms[i];
     const Eigen::Vector3d f = out.f_cmd.template segment<3>(3 * i);
@@ -234,7 +240,7 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
                ControlOutput<N>& out) {
   data.mode = Mode::kSafe;
   out.mode = Mode::kSafe;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < static_cast<int>(model.arms.size()); ++i) {
     const model::RobotModel& robot = model.arms[i];
     model::RobotData& arm = data.arms[i];
     const ArmState& s = finite(in.arms[i]) ? in.arms[i] : data.last_good[i];
@@ -262,5 +268,14 @@ template void step<2>(const ControllerModel<2>&, ControllerData<2>&, const Measu
                       const Setpoint<2>&, ControlOutput<2>&);
 template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                            ControlOutput<2>&);
+
+template class ControllerData<kAnyArms>;
+template void changeTrajectory<kAnyArms>(ControllerData<kAnyArms>&, Setpoint<kAnyArms>&,
+                                         const TrajectoryConfig&, double, double);
+template void step<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kAnyArms>&,
+                             const Measurement<kAnyArms>&, const Setpoint<kAnyArms>&,
+                             ControlOutput<kAnyArms>&);
+template void latchSafe<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kAnyArms>&,
+                                  const Measurement<kAnyArms>&, ControlOutput<kAnyArms>&);
 
 }  // namespace coopmanip::control

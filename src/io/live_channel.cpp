@@ -54,8 +54,8 @@ void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint
   *v++ = static_cast<double>(s.mode);
   for (int k = 0; k < 3; ++k) *v++ = s.object.p_WC[k];
   for (int k = 0; k < 3; ++k) *v++ = s.desired.p[k];
-  *v++ = s.tension_cmd;
-  *v++ = s.tension_meas;
+  *v++ = s.tension_cmd[0];
+  *v++ = s.tension_meas[0];
   for (int k = 0; k < 5; ++k) *v++ = s.moments_cmd[k];
   for (int k = 0; k < 5; ++k) *v++ = s.moments_meas[k];
   for (int i = 0; i < sim::kArms; ++i)

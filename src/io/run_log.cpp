@@ -89,8 +89,8 @@ void CsvLog::append(const sim::Sample& s) {
     for (int a = 0; a < 3; ++a) put(s.grasp[i].f_W[a]);
     for (int a = 0; a < 3; ++a) put(s.grasp[i].m_W[a]);
   }
-  put(s.tension_cmd);
-  put(s.tension_meas);
+  put(s.tension_cmd[0]);
+  put(s.tension_meas[0]);
   for (int j = 0; j < 5; ++j) put(s.moments_cmd[j]);
   for (int j = 0; j < 5; ++j) put(s.moments_meas[j]);
   for (int i = 0; i < sim::kArms; ++i)

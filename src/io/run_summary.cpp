@@ -11,7 +11,7 @@ void RunSummary::add(const sim::Sample& s) {
   ++steps_;
   dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
   last_t_ = s.t;
-  tension_cmd_ = s.tension_cmd;
+  tension_cmd_ = s.tension_cmd[0];
   if (s.mode != control::Mode::kCooperative) return;
   if (coop_start_ < 0.0) coop_start_ = s.t;
   if (s.t < coop_start_ + settle_s_) return;
@@ -21,9 +21,9 @@ void RunSummary::add(const sim::Sample& s) {
   max_err_ = std::max(max_err_, err);
   const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
   max_angle_ = std::max(max_angle_, angle);
-  const double delta = s.tension_meas - t_mean_;  // Welford
+  const double delta = s.tension_meas[0] - t_mean_;  // Welford
   t_mean_ += delta / static_cast<double>(n_);
-  t_m2_ += delta * (s.tension_meas - t_mean_);
+  t_m2_ += delta * (s.tension_meas[0] - t_mean_);
   moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
   const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
   for (int i = 0; i < sim::kArms; ++i) {

@@ -119,6 +119,11 @@ Field choiceField(std::string path, std::vector<std::string> choices,
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+// Internal moments of the scenario's cell: 5 for two arms, 3N for N (as the grasp library names them).
+int internalMomentCount(const Scenario& s) {
+  return grasp::internalMomentCount(std::max<int>(2, static_cast<int>(s.cell.arms.size())));
+}
+
 // A field of one arm ("arms.<name>.<key>"): the arm's entry in the file, or --set by the arm's name.
 struct ArmField {
   ScenarioField info;  // path "arms.<arm>.<key>"
@@ -243,9 +248,17 @@ const std::vector<Field>& fields() {
         numberField("controller.kv", 0, 1e6, "1/s", [](Scenario& s, double v) { s.loop.gains.kv = v; }));
     f.push_back(numberField("controller.internal_tension", -1000, 1000, "N, negative is compression",
                             [](Scenario& s, double v) { s.setpoint.internal_tension = v; }));
-    f.push_back(vectorField("controller.internal_moments", 5, -1000, 1000,
-                            "(N m: twist, then bending y1, z1, y2, z2)",
-                            [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.internal_moments = v; }));
+    f.push_back(
+        {{"controller.internal_moments",
+          "5 numbers for two arms (N m: twist, then bending y1, z1, y2, z2), 3N for N arms (each grasp's "
+          "moment, world), each from -1000 to 1000"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const int count = internalMomentCount(s);
+           const std::string expected = std::to_string(count) +
+                                        " numbers (N m; 5 for two arms, 3N for N arms), each from -1000 "
+                                        "to 1000";
+           s.setpoint.internal_moments = numbers(at, n, f, count, -1000, 1000, expected);
+         }});
     f.push_back(numberField("controller.velocity_filter", 0, 1, "s, time constant",
                             [](Scenario& s, double v) { s.loop.gains.velocity_filter = v; }));
     f.push_back(numberField("stabilise.damping", 0, 1000, "1/s",
@@ -419,6 +432,13 @@ void finish(Scenario& s) {
   const sim::CellObject& o = s.cell.object;
   if (o.shape == sim::ObjectShape::kCylinder && o.size.x() != o.size.y())
     throw InputError(source, 0, "object.size", "a cylinder's size is [diameter, diameter, length]");
+  if (s.setpoint.internal_moments.size() == 0)
+    s.setpoint.internal_moments.setZero(internalMomentCount(s));
+  else if (s.setpoint.internal_moments.size() != internalMomentCount(s))  // set before the arms were known
+    throw InputError(source, 0, "controller.internal_moments",
+                     "expected " + std::to_string(internalMomentCount(s)) + " numbers for " +
+                         std::to_string(s.cell.arms.size()) + " arms, got " +
+                         std::to_string(s.setpoint.internal_moments.size()));
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));

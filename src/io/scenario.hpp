@@ -25,7 +25,7 @@ struct Scenario {
   sim::Cell cell;                         // the arms and the object, as described
   std::vector<ArmSettings> arm_settings;  // per arm of the cell
   sim::LoopConfig loop;  // made from the cell by loadScenario (the composed world), gains, safety
-  control::Setpoint<sim::kArms> setpoint;
+  control::Setpoint<sim::kN> setpoint;
   double duration = 10.0;  // s of sim time
 };
 

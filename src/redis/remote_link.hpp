@@ -19,14 +19,14 @@ namespace coopmanip::redis {
 /// What the simulation publishes: what the controller would measure on real robots, plus the grasp wrenches.
 struct SensorMessage {
   double t = 0.0;  // s, sim time
-  control::Measurement<sim::kArms> measurement;
+  control::Measurement<sim::kN> measurement;
   std::array<sim::GraspWrench, sim::kArms> wrenches;  // measured, world, about each grasp point
 };
 
 /// What the controller answers.
 struct CommandMessage {
   double t = 0.0;  // s: the sim time of the sensor message these torques answer
-  std::array<model::ArmVector, sim::kArms> torques;
+  control::PerArm<model::ArmVector, sim::kN> torques;  // the first sim::kArms in use
   control::Mode mode = control::Mode::kStabilising;
   Eigen::Vector3d desired = Eigen::Vector3d::Zero();  // desired object position, world (m)
   double tension = 0.0;                               // N, commanded

@@ -7,18 +7,20 @@ namespace coopmanip::sim {
 
 namespace {
 
-control::ControllerModel<kArms> controllerModel(const LoopConfig& config, const WorldModel& world) {
-  if (static_cast<int>(world.arms.size()) != kArms)
-    throw SimError("the closed loop runs " + std::to_string(kArms) + " arms, the cell has " +
-                   std::to_string(world.arms.size()));
-  control::ControllerModel<kArms> c;
+control::ControllerModel<kN> controllerModel(const LoopConfig& config, const WorldModel& world) {
+  const int n = static_cast<int>(world.arms.size());
+  if (n < 2 || n > kMaxArms)
+    throw SimError("the closed loop runs 2 to " + std::to_string(kMaxArms) + " arms, the cell has " +
+                   std::to_string(n));
+  control::ControllerModel<kN> c;
   WorldData scratch(world);
   reset(world, scratch);
   const mjModel* m = world.mj.get();
   const Eigen::Vector3d g_W(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
-  for (int i = 0; i < kArms; ++i) {
+  for (int i = 0; i < n; ++i) {
     const CellArm& arm = config.world.arms[i];
     c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names);
+    c.arm_names.push_back(arm.name);
   }
   c.object = config.object;
   c.object.mass = m->body_mass[world.object_body];
@@ -29,9 +31,14 @@ control::ControllerModel<kArms> controllerModel(const LoopConfig& config, const 
   return c;
 }
 
-grasp::GraspLayout<kArms> lineLayout() {
-  grasp::GraspLayout<kArms> layout;
-  layout.p_W << 0, 0, -1, 1, 0, 0;
+// Any valid layout of n grasps: sense() moves it to the measured grasp points every cycle.
+grasp::GraspLayout<kN> placeholderLayout(int n) {
+  grasp::GraspLayout<kN> layout;
+  layout.p_W.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * 3.141592653589793 * i / n;
+    layout.p_W.col(i) = Eigen::Vector3d(std::cos(a), std::sin(a), n > 3 ? 0.3 * (i % 2) : 0.0);
+  }
   return layout;
 }
 
@@ -55,13 +62,14 @@ LoopData::LoopData(const LoopModel& model)
       controller(model.controller),
       safety(model.safety),
       wrenches(model.world.arms.size()),
-      sensing(lineLayout()) {
+      sensing(placeholderLayout(static_cast<int>(model.world.arms.size()))) {
+  setpoint.internal_moments.setZero(sensing.internalMomentCount());  // no internal moments until asked
   events.reserve(8);
 }
 
 void reset(const LoopModel& model, LoopData& data) {
   reset(model.world, data.world);
-  data.controller = control::ControllerData<kArms>(model.controller);
+  data.controller = control::ControllerData<kN>(model.controller);
   data.safety = control::SafetyMonitor(model.safety);
   data.events.clear();
   data.pending_warning = {};
@@ -69,17 +77,17 @@ void reset(const LoopModel& model, LoopData& data) {
 
 void sense(const LoopModel& model, LoopData& data) {
   const WorldModel& world = model.world;
-  control::Measurement<kArms>& in = data.measurement;
+  control::Measurement<kN>& in = data.measurement;
   in.t = data.world.mj->time;
-  for (int i = 0; i < kArms; ++i) armState(world, data.world, i, in.arms[i]);
+  for (int i = 0; i < static_cast<int>(world.arms.size()); ++i) armState(world, data.world, i, in.arms[i]);
   objectState(world, data.world, in.object);
   if (data.measurement_hook) data.measurement_hook(in);
 }
 
 const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
   sense(model, data);
-  const control::Measurement<kArms>& in = data.measurement;
-  control::ControlOutput<kArms>& out = data.output;
+  const control::Measurement<kN>& in = data.measurement;
+  control::ControlOutput<kN>& out = data.output;
   control::step(model.controller, data.controller, in, data.setpoint, out);
   const control::SafetyEvent* event = nullptr;
   if (auto tripped = data.safety.check(model.controller, in, out, data.pending_warning)) {
@@ -94,9 +102,10 @@ const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data) {
 
 void actuate(const LoopModel& model, LoopData& data) {
   const WorldModel& world = model.world;
-  const control::Measurement<kArms>& in = data.measurement;
-  const control::ControlOutput<kArms>& out = data.output;
-  for (int i = 0; i < kArms; ++i) setTorques(world, data.world, i, out.torques[i]);
+  const control::Measurement<kN>& in = data.measurement;
+  const control::ControlOutput<kN>& out = data.output;
+  const int n = static_cast<int>(world.arms.size());
+  for (int i = 0; i < n; ++i) setTorques(world, data.world, i, out.torques[i]);
   for (int k = 0; k < model.steps_per_cycle; ++k) {
     const std::string_view warning = step(world, data.world);
     if (!warning.empty()) data.pending_warning = warning;
@@ -106,9 +115,9 @@ void actuate(const LoopModel& model, LoopData& data) {
   graspWrenches(world, data.world, data.wrenches);
   Sample& s = data.sample;
   const mjData* d = data.world.mj.get();
-  grasp::GraspTypes<kArms>::Points p_WG, z_WG;
-  grasp::GraspTypes<kArms>::Stacked f, m;
-  for (int i = 0; i < kArms; ++i) {
+  grasp::GraspTypes<kN>::Points p_WG(3, n), z_WG(3, n);
+  grasp::GraspTypes<kN>::Stacked f(3 * n), m(3 * n);
+  for (int i = 0; i < n; ++i) {
     s.grasp[i] = data.wrenches[i];
     p_WG.col(i) = data.wrenches[i].p_WG;
     const mjtNum* R = d->site_xmat + 9 * world.arms[i].grasp_site;
@@ -120,20 +129,22 @@ void actuate(const LoopModel& model, LoopData& data) {
                              d->xipos[3 * world.object_body + 2]);
   try {
     data.sensing.update(p_WG, p_WC, z_WG);
-    s.tension_meas = data.sensing.tensions(f)[0];
+    s.tension_meas = data.sensing.tensions(f);
     s.moments_meas = data.sensing.internalMoments(m);
   } catch (const grasp::GraspError&) {
-    s.tension_meas = 0.0;
-    s.moments_meas.setZero();
+    s.tension_meas.setZero(data.sensing.memberCount());
+    s.moments_meas.setZero(data.sensing.internalMomentCount());
   }
   s.t = in.t;
   s.mode = out.mode;
   s.object = in.object;
   s.desired = out.desired;
-  s.tension_cmd = data.setpoint.internal_tension;
+  s.tension_cmd.setConstant(data.sensing.memberCount(), data.setpoint.internal_tension);
   s.moments_cmd = data.setpoint.internal_moments;
-  s.torques = out.torques;
-  s.arms = in.arms;
+  for (int i = 0; i < n; ++i) {
+    s.torques[i] = out.torques[i];
+    s.arms[i] = in.arms[i];
+  }
 }
 
 }  // namespace coopmanip::sim

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "support/gantry_arm.hpp"
 #include "support/run_command.hpp"
 
 namespace {
@@ -43,6 +44,28 @@ TEST(SceneCommand, TheExportOpensInMujocosOwnTools) {
     EXPECT_EQ(speed.exit_code, 0) << speed.out << speed.err;
     EXPECT_NE(speed.out.find("Degrees of freedom   : 20"), std::string::npos) << speed.out;
   }
+}
+
+// A cell of three arms: shown and exported; `run` says in one line what carries two arms today.
+TEST(SceneCommand, AThreeArmCellIsComposedAndRunSaysWhatItCannotCarryYet) {
+  const std::string arm = coopmanip::test::writeTempFile("gantry.xml", coopmanip::test::kGantryArm);
+  std::string text = "arms:\n";
+  for (int i = 0; i < 3; ++i)
+    text += "  - {name: g" + std::to_string(i + 1) + ", model: " + arm +
+            ", gripper_joint: none, base: {position: [" + std::to_string(i) +
+            ", 0, 0]}, initial_q_deg: [0, 0, 0, 0, 0, 0]}\n";
+  const std::string file =
+      coopmanip::test::writeTempFile("three_gantries.yaml", text + "grasp: {type: weld}\n");
+  const CommandResult shown = coopmanip("scene " + file + " --export " + file + ".xml");
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_NE(shown.out.find("three_gantries: 3 arms, weld grasp"), std::string::npos) << shown.out;
+  EXPECT_EQ(runCommand("mujoco-compile " + file + ".xml " + file + ".mjb").exit_code, 0);
+  const CommandResult run = coopmanip("run --headless --duration 0.1 " + file);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("arms: 3 arms: the run's log, live page and Redis keys carry two arms today"),
+            std::string::npos)
+      << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
 }
 
 TEST(SceneCommand, BadInputIsOneLineAndExit2) {

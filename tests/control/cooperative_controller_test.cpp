@@ -30,11 +30,11 @@ struct Scene {
 
 TEST(CooperativeController, SwitchesAfterMoreThan40StillCycles) {
   Scene s;
-  control::Measurement<2> in;
+  control::Measurement<sim::kN> in;
   for (int i = 0; i < 2; ++i) sim::armState(s.model.world, s.data.world, i, in.arms[i]);
   sim::objectState(s.model.world, s.data.world, in.object);
   for (int i = 0; i < 2; ++i) in.arms[i].qd.setZero();
-  control::ControlOutput<2> out;
+  control::ControlOutput<sim::kN> out;
   auto steps = [&](int n) {
     for (int k = 0; k < n; ++k) {
       control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
@@ -51,7 +51,7 @@ TEST(CooperativeController, SwitchesAfterMoreThan40StillCycles) {
   EXPECT_DOUBLE_EQ(s.data.controller.cooperative_start, in.t - 0.001) << "the trajectory starts with it";
 
   // A gripper still moving keeps it stabilising; a blip restarts the count.
-  s.data.controller = control::ControllerData<2>(s.model.controller);
+  s.data.controller = control::ControllerData<sim::kN>(s.model.controller);
   in.arms[1].qd[6] = 0.2;
   steps(100);
   EXPECT_EQ(s.data.controller.mode, control::Mode::kStabilising);
@@ -72,11 +72,11 @@ TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
   for (double t : {0.5, 1.1, 2.3, 3.7}) {
     s.runUntil(t);
     ASSERT_EQ(s.data.controller.mode, control::Mode::kCooperative);
-    control::Measurement<2> in;
+    control::Measurement<sim::kN> in;
     for (int i = 0; i < 2; ++i) sim::armState(s.model.world, s.data.world, i, in.arms[i]);
     sim::objectState(s.model.world, s.data.world, in.object);
     in.t = s.data.world.mj->time;
-    control::ControlOutput<2> out;
+    control::ControlOutput<sim::kN> out;
     control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
     const auto naive = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in,
                                                      s.data.setpoint, s.data.controller.twist_filtered,
@@ -102,7 +102,7 @@ TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) 
   Scene s;
   s.runUntil(0.5);
   ASSERT_EQ(s.data.controller.mode, control::Mode::kCooperative);
-  control::ControlOutput<2> out;
+  control::ControlOutput<sim::kN> out;
   {
     test::AllocationCounter counter;
     for (int k = 0; k < 200; ++k) {
@@ -135,9 +135,9 @@ TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) 
 TEST(CooperativeController, SafeTorquesAreGravityMinusDampingClampedAndNeverNaN) {
   Scene s;
   s.runUntil(0.3);
-  control::Measurement<2> in = s.data.measurement;
+  control::Measurement<sim::kN> in = s.data.measurement;
   in.arms[0].q[2] = std::numeric_limits<double>::quiet_NaN();  // a broken sensor
-  control::ControlOutput<2> out;
+  control::ControlOutput<sim::kN> out;
   control::latchSafe(s.model.controller, s.data.controller, in, out);
   EXPECT_EQ(s.data.controller.mode, control::Mode::kSafe);
   for (int i = 0; i < 2; ++i) {

@@ -20,6 +20,7 @@ class SafetyMonitorTest : public ::testing::Test {
     const io::Scenario s = test::referenceScenario();
     model.arms.emplace_back(s.cell.arms[0].model_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
     model.arms.emplace_back(s.cell.arms[0].model_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+    model.arm_names = {"robot1", "robot2"};
     for (int i = 0; i < 2; ++i) {
       in.arms[i].q = model::ArmVector::Zero(7);
       in.arms[i].qd = model::ArmVector::Zero(7);
@@ -49,7 +50,7 @@ TEST_F(SafetyMonitorTest, TorqueOverTheLimitTripsAndLatches) {
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->kind, SafetyKind::kTorqueLimit);
   EXPECT_DOUBLE_EQ(e->t, 1.25);
-  EXPECT_NE(e->message.find("robot 2 joint 3"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("robot2 joint 3"), std::string::npos) << e->message;
   EXPECT_TRUE(monitor.latched());
   out.torques[1][2] = 0.0;
   EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());  // latched: reported once
@@ -62,7 +63,7 @@ TEST_F(SafetyMonitorTest, NonFiniteMeasurementOrTorqueTrips) {
     const auto e = monitor.check(model, in, out, {});
     ASSERT_TRUE(e.has_value());
     EXPECT_EQ(e->kind, SafetyKind::kNonFinite);
-    EXPECT_NE(e->message.find("robot 1 joint 5"), std::string::npos) << e->message;
+    EXPECT_NE(e->message.find("robot1 joint 5"), std::string::npos) << e->message;
     in.arms[0].qd[4] = 0.0;
   }
   {
@@ -88,7 +89,7 @@ TEST_F(SafetyMonitorTest, GripperClosedPastHalfTheObjectIsADrop) {
   const auto e = monitor.check(model, in, out, {});
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->kind, SafetyKind::kDropped);
-  EXPECT_NE(e->message.find("robot 2"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("robot2 dropped"), std::string::npos) << e->message;
 }
 
 TEST_F(SafetyMonitorTest, AGraspSlidingOnTheObjectIsADrop) {
@@ -100,7 +101,7 @@ TEST_F(SafetyMonitorTest, AGraspSlidingOnTheObjectIsADrop) {
   const auto e = monitor.check(model, in, out, {});
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->kind, SafetyKind::kDropped);
-  EXPECT_NE(e->message.find("robot 1"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("robot1 lost"), std::string::npos) << e->message;
 }
 
 TEST_F(SafetyMonitorTest, SimulatorWarningsAndModelFaultsTrip) {

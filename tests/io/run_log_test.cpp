@@ -51,7 +51,7 @@ TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
       s.t = 0.001 * k;
       s.mode = k < 40 ? control::Mode::kStabilising : control::Mode::kCooperative;
       s.object.p_WC = Eigen::Vector3d(0.0, 0.15 * std::sin(0.01 * k), 0.4);
-      s.tension_meas = -15.0 + 1e-3 * k;
+      s.tension_meas[0] = -15.0 + 1e-3 * k;
       s.grasp[1].friction_use = 0.123456789;
       log.append(s);
     }

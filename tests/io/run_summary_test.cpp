@@ -19,7 +19,7 @@ sim::Sample sampleAt(double t, control::Mode mode) {
   s.desired.q_WO = Eigen::Quaterniond::Identity();
   s.object.p_WC = s.desired.p;
   s.moments_meas.setZero();
-  s.tension_cmd = -15.0;
+  s.tension_cmd[0] = -15.0;
   for (int i = 0; i < sim::kArms; ++i) s.grasp[i].p_WG = Eigen::Vector3d(0, i ? 0.16 : -0.16, 0.4);
   return s;
 }
@@ -37,7 +37,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
     const bool window = s.t >= 0.1 + 1.0 - 1e-12;
     const double e = window ? 1e-3 * std::sin(0.37 * k) : 0.05;
     s.object.p_WC.y() += e;
-    s.tension_meas = -15.0 + (window ? 0.2 * std::cos(0.11 * k) : 5.0);
+    s.tension_meas[0] = -15.0 + (window ? 0.2 * std::cos(0.11 * k) : 5.0);
     s.object.q_WO =
         Eigen::Quaterniond(Eigen::AngleAxisd((window ? 0.1 : 3.0) * M_PI / 180.0, Eigen::Vector3d::UnitX()));
     s.grasp[0].friction_use = window ? 0.5 + 0.4 * (k == 2000) : 1.0;
@@ -45,8 +45,8 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
     if (window) {
       sq += e * e;
       mx = std::max(mx, std::abs(e));
-      tsum += s.tension_meas;
-      tsq += s.tension_meas * s.tension_meas;
+      tsum += s.tension_meas[0];
+      tsq += s.tension_meas[0] * s.tension_meas[0];
       ++n;
     }
   }

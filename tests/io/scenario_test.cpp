@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "io/input_error.hpp"
+#include "support/gantry_cell.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
 
@@ -65,6 +66,31 @@ TEST(Scenario, ArmsAreSetByName) {
   EXPECT_DOUBLE_EQ(s.cell.arms[0].p_WB.x(), 0.2);
   EXPECT_TRUE((s.cell.arms[0].q_WB * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
   EXPECT_NE(s.loop.world.scene_xml.find("<body name=\"robot1\" pos=\"0.2 -0.6 0\" quat="), std::string::npos);
+}
+
+TEST(Scenario, ACellOfThreeArmsTakesNineInternalMoments) {
+  const std::string arm = test::writeTempFile("gantry.xml", test::kGantryArm);
+  std::string text = "arms:\n";
+  for (int i = 0; i < 3; ++i)
+    text += "  - {name: g" + std::to_string(i + 1) + ", model: " + arm +
+            ", gripper_joint: none, base: {position: [" + std::to_string(i) +
+            ", 0, 0]}, initial_q_deg: [0, 0, 0, 0, 0, 0]}\n";
+  text += "object: {shape: cylinder, size: [0.3, 0.3, 0.1]}\n";
+  const std::string file = test::writeTempFile("three.yaml", text);
+  const io::Scenario s = io::loadScenario(file, {});
+  EXPECT_EQ(s.cell.arms.size(), 3u);
+  EXPECT_EQ(s.setpoint.internal_moments.size(), 9);
+  EXPECT_EQ(s.cell.arms[2].names.gripper_joint, "");
+  EXPECT_EQ(io::loadScenario(file, {"controller.internal_moments=[1, 0, 0, 0, 0, 0, 0, 0, -1]"})
+                .setpoint.internal_moments[8],
+            -1.0);
+  EXPECT_NE(errorOf([&] {
+              io::loadScenario(file, {"controller.internal_moments=[0, 0, 0, 0, 0]"});
+            }).find("controller.internal_moments: expected 9 numbers"),
+            std::string::npos);
+  const sim::LoopModel loop(s.loop);  // the composed world runs
+  EXPECT_EQ(loop.controller.arms.size(), 3u);
+  EXPECT_EQ(loop.controller.arm_names[2], "g3");
 }
 
 TEST(Scenario, BadCellsNameTheArmAndTheField) {

@@ -42,11 +42,11 @@ model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const 
                                model::Vector6& a_predicted) {
   const auto& C = m.controller;
   auto& cd = d.controller;
-  control::Measurement<2> in;
+  control::Measurement<sim::kN> in;
   for (int i = 0; i < 2; ++i) sim::armState(m.world, d.world, i, in.arms[i]);
   sim::objectState(m.world, d.world, in.object);
   model::OperationalModel plus = model::objectModel(C.object, in.object, C.g_W);
-  grasp::GraspTypes<2>::Points p_WG, z_WG;
+  grasp::GraspTypes<sim::kN>::Points p_WG(3, 2), z_WG(3, 2);
   for (int i = 0; i < 2; ++i) {
     model::update(C.arms[i], cd.arms[i], in.arms[i].q, in.arms[i].qd);
     EXPECT_TRUE(model::armShare(C.arms[i], cd.arms[i], in.object.p_WC, cd.shares[i]));
@@ -59,9 +59,9 @@ model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const 
   const model::Vector6 F_plus = plus.Lambda * a_wanted + plus.mu + plus.p;
   a_predicted = plus.Lambda.ldlt().solve(F_plus - plus.mu - plus.p);
   cd.grasp.update(p_WG, in.object.p_WC, z_WG);
-  grasp::GraspTypes<2>::Stacked f, mm;
-  cd.grasp.solve(F_plus, grasp::GraspTypes<2>::Tensions::Zero(),
-                 grasp::GraspTypes<2>::InternalMoments::Zero(), f, mm);
+  grasp::GraspTypes<sim::kN>::Stacked f, mm;
+  cd.grasp.solve(F_plus, grasp::GraspTypes<sim::kN>::Tensions::Zero(1),
+                 grasp::GraspTypes<sim::kN>::InternalMoments::Zero(5), f, mm);
   for (int i = 0; i < 2; ++i) {
     model::ArmJacobian J;
     model::jacobian(C.arms[i], cd.arms[i], C.arms[i].endEffectorBody(), p_WG.col(i), J);

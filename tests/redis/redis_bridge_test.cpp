@@ -122,7 +122,7 @@ TEST_F(RedisBridgeTest, KeysHoldTheLoopsLatestState) {
   EXPECT_EQ(q[0], s.object.q_WO.w());
   EXPECT_EQ(q[3], s.object.q_WO.z());
   EXPECT_EQ(vec("object::desired_position", 3)[1], s.desired.p.y());
-  EXPECT_EQ(parseNumber(server_.cli("GET coopmanip::tension::measured")), s.tension_meas);
+  EXPECT_EQ(parseNumber(server_.cli("GET coopmanip::tension::measured")), s.tension_meas[0]);
   EXPECT_EQ(parseNumber(server_.cli("GET coopmanip::tension::commanded")), -15.0);
   EXPECT_EQ(vec("internal_moments::measured", 5)[2], s.moments_meas[2]);
   EXPECT_EQ(server_.cli("GET coopmanip::controller::mode"), "cooperative");

@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "io/live_setting.hpp"
 #include "io/run_summary.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/gantry_cell.hpp"
 #include "support/reference_scene.hpp"
 
 namespace {
@@ -25,7 +28,7 @@ struct LoopRun {
 };
 
 LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
-                std::function<void(control::Measurement<sim::kArms>&)> hook = {}) {
+                std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
   const io::Scenario scenario = test::referenceScenario(overrides);
   const sim::LoopModel model(scenario.loop);
   sim::LoopData data(model);
@@ -40,7 +43,7 @@ LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
     summary.add(data.sample);
     const sim::Sample& s = data.sample;
     r.finite = r.finite && s.object.p_WC.allFinite() && s.object.q_WO.coeffs().allFinite() &&
-               std::isfinite(s.tension_meas);
+               std::isfinite(s.tension_meas[0]);
     for (int i = 0; i < sim::kArms; ++i) r.finite = r.finite && Eigen::VectorXd(s.torques[i]).allFinite();
     r.last_t = s.t;
     if (s.mode == control::Mode::kStabilising) r.last_stabilising_t = s.t;
@@ -113,7 +116,7 @@ TEST(ClosedLoop, LiveChangesBlendInWithoutATrip) {
     if (last_desired.allFinite()) max_jump = std::max(max_jump, (s.desired.p - last_desired).norm());
     last_desired = s.desired.p;
     if (t > 1.5) max_error = std::max(max_error, (s.desired.p - s.object.p_WC).norm());
-    if (t > 3.5) tension.push_back(s.tension_meas);
+    if (t > 3.5) tension.push_back(s.tension_meas[0]);
   }
   EXPECT_LT(max_jump, 1e-3) << "the desired position jumped (m per cycle)";
   EXPECT_LT(max_error, 5e-3);
@@ -144,7 +147,7 @@ TEST(ClosedLoop, ADropIsDetected) {
 
 TEST(ClosedLoop, ANaNInAMeasurementLatches) {
   double injected_at = -1.0;
-  const LoopRun r = runLoop({}, 2.0, [&](control::Measurement<sim::kArms>& m) {
+  const LoopRun r = runLoop({}, 2.0, [&](control::Measurement<sim::kN>& m) {
     if (m.t >= 1.0 && injected_at < 0.0) {
       injected_at = m.t;
       m.arms[1].q[3] = std::numeric_limits<double>::quiet_NaN();
@@ -155,5 +158,53 @@ TEST(ClosedLoop, ANaNInAMeasurementLatches) {
   EXPECT_DOUBLE_EQ(r.events[0].t, injected_at);
   EXPECT_TRUE(r.finite);
 }
+
+}  // namespace
+
+namespace {
+
+using namespace coopmanip;
+
+// Cells of 3, 4 and 8 arms (the synthetic gantry cell, weld grasp): every member holds its tension, the
+// object follows the sine, and the cycle allocates nothing.
+class ManyArms : public ::testing::TestWithParam<int> {};
+
+TEST_P(ManyArms, CarryTheObjectWithEveryMembersTension) {
+  const int n = GetParam();
+  const sim::LoopModel model(test::gantryCell(n));
+  sim::LoopData data(model);
+  data.setpoint.internal_tension = -10.0;
+  sim::reset(model, data);
+  ASSERT_EQ(data.sensing.memberCount(), n == 2 ? 1 : 3 * n - 6);
+  io::RunSummary summary;
+  double worst_member = 0.0, worst_moment = 0.0;
+  std::size_t allocations = 0;
+  for (long k = 0; k < 4000; ++k) {
+    if (k == 2000 && test::allocationCountingAvailable()) {
+      test::AllocationCounter counter;
+      for (int j = 0; j < 200; ++j, ++k) sim::cycle(model, data);
+      allocations = counter.count();
+    }
+    if (const control::SafetyEvent* e = sim::cycle(model, data)) FAIL() << e->message;
+    summary.add(data.sample);
+    const sim::Sample& s = data.sample;
+    if (s.mode == control::Mode::kCooperative && s.t > summary.figures().cooperative_start_s + 1.0) {
+      worst_member = std::max(worst_member, (s.tension_meas - s.tension_cmd).cwiseAbs().maxCoeff());
+      worst_moment = std::max(worst_moment, s.moments_meas.cwiseAbs().maxCoeff());
+    }
+  }
+  const io::RunSummary::Figures f = summary.figures();
+  std::printf("%d arms: tracking %.3f mm RMS, %.3f mm max; members within %.4f N; moments within %.4f N m\n",
+              n, 1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, worst_member, worst_moment);
+  EXPECT_GT(f.window_steps, 2000);
+  EXPECT_LE(f.tracking_rms_m, 1e-3) << n << " arms";
+  EXPECT_LE(f.tracking_max_m, 3e-3) << n << " arms";
+  EXPECT_LE(worst_member, 0.5) << n << " arms: a member's tension off its command";
+  EXPECT_LE(worst_moment, 0.2) << n << " arms";
+  EXPECT_EQ(allocations, 0u) << n << " arms: the cycle allocated";
+  EXPECT_EQ(data.sample.tension_meas.size(), data.sensing.memberCount());
+}
+
+INSTANTIATE_TEST_SUITE_P(Cells, ManyArms, ::testing::Values(2, 3, 4, 8));
 
 }  // namespace

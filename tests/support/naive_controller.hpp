@@ -1,13 +1,14 @@
 #pragma once
 
 // The cooperative control law computed the way the course code did: dynamic-size matrices, explicit inverses
-// of M and of each Lambda^-1, the dense 12 x 12 G factored by LU. It is the independent twin of control::step
-// in the tests and the baseline of BM_ControlStepNaive. Header-only, test/bench support: not library code.
+// of M and of each Lambda^-1, the dense 6N x 6N G factored by LU, for any number of arms. It is the
+// independent twin of control::step in the tests and the baseline of BM_ControlStepNaive. Header-only,
+// test/bench support: not library code.
 
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Dense>
-#include <array>
+#include <vector>
 
 #include "coopmanip/control/cooperative_controller.hpp"
 
@@ -20,17 +21,19 @@ struct NaiveArm {
 
 /// Torques of the cooperative phase for `in`, given the twist the controller used (its filtered estimate) and
 /// the time since the cooperative phase began. Uses `data` only as scratch for MuJoCo's kinematics.
-inline std::array<Eigen::VectorXd, 2> naiveCooperativeTorques(const control::ControllerModel<2>& model,
-                                                              control::ControllerData<2>& data,
-                                                              const control::Measurement<2>& in,
-                                                              const control::Setpoint<2>& setpoint,
-                                                              const model::Vector6& twist, double t_traj) {
-  std::array<NaiveArm, 2> arm;
+template <int N>
+std::vector<Eigen::VectorXd> naiveCooperativeTorques(const control::ControllerModel<N>& model,
+                                                     control::ControllerData<N>& data,
+                                                     const control::Measurement<N>& in,
+                                                     const control::Setpoint<N>& setpoint,
+                                                     const model::Vector6& twist, double t_traj) {
+  const int arms = static_cast<int>(model.arms.size());
+  std::vector<NaiveArm> arm(arms);
   const model::ObjectState& obj = in.object;
   Eigen::MatrixXd Lambda_plus = Eigen::MatrixXd::Zero(6, 6);
   Eigen::VectorXd mu_plus = Eigen::VectorXd::Zero(6);
-  Eigen::MatrixXd p_W(3, 2), z_W(3, 2);
-  for (int i = 0; i < 2; ++i) {
+  Eigen::MatrixXd p_W(3, arms), z_W(3, arms);
+  for (int i = 0; i < arms; ++i) {
     const model::RobotModel& robot = model.arms[i];
     model::RobotData& rd = data.arms[i];
     model::update(robot, rd, in.arms[i].q, in.arms[i].qd);
@@ -67,19 +70,21 @@ inline std::array<Eigen::VectorXd, 2> naiveCooperativeTorques(const control::Con
   F_star << d.a + model.gains.kv * (d.v - twist.head<3>()) + model.gains.kp * (d.p - obj.p_WC),
       d.alpha + model.gains.kv * (d.w - twist.tail<3>()) + model.gains.kp * e_o;
   // The object's share through the dense G.
-  grasp::GraspLayout<2> layout;
+  grasp::GraspLayout<grasp::kDynamic> layout;
   layout.p_W = p_W;
   layout.p_WO = obj.p_WC;
   layout.z_W = z_W;
-  const Eigen::MatrixXd G = grasp::GraspMatrix<2>(layout).G();
-  Eigen::VectorXd rhs(12);
-  rhs << Eigen::VectorXd(Eigen::MatrixXd(L.Lambda) * F_star + L.mu + L.p), setpoint.internal_tension,
-      setpoint.internal_moments;
-  const Eigen::VectorXd fm = G.fullPivLu().solve(rhs);  // [f_1; f_2; m_1; m_2]
-  std::array<Eigen::VectorXd, 2> tau;
-  for (int i = 0; i < 2; ++i) {
+  const grasp::GraspMatrix<grasp::kDynamic> grasp(layout);
+  const Eigen::MatrixXd G = grasp.G();
+  Eigen::VectorXd rhs(6 * arms);
+  rhs << Eigen::VectorXd(Eigen::MatrixXd(L.Lambda) * F_star + L.mu + L.p),
+      Eigen::VectorXd::Constant(grasp.memberCount(), setpoint.internal_tension),
+      Eigen::VectorXd(setpoint.internal_moments);
+  const Eigen::VectorXd fm = G.fullPivLu().solve(rhs);  // [f_1; ...; f_N; m_1; ...; m_N]
+  std::vector<Eigen::VectorXd> tau(arms);
+  for (int i = 0; i < arms; ++i) {
     Eigen::VectorXd F_i(6);
-    F_i << fm.segment<3>(3 * i), fm.segment<3>(6 + 3 * i);
+    F_i << fm.segment<3>(3 * i), fm.segment<3>(3 * arms + 3 * i);
     tau[i] = arm[i].J_G.transpose() * F_i + arm[i].J_C.transpose() * (arm[i].Lambda * F_star + arm[i].mu) +
              arm[i].g;
     const int gripper = model.arms[i].gripperDof();

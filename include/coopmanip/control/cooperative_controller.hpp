@@ -22,6 +22,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -31,6 +32,16 @@
 #include "coopmanip/model/robot_model.hpp"
 
 namespace coopmanip::control {
+
+/// Most arms a controller of run-time size may have.
+inline constexpr int kMaxArms = grasp::kMaxGrasps;
+
+/// N for a controller whose arm count (2 to kMaxArms) is known only at run time; nothing it does allocates.
+inline constexpr int kAnyArms = grasp::kBounded;
+
+/// One T per arm: N of them, or kMaxArms for kAnyArms (the first model.arms.size() in use).
+template <class T, int N>
+using PerArm = std::array<T, N == kAnyArms ? kMaxArms : N>;
 
 enum class Mode { kStabilising, kCooperative, kSafe };
 
@@ -56,8 +67,17 @@ template <int N>
 struct Setpoint {
   using InternalMoments = typename grasp::GraspTypes<N>::InternalMoments;
   TrajectoryConfig trajectory;
-  double internal_tension = -15.0;                             // N, every member (negative: compression)
-  InternalMoments internal_moments = InternalMoments::Zero();  // N m
+  double internal_tension = -15.0;  // N, every member (negative: compression)
+  InternalMoments internal_moments =
+      zeroMoments();  // N m; kAnyArms: sized for the cell (5 or 3N) by its user
+
+ private:
+  static InternalMoments zeroMoments() {
+    if constexpr (InternalMoments::SizeAtCompileTime == Eigen::Dynamic)
+      return InternalMoments();
+    else
+      return InternalMoments::Zero();
+  }
 };
 
 /// Measured joint state of one arm.
@@ -69,14 +89,15 @@ struct ArmState {
 template <int N>
 struct Measurement {
   double t = 0.0;  // s
-  std::array<ArmState, N> arms;
+  PerArm<ArmState, N> arms;
   model::ObjectState object;
 };
 
 /// Const part: the arms' models, the object's mass properties and the gains.
 template <int N>
 struct ControllerModel {
-  std::vector<model::RobotModel> arms;  // N of them
+  std::vector<model::RobotModel> arms;  // N of them (2 to kMaxArms for kAnyArms)
+  std::vector<std::string> arm_names;   // for messages; "arm 1", ... when empty
   model::ObjectInertia object;
   ControllerGains gains;
   Eigen::Vector3d g_W{0.0, 0.0, -9.8};  // gravity, world (m/s^2)
@@ -87,7 +108,7 @@ template <int N>
 struct ControlOutput {
   using Types = grasp::GraspTypes<N>;
   Mode mode = Mode::kStabilising;
-  std::array<model::ArmVector, N> torques;  // N m (N for slides), per arm
+  PerArm<model::ArmVector, N> torques;  // N m (N for slides), per arm
   DesiredState desired;
   model::Vector6 F_plus = model::Vector6::Zero();  // Lambda_plus F* + mu_plus + p_L at the COM, world
   typename Types::Stacked f_cmd, m_cmd;            // commanded grasp wrenches, world
@@ -96,6 +117,12 @@ struct ControlOutput {
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
+/// The name of arm i in messages: its model's arm_names entry, else "arm <i+1>".
+template <int N>
+std::string armName(const ControllerModel<N>& model, int i) {
+  return i < static_cast<int>(model.arm_names.size()) ? model.arm_names[i] : "arm " + std::to_string(i + 1);
+}
+
 /// Per-thread part: the arms' data, the grasp matrix, the phase and its bookkeeping.
 template <int N>
 class ControllerData {
@@ -103,16 +130,16 @@ class ControllerData {
   explicit ControllerData(const ControllerModel<N>& model);
 
   std::vector<model::RobotData> arms;
-  std::array<model::ArmShare, N> shares;  // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
-  std::array<Eigen::LLT<model::Matrix6>, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
-  std::array<model::Vector6, N> arm_bias;  // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
-  std::array<model::Vector6, N> F_arm;     // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
+  PerArm<model::ArmShare, N> shares;  // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
+  PerArm<Eigen::LLT<model::Matrix6>, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
+  PerArm<model::Vector6, N> arm_bias;               // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
+  PerArm<model::Vector6, N> F_arm;  // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
   grasp::GraspMatrix<N> grasp;
   Mode mode = Mode::kStabilising;
-  int still_cycles = 0;               // consecutive cycles with every gripper still
-  double cooperative_start = 0.0;     // s, the first cooperative cycle (trajectory time zero)
-  std::array<ArmState, N> last_good;  // last finite measurement, for the safe controller
-  model::ArmJacobian J_G;             // scratch: a Jacobian (stabilising phase)
+  int still_cycles = 0;            // consecutive cycles with every gripper still
+  double cooperative_start = 0.0;  // s, the first cooperative cycle (trajectory time zero)
+  PerArm<ArmState, N> last_good;   // last finite measurement, for the safe controller
+  model::ArmJacobian J_G;          // scratch: a Jacobian (stabilising phase)
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
   TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
@@ -145,5 +172,14 @@ extern template void changeTrajectory<2>(ControllerData<2>&, Setpoint<2>&, const
                                          double);
 extern template void latchSafe<2>(const ControllerModel<2>&, ControllerData<2>&, const Measurement<2>&,
                                   ControlOutput<2>&);
+
+extern template class ControllerData<kAnyArms>;
+extern template void step<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kAnyArms>&,
+                                    const Measurement<kAnyArms>&, const Setpoint<kAnyArms>&,
+                                    ControlOutput<kAnyArms>&);
+extern template void changeTrajectory<kAnyArms>(ControllerData<kAnyArms>&, Setpoint<kAnyArms>&,
+                                                const TrajectoryConfig&, double, double);
+extern template void latchSafe<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kAnyArms>&,
+                                         const Measurement<kAnyArms>&, ControlOutput<kAnyArms>&);
 
 }  // namespace coopmanip::control

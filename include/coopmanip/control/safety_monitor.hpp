@@ -46,16 +46,18 @@ class SafetyMonitor {
   const SafetyConfig& config() const { return config_; }
 
  private:
-  static constexpr int kMaxGrasps = 8;
-
   SafetyConfig config_;
   bool latched_ = false;
   bool slip_reference_set_ = false;
-  std::array<Eigen::Vector3d, kMaxGrasps> p_OG_start_;  // grasp points in object axes when cooperation began
+  std::array<Eigen::Vector3d, kMaxArms> p_OG_start_;  // grasp points in object axes when cooperation began
 };
 
 extern template std::optional<SafetyEvent> SafetyMonitor::check<2>(const ControllerModel<2>&,
                                                                    const Measurement<2>&,
                                                                    const ControlOutput<2>&, std::string_view);
+extern template std::optional<SafetyEvent> SafetyMonitor::check<kAnyArms>(const ControllerModel<kAnyArms>&,
+                                                                          const Measurement<kAnyArms>&,
+                                                                          const ControlOutput<kAnyArms>&,
+                                                                          std::string_view);
 
 }  // namespace coopmanip::control

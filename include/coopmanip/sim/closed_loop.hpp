@@ -1,6 +1,6 @@
 #pragma once
 
-// The closed loop of the reference scene: the simulated world, the cooperative controller (with its own arm
+// The closed loop of a cell of 2 to 8 arms: the simulated world, the cooperative controller (with its own arm
 // models) and the safety monitor, stepped together. One cycle() is one control period: sense, control, check,
 // send torques, step the world, measure the grasp wrenches and the internal forces they make.
 
@@ -16,7 +16,11 @@
 
 namespace coopmanip::sim {
 
+/// The arm count the run's log, live page and Redis keys carry today (the loop itself runs 2 to kMaxArms).
 inline constexpr int kArms = 2;
+
+/// The controller's size: the arm count comes from the cell, at run time.
+inline constexpr int kN = control::kAnyArms;
 
 struct LoopConfig {
   WorldConfig world;            // the world and its arms: the controller models each arm from its own file
@@ -31,24 +35,26 @@ struct LoopModel {
   explicit LoopModel(const LoopConfig& config);
 
   WorldModel world;
-  control::ControllerModel<kArms> controller;
+  control::ControllerModel<kN> controller;
   control::SafetyConfig safety;
   int steps_per_cycle = 1;        // sim steps per control cycle
   double control_period = 0.001;  // s
 };
 
-/// One control cycle's record: everything the log and the live views show.
+/// One control cycle's record: everything the log and the live views show. Per arm and per member, the first
+/// arm count (members, internal moments) entries are in use.
 struct Sample {
-  using Types = grasp::GraspTypes<kArms>;
+  using Types = grasp::GraspTypes<kN>;
   double t = 0.0;  // s, sim time at the start of the cycle
   control::Mode mode = control::Mode::kStabilising;
   model::ObjectState object;
   control::DesiredState desired;
-  std::array<GraspWrench, kArms> grasp;              // measured, world, about each grasp point
-  double tension_cmd = 0.0, tension_meas = 0.0;      // N
-  Types::InternalMoments moments_cmd, moments_meas;  // N m
-  std::array<model::ArmVector, kArms> torques;       // sent this cycle
-  std::array<control::ArmState, kArms> arms;         // measured
+  control::PerArm<GraspWrench, kN> grasp;            // measured, world, about each grasp point
+  // N, per member (negative: compression); N m. Sized for two arms until a cycle fills them for its cell.
+  Types::Tensions tension_cmd = Types::Tensions::Zero(1), tension_meas = Types::Tensions::Zero(1);
+  Types::InternalMoments moments_cmd = Types::InternalMoments::Zero(5), moments_meas = moments_cmd;
+  control::PerArm<model::ArmVector, kN> torques;     // sent this cycle
+  control::PerArm<control::ArmState, kN> arms;       // measured
 };
 
 /// Per-run part.
@@ -56,19 +62,19 @@ struct LoopData {
   explicit LoopData(const LoopModel& model);
 
   WorldData world;
-  control::ControllerData<kArms> controller;
+  control::ControllerData<kN> controller;
   control::SafetyMonitor safety;
-  control::Setpoint<kArms> setpoint;
-  control::Measurement<kArms> measurement;
-  control::ControlOutput<kArms> output;
+  control::Setpoint<kN> setpoint;
+  control::Measurement<kN> measurement;
+  control::ControlOutput<kN> output;
   std::vector<GraspWrench> wrenches;
-  grasp::GraspMatrix<kArms> sensing;  // G from the measured grasp points, for the measured internal forces
-  std::string_view pending_warning;   // a simulator warning not yet handed to the safety monitor
+  grasp::GraspMatrix<kN> sensing;    // G from the measured grasp points, for the measured internal forces
+  std::string_view pending_warning;  // a simulator warning not yet handed to the safety monitor
   std::vector<control::SafetyEvent> events;
   Sample sample;
   /// Called on every measurement before the controller sees it (fault injection, sensor models). May be
   /// empty.
-  std::function<void(control::Measurement<kArms>&)> measurement_hook;
+  std::function<void(control::Measurement<kN>&)> measurement_hook;
 };
 
 /// Puts the world at the initial state and the controller in its stabilising phase.

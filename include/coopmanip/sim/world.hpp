@@ -21,8 +21,8 @@
 
 namespace coopmanip::sim {
 
-/// Most arms a world may have.
-inline constexpr int kMaxArms = 8;
+/// Most arms a world may have (as many as the controller takes).
+inline constexpr int kMaxArms = control::kMaxArms;
 
 /// How the grippers hold the object.
 enum class GraspType {

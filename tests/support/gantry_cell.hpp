@@ -1,0 +1,54 @@
+#pragma once
+
+// A small synthetic cell of N arms for tests where the full scene is not the point: each arm a 6-DOF gantry
+// (three slides, then a yaw-pitch-roll wrist; full rank at rest), mounted on a circle of 0.6 m facing its
+// centre, its end effector 0.15 m from the centre at z = 0.4 (every second arm 0.35: for N >= 4 a flat layout
+// cannot be braced by a 3D linkage), where a 0.3 m cylinder waits. Weld grasp.
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "coopmanip/sim/closed_loop.hpp"
+#include "io/cell_scene.hpp"
+#include "support/gantry_arm.hpp"
+
+namespace coopmanip::test {
+
+/// The gantry cell of n arms (2 to 8), weld grasp, default gains; its object a 0.5 kg disc.
+inline sim::LoopConfig gantryCell(int n) {
+  const std::string file =
+      (std::filesystem::temp_directory_path() / ("coopmanip_gantry_arm_" + std::to_string(getpid()) + ".xml"))
+          .string();
+  std::ofstream(file) << kGantryArm;
+  sim::Cell cell;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * 3.141592653589793 * i / n;
+    sim::CellArm arm;
+    arm.name = "gantry" + std::to_string(i + 1);
+    arm.model_file = file;
+    arm.p_WB = Eigen::Vector3d(0.6 * std::cos(a), 0.6 * std::sin(a), i % 2 ? -0.05 : 0.0);
+    arm.q_WB = Eigen::AngleAxisd(a + 3.141592653589793, Eigen::Vector3d::UnitZ());
+    arm.names.gripper_joint = "";
+    arm.q0.setZero(6);
+    cell.arms.push_back(arm);
+  }
+  cell.object.shape = sim::ObjectShape::kCylinder;
+  cell.object.size = Eigen::Vector3d(0.3, 0.3, 0.1);
+  cell.object.p_WO = Eigen::Vector3d(0.0, 0.0, 0.4);
+  sim::LoopConfig config;
+  io::SceneOptions options;
+  options.grasp = sim::GraspType::kWeld;
+  config.world.scene_xml = io::composeScene(cell, "gantry_cell", options);
+  config.world.scene_name = "gantry_cell.xml";
+  config.world.arms = cell.arms;
+  config.world.grasp = sim::GraspType::kWeld;
+  config.object.mass = cell.object.mass;
+  config.object.I_C = sim::objectInertia(cell.object).asDiagonal();
+  return config;
+}
+
+}  // namespace coopmanip::test
