@@ -65,7 +65,8 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/plots.cpp
     src/io/run_log.cpp
     src/io/run_summary.cpp
-    src/io/scenario.cpp)
+    src/io/scenario.cpp
+    src/io/signal_schema.cpp)
   target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
   find_package(Threads REQUIRED)
   find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)

@@ -129,7 +129,7 @@ void BM_ControlStepArmsNaive(benchmark::State& state) {
 void BM_ClosedLoopCycle(benchmark::State& state) {
   Scene s(state.range(0) == 1);
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_log.csv").string();
-  io::CsvLog log(path);
+  io::CsvLog log(path, io::SignalSchema::of(*s.model));
   io::RunSummary summary;
   for (auto _ : state) {
     s.next(state);

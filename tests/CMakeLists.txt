@@ -28,6 +28,7 @@ coopmanip_add_test_binary(coopmanip_io_tests
     io/run_log_test.cpp
     io/run_summary_test.cpp
     io/scenario_test.cpp
+    io/signal_schema_test.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
 

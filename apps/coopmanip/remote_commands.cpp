@@ -100,7 +100,7 @@ int simulate(const RemoteOptions& o) {
   fs::create_directories(out, ec);
   std::unique_ptr<io::CsvLog> log;
   try {
-    log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+    log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
   } catch (const io::InputError& e) {
     std::cerr << who << ": --out: " << e.what() << "\n";
     return 2;

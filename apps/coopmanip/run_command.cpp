@@ -252,7 +252,7 @@ int runScenario(const RunOptions& options) {
   sim::reset(*model, data_);
   Segment seg;
   try {
-    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
   } catch (const io::InputError& e) {
     std::cerr << "coopmanip run: --out: " << e.what() << "\n";
     return 2;
@@ -355,7 +355,7 @@ int runScenario(const RunOptions& options) {
           seg.summary = io::RunSummary();
           seg.cycles = 0;
           try {
-            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string());
+            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
           } catch (const io::InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
             std::cerr << "coopmanip run: cannot start a new log after the reset (" << e.what()
                       << "); stopping, the run so far is in log." << n << ".csv\n";

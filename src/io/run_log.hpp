@@ -11,16 +11,15 @@
 #include <vector>
 
 #include "coopmanip/sim/closed_loop.hpp"
+#include "io/signal_schema.hpp"
 
 namespace coopmanip::io {
 
-/// The column names, in order (see README: log.csv).
-const std::vector<std::string>& logColumns();
-
 class CsvLog {
  public:
-  /// Opens `path` and writes the header. Throws InputError if the file cannot be created.
-  explicit CsvLog(const std::string& path, std::size_t rows_per_chunk = 1024);
+  /// Opens `path` and writes the header, the schema's columns (signal_schema.hpp). Throws InputError if the
+  /// file cannot be created.
+  CsvLog(const std::string& path, const SignalSchema& schema, std::size_t rows_per_chunk = 1024);
   ~CsvLog();  // flushes and closes
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
@@ -38,6 +37,7 @@ class CsvLog {
   void writeChunk(const std::vector<double>& chunk, std::size_t rows);
 
   std::FILE* file_ = nullptr;
+  SignalSchema schema_;
   std::size_t columns_;
   std::size_t chunk_rows_;
   std::size_t rows_ = 0;

@@ -21,24 +21,14 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-TEST(RunLog, HasTheColumnsTheIssueNames) {
-  const auto& c = io::logColumns();
-  for (const char* name :
-       {"t",      "mode",   "obj_x",  "obj_y",  "obj_z",          "obj_qw",        "obj_qx",
-        "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",          "g1_x",          "g1_y",
-        "g1_z",   "g2_x",   "g2_y",   "g2_z",   "f1_x",           "f1_y",          "f1_z",
-        "m1_x",   "m1_y",   "m1_z",   "f2_x",   "m2_z",           "tension_cmd",   "tension_meas",
-        "tau1_1", "tau1_7", "tau2_1", "tau2_7", "friction_use_1", "friction_use_2"})
-    EXPECT_NE(std::find(c.begin(), c.end(), name), c.end()) << name;
-  EXPECT_EQ(c[0], "t");
-  EXPECT_EQ(c[1], "mode");
-}
+// The reference cell's schema: two PUMAs of seven joints (six and the gripper).
+io::SignalSchema twoPumas() { return io::SignalSchema({"robot1", "robot2"}, {7, 7}, 1, 5); }
 
 TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
   const std::string path = test::writeTempFile("log.csv", "");
   const long rows = 2500;  // several chunks of 100 and a partial one
   {
-    io::CsvLog log(path, 100);
+    io::CsvLog log(path, twoPumas(), 100);
     sim::Sample s;
     for (int i = 0; i < sim::kArms; ++i) {
       s.torques[i] = model::ArmVector::Constant(7, 1.5 * (i + 1));
@@ -61,7 +51,7 @@ TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
   std::string line;
   std::getline(in, line);
   const std::vector<std::string> header = split(line);
-  ASSERT_EQ(header.size(), io::logColumns().size());
+  ASSERT_EQ(header, twoPumas().columns());
   const auto col = [&](const char* name) {
     return std::find(header.begin(), header.end(), name) - header.begin();
   };
@@ -81,7 +71,7 @@ TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
 }
 
 TEST(RunLog, AnUnwritableFileIsAClearError) {
-  EXPECT_THROW(io::CsvLog log("/nonexistent-dir/log.csv"), io::InputError);
+  EXPECT_THROW(io::CsvLog log("/nonexistent-dir/log.csv", twoPumas()), io::InputError);
 }
 
 }  // namespace

@@ -1,0 +1,118 @@
+#include "io/signal_schema.hpp"
+
+#include <algorithm>
+
+namespace coopmanip::io {
+
+namespace {
+
+std::vector<std::string> xyz(const std::string& prefix) {
+  return {prefix + "_x", prefix + "_y", prefix + "_z"};
+}
+
+std::vector<std::string> numbered(const std::string& prefix, int count, const std::string& separator = "_") {
+  std::vector<std::string> out;
+  for (int k = 1; k <= count; ++k) out.push_back(prefix + separator + std::to_string(k));
+  return out;
+}
+
+}  // namespace
+
+SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
+                           int members, int internal_moments)
+    : arm_names_(std::move(arm_names)),
+      arm_joints_(arm_joints),
+      members_(members),
+      moments_(internal_moments) {
+  using Scope = Signal::Scope;
+  const int n = static_cast<int>(arm_names_.size());
+  add("time", "s", Scope::kRun, -1, {"t"});
+  add("mode", "", Scope::kRun, -1, {"mode"});  // 0 stabilising, 1 cooperative, 2 safe
+  add("object.position", "m", Scope::kRun, -1, xyz("obj"));
+  add("object.orientation", "", Scope::kRun, -1, {"obj_qw", "obj_qx", "obj_qy", "obj_qz"});
+  add("object.desired_position", "m", Scope::kRun, -1, xyz("des"));
+  for (int i = 0; i < n; ++i) add("grasp.position", "m", Scope::kGrasp, i, xyz("g" + std::to_string(i + 1)));
+  for (int i = 0; i < n; ++i) {
+    const std::string g = std::to_string(i + 1);
+    add("grasp.force", "N", Scope::kGrasp, i, xyz("f" + g));
+    add("grasp.moment", "N m", Scope::kGrasp, i, xyz("m" + g));
+  }
+  // Two arms keep the reference scene's names: one member, no number.
+  const bool one = members_ == 1;
+  for (int k = 0; k < members_; ++k)
+    add("member.tension_commanded", "N", Scope::kMember, k,
+        {one ? "tension_cmd" : "tension_cmd_" + std::to_string(k + 1)});
+  for (int k = 0; k < members_; ++k)
+    add("member.tension_measured", "N", Scope::kMember, k,
+        {one ? "tension_meas" : "tension_meas_" + std::to_string(k + 1)});
+  add("internal_moments.commanded", "N m", Scope::kRun, -1, numbered("moment_cmd", moments_));
+  add("internal_moments.measured", "N m", Scope::kRun, -1, numbered("moment_meas", moments_));
+  for (int i = 0; i < n; ++i)
+    add("arm.torque", "N m or N", Scope::kArm, i, numbered("tau" + std::to_string(i + 1), arm_joints_[i]));
+  for (int i = 0; i < n; ++i)
+    add("arm.position", "rad or m", Scope::kArm, i, numbered("q" + std::to_string(i + 1), arm_joints_[i]));
+  for (int i = 0; i < n; ++i)
+    add("grasp.friction_use", "", Scope::kGrasp, i, {"friction_use_" + std::to_string(i + 1)});
+}
+
+SignalSchema SignalSchema::of(const sim::LoopModel& model) {
+  std::vector<std::string> names;
+  std::vector<int> joints;
+  for (std::size_t i = 0; i < model.world.arms.size(); ++i) {
+    names.push_back(model.world.arms[i].prefix);
+    joints.push_back(static_cast<int>(model.world.arms[i].qpos.size()));
+  }
+  const int n = static_cast<int>(names.size());
+  return SignalSchema(names, joints, grasp::memberCount(n), grasp::internalMomentCount(n));
+}
+
+void SignalSchema::add(std::string name, std::string unit, Signal::Scope scope, int index,
+                       std::vector<std::string> columns) {
+  Signal s{std::move(name), std::move(unit), scope, index, columns_.size(), std::move(columns)};
+  columns_.insert(columns_.end(), s.columns.begin(), s.columns.end());
+  signals_.push_back(std::move(s));
+}
+
+const Signal* SignalSchema::find(const std::string& name, int index) const {
+  for (const Signal& s : signals_)
+    if (s.name == name && s.index == index) return &s;
+  return nullptr;
+}
+
+int SignalSchema::column(const std::string& name) const {
+  const auto it = std::find(columns_.begin(), columns_.end(), name);
+  return it == columns_.end() ? -1 : static_cast<int>(it - columns_.begin());
+}
+
+// In the order of the constructor's add() calls.
+void SignalSchema::fill(const sim::Sample& s, double* row) const {
+  const int n = static_cast<int>(arm_names_.size());
+  double* v = row;
+  *v++ = s.t;
+  *v++ = static_cast<double>(s.mode);
+  for (int a = 0; a < 3; ++a) *v++ = s.object.p_WC[a];
+  *v++ = s.object.q_WO.w();
+  *v++ = s.object.q_WO.x();
+  *v++ = s.object.q_WO.y();
+  *v++ = s.object.q_WO.z();
+  for (int a = 0; a < 3; ++a) *v++ = s.desired.p[a];
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) *v++ = s.grasp[i].p_WG[a];
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) *v++ = s.grasp[i].f_W[a];
+    for (int a = 0; a < 3; ++a) *v++ = s.grasp[i].m_W[a];
+  }
+  // A sample not yet filled for this cell (before its first cycle) reads as zeros.
+  const auto at = [](const auto& vector, int k) { return k < vector.size() ? vector[k] : 0.0; };
+  for (int k = 0; k < members_; ++k) *v++ = at(s.tension_cmd, k);
+  for (int k = 0; k < members_; ++k) *v++ = at(s.tension_meas, k);
+  for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_cmd, k);
+  for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_meas, k);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < arm_joints_[i]; ++j) *v++ = at(s.torques[i], j);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < arm_joints_[i]; ++j) *v++ = at(s.arms[i].q, j);
+  for (int i = 0; i < n; ++i) *v++ = s.grasp[i].friction_use;
+}
+
+}  // namespace coopmanip::io

@@ -1,0 +1,65 @@
+#pragma once
+
+// The signals of a run, described once from its cell: each a name, a unit, what it belongs to (the run, an
+// arm, a grasp, a member of the virtual linkage) and its columns. log.csv's header and rows come from it;
+// consumers find a signal by name, never by position.
+//
+// Column names (log.csv): t, mode, obj_x ... obj_qz, des_x ... des_z; per grasp i = 1 ... N: g{i}_x ...
+// g{i}_z, f{i}_x ... f{i}_z, m{i}_x ... m{i}_z (world, about the grasp point); tension_cmd, tension_meas for
+// two arms, tension_cmd_{k}, tension_meas_{k} for member k = 1 ... 3N - 6 otherwise; moment_cmd_{k},
+// moment_meas_{k} for k = 1 ... 5 (two arms) or 3N; per arm i and joint j of that arm: tau{i}_{j}, q{i}_{j};
+// friction_use_{i}.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "coopmanip/sim/closed_loop.hpp"
+
+namespace coopmanip::io {
+
+struct Signal {
+  enum class Scope { kRun, kArm, kGrasp, kMember };
+
+  std::string name;  // "object.position", "arm.torque", "member.tension_measured", ...
+  std::string unit;  // "m", "N", "N m", "rad or m", ""
+  Scope scope = Scope::kRun;
+  int index = -1;                    // the arm, grasp or member (0-based); -1 for the run's own
+  std::size_t offset = 0;            // its first column in a row
+  std::vector<std::string> columns;  // log.csv's names of its columns
+};
+
+class SignalSchema {
+ public:
+  /// The schema of a cell: its arms' names and joint counts, its members and internal moments.
+  SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints, int members,
+               int internal_moments);
+  /// The schema of the loop's cell.
+  static SignalSchema of(const sim::LoopModel& model);
+
+  const std::vector<Signal>& signals() const { return signals_; }
+  const std::vector<std::string>& columns() const { return columns_; }
+  std::size_t width() const { return columns_.size(); }
+  const std::vector<std::string>& armNames() const { return arm_names_; }
+  int members() const { return members_; }
+
+  /// The signal of that name (and arm, grasp or member index), or null.
+  const Signal* find(const std::string& name, int index = -1) const;
+  /// The column of that log name, or -1.
+  int column(const std::string& name) const;
+
+  /// Writes one cycle's values into row[0 .. width()), in column order. Allocates nothing.
+  void fill(const sim::Sample& sample, double* row) const;
+
+ private:
+  void add(std::string name, std::string unit, Signal::Scope scope, int index,
+           std::vector<std::string> columns);
+
+  std::vector<std::string> arm_names_;
+  std::vector<int> arm_joints_;
+  int members_, moments_;
+  std::vector<Signal> signals_;
+  std::vector<std::string> columns_;
+};
+
+}  // namespace coopmanip::io
