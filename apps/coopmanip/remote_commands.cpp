@@ -114,6 +114,7 @@ int simulate(const RemoteOptions& o) {
   sim::LoopData data(*model);
   data.setpoint = scenario.setpoint;
   sim::reset(*model, data);
+  summary.describeCell(*model, data);
   control::ControllerData<sim::kN> hold(model->controller);  // the safe controller, while commands are stale
   control::ControlOutput<sim::kN> held;
   redis::SensorMessage sensors;

@@ -159,8 +159,19 @@ int runScenario(const RunOptions& options) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
   if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
-                            model))
+                            model, false))
     return 2;
+  // The log, the summary, the plots and the video take any cell; the live page and Redis carry two arms
+  // today.
+  const bool serves = options.serve && (!options.headless || options.web_asked);
+  if (scenario.cell.arms.size() != static_cast<std::size_t>(sim::kArms) &&
+      (serves || !options.redis.empty())) {
+    std::cerr
+        << "coopmanip run: " << scenario.source << ": arms: " << scenario.cell.arms.size()
+        << " arms: the live page and the Redis keys carry two arms today; run this cell with --headless "
+           "(no --host, --port or --redis)\n";
+    return 2;
+  }
 
   const fs::path out =
       options.out.empty() ? fs::path("results") / (scenario.name + "-" + timestamp()) : fs::path(options.out);
@@ -251,6 +262,7 @@ int runScenario(const RunOptions& options) {
   data_.setpoint = scenario.setpoint;
   sim::reset(*model, data_);
   Segment seg;
+  seg.summary.describeCell(*model, data_);
   try {
     seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
   } catch (const io::InputError& e) {
@@ -353,6 +365,7 @@ int runScenario(const RunOptions& options) {
           data_.setpoint = scenario.setpoint;
           sim::reset(*model, data_);
           seg.summary = io::RunSummary();
+          seg.summary.describeCell(*model, data_);
           seg.cycles = 0;
           try {
             seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));

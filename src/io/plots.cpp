@@ -1,8 +1,11 @@
 #include "io/plots.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace coopmanip::io {
@@ -22,10 +25,34 @@ std::string quoted(const std::string& s) {
 }
 
 struct Series {
-  const char* column;
-  const char* title;
-  const char* style;  // gnuplot line style words
+  std::string column;
+  std::string title;
+  std::string style;  // gnuplot line style words
 };
+
+// The log's columns, from its header: the plots find their signals by name (io/signal_schema.hpp).
+std::vector<std::string> header(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> columns;
+  std::stringstream cells(line);
+  for (std::string c; std::getline(cells, c, ',');) columns.push_back(c);
+  return columns;
+}
+
+// The arm names summary.json lists, else robot1, robot2, ...
+std::vector<std::string> armNames(const fs::path& dir, int arms) {
+  std::vector<std::string> names;
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_object() && j.contains("arms") && j["arms"].is_array() &&
+      j["arms"].size() == static_cast<std::size_t>(arms))
+    for (const auto& n : j["arms"]) names.push_back(n.is_string() ? n.get<std::string>() : "");
+  for (int i = static_cast<int>(names.size()); i < arms; ++i)
+    names.push_back("robot" + std::to_string(i + 1));
+  return names;
+}
 
 void plot(std::ostringstream& g, const std::string& log, const std::vector<Series>& series) {
   g << "plot ";
@@ -76,38 +103,60 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   g << "unset multiplot\n";
   files.push_back(position.string());
 
+  const std::vector<std::string> columns = header(log);
+  const auto has = [&](const std::string& c) {
+    return std::find(columns.begin(), columns.end(), c) != columns.end();
+  };
+  int arms = 0, members = 0, moments = 0;
+  while (has("friction_use_" + std::to_string(arms + 1))) ++arms;
+  while (has("tension_meas_" + std::to_string(members + 1))) ++members;
+  while (has("moment_meas_" + std::to_string(moments + 1))) ++moments;
+  if (arms < 2)
+    throw PlotError(log.string() + ": not a coopmanip run's log (no friction_use_1, friction_use_2)");
+
   const fs::path tension = dir / "tension.png";
   begin(g, tension, scenario + ": internal tension", "tension (N, negative: compression)");
-  plot(g, L, {{"tension_meas", "measured", "lw 2"}, {"tension_cmd", "commanded", "dt 2 lw 2"}});
+  if (has("tension_meas")) {  // two arms: one member
+    plot(g, L, {{"tension_meas", "measured", "lw 2"}, {"tension_cmd", "commanded", "dt 2 lw 2"}});
+  } else {
+    std::vector<Series> series;
+    for (int k = 1; k <= members; ++k)
+      series.push_back({"tension_meas_" + std::to_string(k), "member " + std::to_string(k), "lw 2"});
+    for (int k = 1; k <= members; ++k)
+      series.push_back({"tension_cmd_" + std::to_string(k), "commanded " + std::to_string(k), "dt 2 lw 1"});
+    plot(g, L, series);
+  }
   files.push_back(tension.string());
 
-  const fs::path moments = dir / "internal_moments.png";
-  begin(g, moments, scenario + ": internal moments, measured", "moment (N m)");
-  plot(g, L,
-       {{"moment_meas_1", "twist", "lw 2"},
-        {"moment_meas_2", "bending y1", "lw 2"},
-        {"moment_meas_3", "bending z1", "lw 2"},
-        {"moment_meas_4", "bending y2", "lw 2"},
-        {"moment_meas_5", "bending z2", "lw 2"}});
-  files.push_back(moments.string());
+  const fs::path moment_plot = dir / "internal_moments.png";
+  begin(g, moment_plot, scenario + ": internal moments, measured", "moment (N m)");
+  static const char* kTwoGrasps[] = {"twist", "bending y1", "bending z1", "bending y2", "bending z2"};
+  std::vector<Series> moment_series;
+  for (int k = 1; k <= moments; ++k)
+    moment_series.push_back({"moment_meas_" + std::to_string(k),
+                             moments == 5 && arms == 2 ? kTwoGrasps[k - 1] : "moment " + std::to_string(k),
+                             "lw 2"});
+  plot(g, L, moment_series);
+  files.push_back(moment_plot.string());
 
-  for (int arm = 1; arm <= 2; ++arm) {
-    const fs::path torques = dir / ("torques_robot" + std::to_string(arm) + ".png");
-    begin(g, torques, scenario + ": joint torques, robot " + std::to_string(arm), "torque (N m; gripper: N)");
-    std::vector<std::string> columns, titles;
-    for (int j = 1; j <= 7; ++j) {
-      columns.push_back("tau" + std::to_string(arm) + "_" + std::to_string(j));
-      titles.push_back(j == 7 ? "gripper" : "joint " + std::to_string(j));
-    }
+  const std::vector<std::string> names = armNames(dir, arms);
+  for (int arm = 1; arm <= arms; ++arm) {
+    const fs::path torques = dir / ("torques_" + names[arm - 1] + ".png");
+    begin(g, torques, scenario + ": joint torques, " + names[arm - 1], "torque (N m; slides: N)");
     std::vector<Series> series;
-    for (int j = 0; j < 7; ++j) series.push_back({columns[j].c_str(), titles[j].c_str(), "lw 1.5"});
+    for (int j = 1; has("tau" + std::to_string(arm) + "_" + std::to_string(j)); ++j)
+      series.push_back(
+          {"tau" + std::to_string(arm) + "_" + std::to_string(j), "joint " + std::to_string(j), "lw 1.5"});
     plot(g, L, series);
     files.push_back(torques.string());
   }
 
   const fs::path friction = dir / "friction_use.png";
   begin(g, friction, scenario + ": friction use of each grasp", "|tangential| / (mu normal)");
-  plot(g, L, {{"friction_use_1", "grasp 1", "lw 2"}, {"friction_use_2", "grasp 2", "lw 2"}});
+  std::vector<Series> friction_series;
+  for (int i = 1; i <= arms; ++i)
+    friction_series.push_back({"friction_use_" + std::to_string(i), names[i - 1], "lw 2"});
+  plot(g, L, friction_series);
   files.push_back(friction.string());
 
   std::FILE* gnuplot = popen("gnuplot 2>&1", "w");

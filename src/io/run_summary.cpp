@@ -7,11 +7,21 @@
 
 namespace coopmanip::io {
 
+void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& data) {
+  arms_ = static_cast<int>(model.world.arms.size());
+  arm_names_.clear();
+  for (const sim::ArmIndex& arm : model.world.arms) arm_names_.push_back(arm.prefix);
+  const auto& members = data.sensing.members();
+  members_ = static_cast<int>(members.cols());
+  member_pairs_.clear();
+  for (int k = 0; k < members_; ++k) member_pairs_.push_back({members(0, k) + 1, members(1, k) + 1});
+}
+
 void RunSummary::add(const sim::Sample& s) {
   ++steps_;
   dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
   last_t_ = s.t;
-  tension_cmd_ = s.tension_cmd[0];
+  for (int k = 0; k < members_ && k < s.tension_cmd.size(); ++k) tension_cmd_[k] = s.tension_cmd[k];
   if (s.mode != control::Mode::kCooperative) return;
   if (coop_start_ < 0.0) coop_start_ = s.t;
   if (s.t < coop_start_ + settle_s_) return;
@@ -21,12 +31,14 @@ void RunSummary::add(const sim::Sample& s) {
   max_err_ = std::max(max_err_, err);
   const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
   max_angle_ = std::max(max_angle_, angle);
-  const double delta = s.tension_meas[0] - t_mean_;  // Welford
-  t_mean_ += delta / static_cast<double>(n_);
-  t_m2_ += delta * (s.tension_meas[0] - t_mean_);
-  moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
+  for (int k = 0; k < members_ && k < s.tension_meas.size(); ++k) {
+    const double delta = s.tension_meas[k] - t_mean_[k];  // Welford
+    t_mean_[k] += delta / static_cast<double>(n_);
+    t_m2_[k] += delta * (s.tension_meas[k] - t_mean_[k]);
+  }
+  if (s.moments_meas.size() > 0) moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
   const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
-  for (int i = 0; i < sim::kArms; ++i) {
+  for (int i = 0; i < arms_; ++i) {
     friction_max_ = std::max(friction_max_, s.grasp[i].friction_use);
     const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
     if (!slip_ref_set_) slip_ref_[i] = p_OG;
@@ -38,17 +50,20 @@ void RunSummary::add(const sim::Sample& s) {
 RunSummary::Figures RunSummary::figures() const {
   Figures f;
   f.control_steps = steps_;
-  // Sim time is a sum of timesteps: round off its last bits (1 ns) so 10 s reads as 10, not 9.999999999999897.
+  // Sim time is a sum of timesteps: round off its last bits (1 ns) so 10 s reads as 10,
+  // not 9.999999999999897.
   f.duration_s = steps_ > 0 ? std::round((last_t_ + dt_) * 1e9) / 1e9 : 0.0;
   f.cooperative_start_s = coop_start_;
   f.window_steps = n_;
-  f.tension_cmd_N = tension_cmd_;
+  f.tension_cmd_N = tension_cmd_[0];
   if (n_ > 0) {
+    for (int k = 0; k < members_; ++k)
+      f.tension_error_max_N = std::max(f.tension_error_max_N, std::abs(t_mean_[k] - tension_cmd_[k]));
     f.tracking_rms_m = std::sqrt(sq_sum_ / static_cast<double>(n_));
     f.tracking_max_m = max_err_;
     f.orientation_max_deg = max_angle_;
-    f.tension_meas_mean_N = t_mean_;
-    f.tension_meas_std_N = n_ > 1 ? std::sqrt(t_m2_ / static_cast<double>(n_ - 1)) : 0.0;
+    f.tension_meas_mean_N = t_mean_[0];
+    f.tension_meas_std_N = n_ > 1 ? std::sqrt(t_m2_[0] / static_cast<double>(n_ - 1)) : 0.0;
     f.internal_moment_meas_max_Nm = moment_max_;
     f.friction_use_max = friction_max_;
     f.grasp_slip_max_m = slip_max_;
@@ -62,6 +77,8 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   nlohmann::ordered_json j;
   j["scenario"] = scenario;
   j["grasp_type"] = grasp_type;
+  j["arms"] = arm_names_;
+  j["members"] = member_pairs_;
   j["duration_s"] = f.duration_s;
   j["control_steps"] = f.control_steps;
   j["wall_s"] = wall_s;
@@ -74,6 +91,14 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["tension_cmd_N"] = f.tension_cmd_N;
   j["tension_meas_mean_N"] = f.tension_meas_mean_N;
   j["tension_meas_std_N"] = f.tension_meas_std_N;
+  j["tension_error_max_N"] = f.tension_error_max_N;
+  nlohmann::ordered_json members = nlohmann::ordered_json::array();
+  for (int k = 0; k < members_; ++k)
+    members.push_back({{"member", member_pairs_[k]},
+                       {"cmd_N", tension_cmd_[k]},
+                       {"meas_mean_N", n_ > 0 ? t_mean_[k] : 0.0},
+                       {"meas_std_N", n_ > 1 ? std::sqrt(t_m2_[k] / static_cast<double>(n_ - 1)) : 0.0}});
+  j["member_tensions"] = members;
   j["internal_moment_meas_max_Nm"] = f.internal_moment_meas_max_Nm;
   j["friction_use_max"] = f.friction_use_max;
   j["grasp_slip_max_m"] = f.grasp_slip_max_m;

@@ -16,6 +16,10 @@ class RunSummary {
   /// `settle_s`: how long after the cooperative phase starts the tracking and force figures begin (1 s).
   explicit RunSummary(double settle_s = 1.0) : settle_s_(settle_s) {}
 
+  /// Names the cell's arms and members (from its loop) for summary.json and takes their count; without it,
+  /// two arms named robot1, robot2 and their one member.
+  void describeCell(const sim::LoopModel& model, const sim::LoopData& data);
+
   /// Adds one cycle. Allocates nothing.
   void add(const sim::Sample& sample);
 
@@ -28,7 +32,8 @@ class RunSummary {
     double cooperative_start_s = -1.0;  // -1: never cooperative
     long window_steps = 0;              // cycles the figures below are over
     double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
-    double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;
+    double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
+    double tension_error_max_N = 0.0;  // the largest |mean measured - commanded| of any member
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
@@ -47,10 +52,14 @@ class RunSummary {
   double coop_start_ = -1.0;
   long n_ = 0;
   double sq_sum_ = 0.0, max_err_ = 0.0, max_angle_ = 0.0;
-  double tension_cmd_ = 0.0, t_mean_ = 0.0, t_m2_ = 0.0;
+  static constexpr int kMaxMembers = grasp::memberCount(sim::kMaxArms);
+  int arms_ = 2, members_ = 1;
+  std::vector<std::string> arm_names_{"robot1", "robot2"};
+  std::vector<std::array<int, 2>> member_pairs_{{1, 2}};               // 1-based
+  std::array<double, kMaxMembers> tension_cmd_{}, t_mean_{}, t_m2_{};  // per member (Welford)
   double moment_max_ = 0.0, friction_max_ = 0.0, slip_max_ = 0.0;
   bool slip_ref_set_ = false;
-  std::array<Eigen::Vector3d, sim::kArms> slip_ref_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // grasp points in object axes at the window start
+  std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref_{};  // grasp points in object axes at the window start
   std::vector<control::SafetyEvent> events_;
 };
 

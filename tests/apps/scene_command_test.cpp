@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "support/gantry_arm.hpp"
 #include "support/run_command.hpp"
@@ -46,26 +48,61 @@ TEST(SceneCommand, TheExportOpensInMujocosOwnTools) {
   }
 }
 
-// A cell of three arms: shown and exported; `run` says in one line what carries two arms today.
-TEST(SceneCommand, AThreeArmCellIsComposedAndRunSaysWhatItCannotCarryYet) {
+// The gantry cell of three arms (tests/support/gantry_cell.hpp) as a scenario file.
+std::string threeGantries() {
   const std::string arm = coopmanip::test::writeTempFile("gantry.xml", coopmanip::test::kGantryArm);
   std::string text = "arms:\n";
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0 * M_PI * i / 3.0;
     text += "  - {name: g" + std::to_string(i + 1) + ", model: " + arm +
-            ", gripper_joint: none, base: {position: [" + std::to_string(i) +
-            ", 0, 0]}, initial_q_deg: [0, 0, 0, 0, 0, 0]}\n";
-  const std::string file =
-      coopmanip::test::writeTempFile("three_gantries.yaml", text + "grasp: {type: weld}\n");
+            ", gripper_joint: none, base: {position: [" + std::to_string(0.6 * std::cos(a)) + ", " +
+            std::to_string(0.6 * std::sin(a)) + ", 0], rpy_deg: [0, 0, " +
+            std::to_string(std::fmod(120.0 * i + 180.0, 360.0)) + "]}, initial_q_deg: [0, 0, 0, 0, 0, 0]}\n";
+  }
+  text += "object: {shape: cylinder, size: [0.3, 0.3, 0.1], position: [0, 0, 0.4]}\ngrasp: {type: weld}\n";
+  text += "controller: {internal_tension: -10}\n";
+  return coopmanip::test::writeTempFile("three_gantries.yaml", text);
+}
+
+// A cell of three arms: shown, exported, and run headless with its log, summary and plots per arm and member;
+// the live page and Redis say in one line that they carry two arms today.
+TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
+  const std::string file = threeGantries();
   const CommandResult shown = coopmanip("scene " + file + " --export " + file + ".xml");
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   EXPECT_NE(shown.out.find("three_gantries: 3 arms, weld grasp"), std::string::npos) << shown.out;
   EXPECT_EQ(runCommand("mujoco-compile " + file + ".xml " + file + ".mjb").exit_code, 0);
-  const CommandResult run = coopmanip("run --headless --duration 0.1 " + file);
-  EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("arms: 3 arms: the run's log, live page and Redis keys carry two arms today"),
-            std::string::npos)
-      << run.err;
-  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+
+  const std::string out = (fs::temp_directory_path() / "coopmanip_three_gantries").string();
+  fs::remove_all(out);
+  const CommandResult run = coopmanip("run --headless --duration 3 --plots --out " + out + " " + file);
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  std::ifstream log(out + "/log.csv");
+  std::string header;
+  std::getline(log, header);
+  for (const char* column : {"g3_z", "tension_cmd_3", "tension_meas_1", "moment_meas_9", "tau3_6", "q2_6"})
+    EXPECT_NE(header.find(std::string(",") + column), std::string::npos) << column;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["arms"], nlohmann::json({"g1", "g2", "g3"}));
+  EXPECT_EQ(j["members"], nlohmann::json::parse("[[1, 2], [1, 3], [2, 3]]"));
+  ASSERT_EQ(j["member_tensions"].size(), 3u);
+  for (const auto& m : j["member_tensions"]) EXPECT_NEAR(m["meas_mean_N"].get<double>(), -10.0, 0.5) << m;
+  EXPECT_LE(j["tension_error_max_N"].get<double>(), 0.5);
+  EXPECT_LE(j["tracking_rms_m"].get<double>(), 1e-3);
+  EXPECT_TRUE(j["safety_events"].empty()) << j["safety_events"];
+  for (const char* png : {"torques_g1.png", "torques_g3.png", "tension.png", "friction_use.png"})
+    EXPECT_GT(fs::file_size(out + "/" + png), 1000u) << png;
+
+  for (const std::string& live :
+       {std::string("--port 0 --duration 0.1"), std::string("--headless --redis 127.0.0.1:1")}) {
+    const CommandResult refused = coopmanip("run " + live + " --out " + out + "-live " + file);
+    EXPECT_EQ(refused.exit_code, 2) << live;
+    EXPECT_NE(refused.err.find("arms: 3 arms: the live page and the Redis keys carry two arms today"),
+              std::string::npos)
+        << refused.err;
+    EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  }
 }
 
 TEST(SceneCommand, BadInputIsOneLineAndExit2) {
