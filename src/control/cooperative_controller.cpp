@@ -25,18 +25,6 @@ std::string_view modeName(Mode mode) {
 
 namespace {
 
-template <int N>
-grasp::GraspLayout<N> placeholderLayout(int n) {
-  // Any valid geometry: the real one arrives with the first measurement.
-  grasp::GraspLayout<N> layout;
-  layout.p_W.resize(3, n);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * 3.141592653589793 * i / n;
-    layout.p_W.col(i) = Eigen::Vector3d(std::cos(a), std::sin(a), n > 3 ? 0.3 * (i % 2) : 0.0);
-  }
-  return layout;
-}
-
 bool finite(const ArmState& s) { return s.q.allFinite() && s.qd.allFinite(); }
 
 template <int N>
@@ -88,7 +76,7 @@ int checkedArmCount(const ControllerModel<N>& model) {
 
 template <int N>
 ControllerData<N>::ControllerData(const ControllerModel<N>& model)
-    : grasp(placeholderLayout<N>(checkedArmCount(model))) {
+    : grasp(grasp::placeholderLayout<N>(checkedArmCount(model))) {
   const int n = static_cast<int>(model.arms.size());
   arms.reserve(n);
   for (int i = 0; i < n; ++i) {

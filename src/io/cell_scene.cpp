@@ -88,8 +88,11 @@ void copyChildren(const XMLElement* from, XMLElement* to) {
     to->InsertEndChild(c->DeepClone(to->GetDocument()));
 }
 
-XMLElement* element(XMLNode* parent, const char* name) {
+// A new child element with these attributes, in order.
+XMLElement* element(XMLNode* parent, const char* name,
+                    std::initializer_list<std::pair<const char*, std::string>> attributes = {}) {
   XMLElement* e = parent->GetDocument()->NewElement(name);
+  for (const auto& [attribute, value] : attributes) e->SetAttribute(attribute, value.c_str());
   parent->InsertEndChild(e);
   return e;
 }
@@ -137,29 +140,26 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
        "', composed by coopmanip from its scenario: each arm's model mounted "
        "at its base, names prefixed with the arm's name. Standalone: MuJoCo's own tools open it. ")
           .c_str()));
-  XMLElement* mujoco = element(&doc, "mujoco");
-  mujoco->SetAttribute("model", name.c_str());
-  XMLElement* compiler = element(mujoco, "compiler");
-  compiler->SetAttribute("angle", files.empty() ? "radian" : files.front()->angle.c_str());
-  compiler->SetAttribute("eulerseq", files.empty() ? "XYZ" : files.front()->eulerseq.c_str());
-  compiler->SetAttribute("autolimits", files.empty() ? "true" : files.front()->autolimits.c_str());
+  XMLElement* mujoco = element(&doc, "mujoco", {{"model", name}});
+  element(mujoco, "compiler",
+          {{"angle", files.empty() ? "radian" : files.front()->angle},
+           {"eulerseq", files.empty() ? "XYZ" : files.front()->eulerseq},
+           {"autolimits", files.empty() ? "true" : files.front()->autolimits}});
   // The friction grasp holds only with the Newton solver, elliptic cones and impratio 10 (docs/models.md).
-  XMLElement* option = element(mujoco, "option");
-  option->SetAttribute("timestep", options.timestep ? fmt(*options.timestep).c_str() : "0.001");
-  option->SetAttribute("gravity", "0 0 -9.8");
-  option->SetAttribute("solver", "Newton");
-  option->SetAttribute("cone", "elliptic");
-  option->SetAttribute("impratio", options.impratio ? fmt(*options.impratio).c_str() : "10");
-  option->SetAttribute("iterations", "50");
+  element(mujoco, "option",
+          {{"timestep", options.timestep ? fmt(*options.timestep) : std::string("0.001")},
+           {"gravity", "0 0 -9.8"},
+           {"solver", "Newton"},
+           {"cone", "elliptic"},
+           {"impratio", options.impratio ? fmt(*options.impratio) : std::string("10")},
+           {"iterations", "50"}});
   const int n = static_cast<int>(cell.arms.size());
-  XMLElement* size = element(mujoco, "size");
-  size->SetAttribute("njmax", 300 * std::max(n, 2));
-  size->SetAttribute("nconmax", 60 * std::max(n, 2));
+  element(
+      mujoco, "size",
+      {{"njmax", std::to_string(300 * std::max(n, 2))}, {"nconmax", std::to_string(60 * std::max(n, 2))}});
   XMLElement* visual = element(mujoco, "visual");
-  XMLElement* global = element(visual, "global");
-  global->SetAttribute("offwidth", 1280);
-  global->SetAttribute("offheight", 720);
-  element(visual, "quality")->SetAttribute("shadowsize", 2048);
+  element(visual, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
+  element(visual, "quality", {{"shadowsize", "2048"}});
 
   // Each arm's default classes, as class "<arm>" (its top-level defaults) and "<arm>_<class>" under it.
   XMLElement* defaults = nullptr;
@@ -176,19 +176,16 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   }
 
   XMLElement* asset = element(mujoco, "asset");
-  XMLElement* grid = element(asset, "texture");
-  grid->SetAttribute("name", "grid");
-  grid->SetAttribute("type", "2d");
-  grid->SetAttribute("builtin", "checker");
-  grid->SetAttribute("rgb1", "0.82 0.82 0.84");
-  grid->SetAttribute("rgb2", "0.72 0.72 0.75");
-  grid->SetAttribute("width", 300);
-  grid->SetAttribute("height", 300);
-  XMLElement* floor_material = element(asset, "material");
-  floor_material->SetAttribute("name", "floor");
-  floor_material->SetAttribute("texture", "grid");
-  floor_material->SetAttribute("texrepeat", "6 6");
-  floor_material->SetAttribute("reflectance", "0.05");
+  element(asset, "texture",
+          {{"name", "grid"},
+           {"type", "2d"},
+           {"builtin", "checker"},
+           {"rgb1", "0.82 0.82 0.84"},
+           {"rgb2", "0.72 0.72 0.75"},
+           {"width", "300"},
+           {"height", "300"}});
+  element(asset, "material",
+          {{"name", "floor"}, {"texture", "grid"}, {"texrepeat", "6 6"}, {"reflectance", "0.05"}});
   for (std::size_t i = 0; i < cell.arms.size(); ++i) {
     const XMLElement* a = files[i]->root->FirstChildElement("asset");
     if (!a) continue;
@@ -216,32 +213,29 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   const Eigen::Vector3d look = p_WO + Eigen::Vector3d(0.0, 0.0, 0.1);
 
   XMLElement* world = element(mujoco, "worldbody");
-  XMLElement* light = element(world, "light");
-  light->SetAttribute("name", "sun");
-  light->SetAttribute("pos", "0.5 0 3");
-  light->SetAttribute("dir", "-0.2 0 -1");
-  light->SetAttribute("directional", "true");
-  light->SetAttribute("diffuse", "0.7 0.7 0.7");
-  XMLElement* ground = element(world, "geom");
-  ground->SetAttribute("name", "ground");
-  ground->SetAttribute("type", "box");
-  ground->SetAttribute("size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05").c_str());
-  ground->SetAttribute("pos", "0 0 0");
-  ground->SetAttribute("material", "floor");
-  XMLElement* front = element(world, "camera");
-  front->SetAttribute("name", "front");
-  front->SetAttribute("pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0)).c_str());
-  front->SetAttribute("xyaxes", "0 1 0 0 0 1");
-  XMLElement* top = element(world, "camera");
-  top->SetAttribute("name", "top");
-  top->SetAttribute("pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5)).c_str());
-  top->SetAttribute("xyaxes", ("0 1 0 -1.5 0 " + fmt(back)).c_str());  // looking down at the object
+  element(world, "light",
+          {{"name", "sun"},
+           {"pos", "0.5 0 3"},
+           {"dir", "-0.2 0 -1"},
+           {"directional", "true"},
+           {"diffuse", "0.7 0.7 0.7"}});
+  element(world, "geom",
+          {{"name", "ground"},
+           {"type", "box"},
+           {"size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05")},
+           {"pos", "0 0 0"},
+           {"material", "floor"}});
+  element(
+      world, "camera",
+      {{"name", "front"}, {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0))}, {"xyaxes", "0 1 0 0 0 1"}});
+  element(world, "camera",
+          {{"name", "top"},
+           {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5))},
+           {"xyaxes", "0 1 0 -1.5 0 " + fmt(back)}});  // looking down at the object
 
   for (std::size_t i = 0; i < cell.arms.size(); ++i) {
     const sim::CellArm& arm = cell.arms[i];
-    XMLElement* mount = element(world, "body");
-    mount->SetAttribute("name", arm.name.c_str());
-    mount->SetAttribute("pos", fmt(arm.p_WB).c_str());
+    XMLElement* mount = element(world, "body", {{"name", arm.name}, {"pos", fmt(arm.p_WB)}});
     if (!arm.q_WB.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
       mount->SetAttribute("quat", fmt(arm.q_WB).c_str());
     if (has_defaults[i]) mount->SetAttribute("childclass", arm.name.c_str());
@@ -256,18 +250,12 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
 
   const sim::CellObject& o = cell.object;
   const Eigen::Vector3d inertia = sim::objectInertia(o);
-  XMLElement* object = element(world, "body");
-  object->SetAttribute("name", "object");
-  object->SetAttribute("pos", fmt(o.p_WO).c_str());
+  XMLElement* object = element(world, "body", {{"name", "object"}, {"pos", fmt(o.p_WO)}});
   if (!o.q_WO.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
     object->SetAttribute("quat", fmt(o.q_WO).c_str());
-  element(object, "freejoint")->SetAttribute("name", "object");
-  XMLElement* inertial = element(object, "inertial");
-  inertial->SetAttribute("pos", "0 0 0");
-  inertial->SetAttribute("mass", fmt(o.mass).c_str());
-  inertial->SetAttribute("diaginertia", fmt(inertia).c_str());
-  XMLElement* geom = element(object, "geom");
-  geom->SetAttribute("name", "object");
+  element(object, "freejoint", {{"name", "object"}});
+  element(object, "inertial", {{"pos", "0 0 0"}, {"mass", fmt(o.mass)}, {"diaginertia", fmt(inertia)}});
+  XMLElement* geom = element(object, "geom", {{"name", "object"}});
   if (o.shape == sim::ObjectShape::kBox) {
     geom->SetAttribute("type", "box");
     geom->SetAttribute("size", fmt(Eigen::Vector3d(o.size / 2.0)).c_str());
@@ -306,11 +294,11 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   if (!equality) equality = element(mujoco, "equality");
   for (std::size_t i = 0; i < cell.arms.size(); ++i) {
     const sim::CellArm& arm = cell.arms[i];
-    XMLElement* weld = element(equality, "weld");
-    weld->SetAttribute("name", (arm.name + "_grasp").c_str());
-    weld->SetAttribute("body1", (arm.name + "_" + arm.names.end_effector_body).c_str());
-    weld->SetAttribute("body2", "object");
-    weld->SetAttribute("active", options.grasp == sim::GraspType::kWeld ? "true" : "false");
+    XMLElement* weld = element(equality, "weld",
+                               {{"name", (arm.name + "_grasp")},
+                                {"body1", (arm.name + "_" + arm.names.end_effector_body)},
+                                {"body2", "object"},
+                                {"active", options.grasp == sim::GraspType::kWeld ? "true" : "false"}});
     if (welds && i < welds->size())
       weld->SetAttribute("relpose", (fmt((*welds)[i].p_EO) + " " + fmt((*welds)[i].q_EO)).c_str());
     weld->SetAttribute("solref", "0.002 1");

@@ -31,17 +31,6 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   return c;
 }
 
-// Any valid layout of n grasps: sense() moves it to the measured grasp points every cycle.
-grasp::GraspLayout<kN> placeholderLayout(int n) {
-  grasp::GraspLayout<kN> layout;
-  layout.p_W.resize(3, n);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * 3.141592653589793 * i / n;
-    layout.p_W.col(i) = Eigen::Vector3d(std::cos(a), std::sin(a), n > 3 ? 0.3 * (i % 2) : 0.0);
-  }
-  return layout;
-}
-
 }  // namespace
 
 LoopModel::LoopModel(const LoopConfig& config)
@@ -62,7 +51,7 @@ LoopData::LoopData(const LoopModel& model)
       controller(model.controller),
       safety(model.safety),
       wrenches(model.world.arms.size()),
-      sensing(placeholderLayout(static_cast<int>(model.world.arms.size()))) {
+      sensing(grasp::placeholderLayout<kN>(static_cast<int>(model.world.arms.size()))) {
   setpoint.internal_moments.setZero(sensing.internalMomentCount());  // no internal moments until asked
   events.reserve(8);
 }

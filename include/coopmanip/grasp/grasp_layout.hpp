@@ -6,6 +6,7 @@
 // Eigen::Dynamic.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <optional>
 
 namespace coopmanip::grasp {
@@ -76,6 +77,20 @@ Eigen::Vector3d centroid(const typename GraspTypes<N>::Points& p_W) {
 /// their larger grasp. The points must be finite and distinct.
 template <int N>
 typename GraspTypes<N>::Members defaultMembers(const typename GraspTypes<N>::Points& p_W);
+
+/// A valid layout of n grasps, to build a linkage before the real grasp points are known (a controller gets
+/// them with its first measurement): a regular polygon of unit radius, every second grasp raised 0.3 for n
+/// > 3.
+template <int N>
+GraspLayout<N> placeholderLayout(int n) {
+  GraspLayout<N> layout;
+  layout.p_W.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * 3.141592653589793 * i / n;
+    layout.p_W.col(i) = Eigen::Vector3d(std::cos(a), std::sin(a), n > 3 ? 0.3 * (i % 2) : 0.0);
+  }
+  return layout;
+}
 
 /// The canonical bending axis of a two-grasp layout without grasp frames: the world z axis made perpendicular
 /// to the grasp line e (unit), or the world x axis when e is within ~6 degrees of vertical.
