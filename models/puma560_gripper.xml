@@ -3,8 +3,8 @@
 
   Written from the reference setup's joint and link tables (docs/models.md). Joint origins are URDF-style
   (xyz, then fixed-axis roll-pitch-yaw), hence eulerseq="XYZ". Loadable on its own (the controller's model of
-  one arm: base at the origin) and included by scene files, which prefix every name with the mount body's name.
-  Rules for that include: no <default> classes, no name references inside this file.
+  one arm: base at the origin); a scenario's cell mounts it once per arm, every name prefixed with the arm's
+  (io::composeScene).
 
   Deviations from the tables, on purpose:
   - lower_arm izz 0.0785 instead of 0.086: the tabled inertia violates ixx + iyy >= izz and MuJoCo refuses it.
