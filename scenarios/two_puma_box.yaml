@@ -65,3 +65,4 @@ safety:
   safe_damping: 10                # 1/s
   drop_gripper_q: 0.025           # m: a gripper closed past half the object's thickness has dropped it
   max_slip: 0.02                  # m: a grasp point that slid this far on the object has lost it
+  stabilise_timeout: 5            # s: a grasp not settled by then latches (the arms cannot reach or hold it)

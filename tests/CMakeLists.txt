@@ -2,14 +2,20 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test binary per source folder; tests mirror src/.
+# SERIAL: tests (a gtest filter) that measure real-time behaviour and run alone, not beside another test.
 function(coopmanip_add_test_binary name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SERIAL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   target_compile_definitions(${name} PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}" PROPERTIES RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 coopmanip_add_test_binary(coopmanip_grasp_tests
@@ -66,7 +72,8 @@ coopmanip_add_test_binary(coopmanip_redis_tests
   LIBS coopmanip_redis)
 
 if(TARGET coopmanip_app)
-  coopmanip_add_test_binary(coopmanip_app_tests
+  # The simulation and the controller as two processes pace themselves in real time: alone, not beside others.
+  coopmanip_add_test_binary(coopmanip_app_tests SERIAL "SimAndControl.*"
     SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
       apps/redis_run_test.cpp
       support/run_command.cpp support/redis_server.cpp

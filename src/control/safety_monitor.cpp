@@ -17,6 +17,8 @@ std::string_view safetyKindName(SafetyKind kind) {
       return "simulator_warning";
     case SafetyKind::kModel:
       return "model";
+    case SafetyKind::kNoGrasp:
+      return "no_grasp";
   }
   return "?";
 }
@@ -68,6 +70,16 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
       return trip(SafetyKind::kDropped,
                   format("%s dropped the object: gripper closed to %.4f m (limit %.4f m)", arm(i).c_str(),
                          in.arms[i].q[gripper], config_.drop_gripper_q));
+  }
+  // A grasp that never settles: the arms cannot reach the object, or cannot hold it still.
+  if (out.mode == Mode::kStabilising) {
+    if (stabilising_since_ < 0.0) stabilising_since_ = in.t;
+    if (in.t - stabilising_since_ > config_.stabilise_timeout)
+      return trip(
+          SafetyKind::kNoGrasp,
+          format("the grasp did not settle in %.1f s of stabilising: can every arm reach and hold the "
+                 "object?",
+                 config_.stabilise_timeout));
   }
   // A grasp that slides along the object has lost it, even if the gripper never closed on nothing.
   if (out.mode == Mode::kCooperative) {

@@ -145,6 +145,18 @@ TEST(ClosedLoop, ADropIsDetected) {
   EXPECT_TRUE(r.finite);
 }
 
+// Arms that cannot settle their grasp (here: no gripper is ever slow enough to count as still) latch no_grasp
+// after the timeout instead of stabilising for ever.
+TEST(ClosedLoop, AGraspThatNeverSettlesLatchesAfterTheTimeout) {
+  const LoopRun r = runLoop({"stabilise.speed=0", "safety.stabilise_timeout=0.5"}, 1.0);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kNoGrasp);
+  EXPECT_NEAR(r.events[0].t, 0.5, 0.002);
+  EXPECT_NE(r.events[0].message.find("did not settle in 0.5 s"), std::string::npos) << r.events[0].message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_TRUE(runLoop({"safety.stabilise_timeout=0.5"}, 1.0).events.empty()) << "the reference grasp settles";
+}
+
 TEST(ClosedLoop, ANaNInAMeasurementLatches) {
   double injected_at = -1.0;
   const LoopRun r = runLoop({}, 2.0, [&](control::Measurement<sim::kN>& m) {

@@ -12,9 +12,9 @@
 
 namespace coopmanip::control {
 
-enum class SafetyKind { kTorqueLimit, kDropped, kNonFinite, kSimulatorWarning, kModel };
+enum class SafetyKind { kTorqueLimit, kDropped, kNonFinite, kSimulatorWarning, kModel, kNoGrasp };
 
-/// "torque_limit", "dropped", "non_finite", "simulator_warning", "model".
+/// "torque_limit", "dropped", "non_finite", "simulator_warning", "model", "no_grasp".
 std::string_view safetyKindName(SafetyKind kind);
 
 struct SafetyConfig {
@@ -22,6 +22,8 @@ struct SafetyConfig {
   double drop_gripper_q = 0.025;  // m: a gripper closed past this has lost the object (half its thickness)
   double max_slip = 0.02;  // m: a grasp point that moved this far on the object (object axes, since the
                            // cooperative phase began) has lost the object
+  double stabilise_timeout =
+      5.0;  // s: a grasp not stable by then never will be (the arms cannot reach or hold)
 };
 
 /// One latched fault.
@@ -49,6 +51,7 @@ class SafetyMonitor {
   SafetyConfig config_;
   bool latched_ = false;
   bool slip_reference_set_ = false;
+  double stabilising_since_ = -1.0;                   // s, the first stabilising cycle seen
   std::array<Eigen::Vector3d, kMaxArms> p_OG_start_;  // grasp points in object axes when cooperation began
 };
 
