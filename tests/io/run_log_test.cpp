@@ -1,4 +1,4 @@
-// log.csv: the columns the issue names, one row per appended sample across many chunks, values read back.
+// log.csv: the reference cell's columns, one row per appended sample across many chunks, values read back.
 
 #include "io/run_log.hpp"
 

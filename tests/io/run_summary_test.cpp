@@ -65,7 +65,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_DOUBLE_EQ(f.tension_cmd_N, -15.0);
 }
 
-TEST(RunSummary, JsonHasTheIssuesKeysAndTheEvents) {
+TEST(RunSummary, JsonHasEveryFigureAndTheEvents) {
   io::RunSummary summary;
   for (int k = 0; k < 10; ++k) summary.add(sampleAt(0.001 * k, control::Mode::kStabilising));
   summary.addEvent({0.0042, control::SafetyKind::kDropped, "robot 1 dropped the object"});

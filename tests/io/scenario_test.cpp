@@ -141,7 +141,7 @@ TEST(Scenario, BadCellsNameTheArmAndTheField) {
             std::string::npos);
 }
 
-TEST(Scenario, TheIssuesPathsCanAllBeSet) {
+TEST(Scenario, TheDocumentedPathsCanAllBeSet) {
   const io::Scenario s =
       test::referenceScenario({"trajectory.type=circle_yz", "trajectory.amplitude=0.1", "trajectory.period=4",
                                "controller.kp=40", "controller.kv=12", "controller.internal_tension=-12",

@@ -1,5 +1,5 @@
-// The whole closed loop on the real simulation: what the issue asks the reference scene to show, for the
-// friction grasp and the weld grasp, and the safety monitor's trips.
+// The whole closed loop on the real simulation: the figures the reference scene must show, for the
+// friction grasp and the weld grasp, cells of 2 to 8 arms, and the safety monitor's trips.
 
 #include "coopmanip/sim/closed_loop.hpp"
 
