@@ -35,6 +35,8 @@ void RunSummary::add(const sim::Sample& s) {
     const double delta = s.tension_meas[k] - t_mean_[k];  // Welford
     t_mean_[k] += delta / static_cast<double>(n_);
     t_m2_[k] += delta * (s.tension_meas[k] - t_mean_[k]);
+    if (k < s.tension_cmd.size())
+      t_error_max_[k] = std::max(t_error_max_[k], std::abs(s.tension_meas[k] - s.tension_cmd[k]));
   }
   if (s.moments_meas.size() > 0) moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
   const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
@@ -58,7 +60,7 @@ RunSummary::Figures RunSummary::figures() const {
   f.tension_cmd_N = tension_cmd_[0];
   if (n_ > 0) {
     for (int k = 0; k < members_; ++k)
-      f.tension_error_max_N = std::max(f.tension_error_max_N, std::abs(t_mean_[k] - tension_cmd_[k]));
+      f.tension_error_max_N = std::max(f.tension_error_max_N, t_error_max_[k]);
     f.tracking_rms_m = std::sqrt(sq_sum_ / static_cast<double>(n_));
     f.tracking_max_m = max_err_;
     f.orientation_max_deg = max_angle_;
@@ -97,7 +99,8 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
     members.push_back({{"member", member_pairs_[k]},
                        {"cmd_N", tension_cmd_[k]},
                        {"meas_mean_N", n_ > 0 ? t_mean_[k] : 0.0},
-                       {"meas_std_N", n_ > 1 ? std::sqrt(t_m2_[k] / static_cast<double>(n_ - 1)) : 0.0}});
+                       {"meas_std_N", n_ > 1 ? std::sqrt(t_m2_[k] / static_cast<double>(n_ - 1)) : 0.0},
+                       {"error_max_N", t_error_max_[k]}});
   j["member_tensions"] = members;
   j["internal_moment_meas_max_Nm"] = f.internal_moment_meas_max_Nm;
   j["friction_use_max"] = f.friction_use_max;

@@ -33,7 +33,7 @@ class RunSummary {
     long window_steps = 0;              // cycles the figures below are over
     double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
     double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
-    double tension_error_max_N = 0.0;  // the largest |mean measured - commanded| of any member
+    double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
@@ -57,6 +57,7 @@ class RunSummary {
   std::vector<std::string> arm_names_{"robot1", "robot2"};
   std::vector<std::array<int, 2>> member_pairs_{{1, 2}};               // 1-based
   std::array<double, kMaxMembers> tension_cmd_{}, t_mean_{}, t_m2_{};  // per member (Welford)
+  std::array<double, kMaxMembers> t_error_max_{};                      // per member, |meas - cmd|
   double moment_max_ = 0.0, friction_max_ = 0.0, slip_max_ = 0.0;
   bool slip_ref_set_ = false;
   std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref_{};  // grasp points in object axes at the window start

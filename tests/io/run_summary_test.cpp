@@ -30,7 +30,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   const double dt = 0.001;
   long k = 0;
   for (; k < 100; ++k) summary.add(sampleAt(k * dt, control::Mode::kStabilising));
-  double sq = 0, mx = 0, tsum = 0, tsq = 0;
+  double sq = 0, mx = 0, tsum = 0, tsq = 0, terr = 0;
   long n = 0;
   for (; k < 3100; ++k) {
     sim::Sample s = sampleAt(k * dt, control::Mode::kCooperative);
@@ -47,6 +47,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
       mx = std::max(mx, std::abs(e));
       tsum += s.tension_meas[0];
       tsq += s.tension_meas[0] * s.tension_meas[0];
+      terr = std::max(terr, std::abs(s.tension_meas[0] - s.tension_cmd[0]));
       ++n;
     }
   }
@@ -61,6 +62,8 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   const double mean = tsum / n;
   EXPECT_NEAR(f.tension_meas_mean_N, mean, 1e-9);
   EXPECT_NEAR(f.tension_meas_std_N, std::sqrt((tsq - n * mean * mean) / (n - 1)), 1e-6);
+  EXPECT_NEAR(f.tension_error_max_N, terr, 1e-12);  // the worst cycle's, not the mean's error
+  EXPECT_GT(f.tension_error_max_N, std::abs(mean + 15.0) + 0.1);
   EXPECT_NEAR(f.friction_use_max, 0.9, 1e-12);
   EXPECT_DOUBLE_EQ(f.tension_cmd_N, -15.0);
 }
