@@ -27,15 +27,15 @@ struct LoopRun {
   double last_stabilising_t = -1.0;  // the last cycle that sent stabilising torques
 };
 
-LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
-                std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
-  const io::Scenario scenario = test::referenceScenario(overrides);
+LoopRun runScenario(const io::Scenario& scenario, double duration,
+                    std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
   const sim::LoopModel model(scenario.loop);
   sim::LoopData data(model);
   data.setpoint = scenario.setpoint;
   data.measurement_hook = std::move(hook);
   sim::reset(model, data);
   io::RunSummary summary;
+  summary.describeCell(model, data);
   LoopRun r;
   const long cycles = std::lround(duration / model.control_period);
   for (long k = 0; k < cycles; ++k) {
@@ -44,13 +44,19 @@ LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
     const sim::Sample& s = data.sample;
     r.finite = r.finite && s.object.p_WC.allFinite() && s.object.q_WO.coeffs().allFinite() &&
                std::isfinite(s.tension_meas[0]);
-    for (int i = 0; i < sim::kArms; ++i) r.finite = r.finite && Eigen::VectorXd(s.torques[i]).allFinite();
+    for (std::size_t i = 0; i < model.world.arms.size(); ++i)
+      r.finite = r.finite && Eigen::VectorXd(s.torques[i]).allFinite();
     r.last_t = s.t;
     if (s.mode == control::Mode::kStabilising) r.last_stabilising_t = s.t;
   }
   r.figures = summary.figures();
   r.events = summary.events();
   return r;
+}
+
+LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
+                std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
+  return runScenario(test::referenceScenario(overrides), duration, std::move(hook));
 }
 
 void expectTheReferenceFigures(const LoopRun& r) {
@@ -77,6 +83,29 @@ TEST(ClosedLoop, WeldGraspCarriesTheBoxAsAsked) {
   const LoopRun r = runLoop({"grasp.type=weld"}, 10.0);
   expectTheReferenceFigures(r);
   EXPECT_EQ(r.figures.friction_use_max, 0.0);
+}
+
+// The second reference cell: three PUMAs clamp three edges of a square table top and carry it along a sine,
+// each pair of grasps at 5 N of compression (the homework's Problem 1 figure).
+TEST(ClosedLoop, ThreePumasCarryTheTableInBothGrasps) {
+  for (const char* type : {"friction", "weld"}) {
+    const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"),
+                                                   {std::string("grasp.type=") + type}),
+                                  10.0);
+    const auto& f = r.figures;
+    EXPECT_TRUE(r.events.empty()) << type << ": " << r.events.front().message;
+    EXPECT_GT(f.window_steps, 8000) << type;
+    EXPECT_LE(f.tracking_rms_m, 1e-3) << type;
+    EXPECT_LE(f.tracking_max_m, 3e-3) << type;
+    EXPECT_LE(f.tension_error_max_N, 0.5) << type << ": some member's tension strayed from -5 N";
+    EXPECT_NEAR(f.tension_meas_mean_N, -5.0, 0.1) << type;
+    EXPECT_LE(f.internal_moment_meas_max_Nm, 0.2) << type;
+    EXPECT_LT(f.friction_use_max, 1.0) << type;
+    EXPECT_TRUE(r.finite) << type;
+    std::printf(
+        "three PUMAs, %s grasp: %.2f mm RMS, %.2f mm max, worst member %.3f N off, moments %.3f N m\n", type,
+        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_error_max_N, f.internal_moment_meas_max_Nm);
+  }
 }
 
 TEST(ClosedLoop, OtherTrajectoriesAndSetpointsAreTracked) {
