@@ -117,7 +117,7 @@ void liveLoop(benchmark::State& state, int pages, double flood_rate) {
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_live_log.csv").string();
   io::CsvLog log(path, io::SignalSchema::of(*s.model));
   io::RunSummary summary;
-  auto channel = std::make_unique<io::LiveChannel>();
+  auto channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(*s.model));
   std::unique_ptr<web::WebServer> server;
   std::unique_ptr<Pages> clients;
   std::unique_ptr<Flood> flooder;
@@ -147,7 +147,7 @@ void liveLoop(benchmark::State& state, int pages, double flood_rate) {
       }
       channel->sim_time.store(s.data->sample.t, std::memory_order_relaxed);
       if (++k % 10 == 0) {
-        io::fillFrame(*s.model, *s.data, 0, *frame);
+        channel->fill(*s.model, *s.data, 0, *frame);
         channel->publish(*frame);
       }
     }

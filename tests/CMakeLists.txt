@@ -103,4 +103,8 @@ if(TARGET coopmanip_app)
   add_test(NAME docs_grasp_output
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/grasp_doc_output.cmake)
+  # README.md's figures for the two reference cells are what `coopmanip run --headless` prints.
+  add_test(NAME docs_readme_figures
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/readme_figures -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.cmake)
 endif()

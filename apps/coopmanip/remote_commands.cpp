@@ -106,7 +106,7 @@ int simulate(const RemoteOptions& o) {
     return 2;
   }
   io::RunSummary summary;
-  redis::RemoteLink remote(o.prefix);
+  redis::RemoteLink remote(o.prefix, io::SignalSchema::of(*model));
   Link link{who, *client, {}};
   const std::pair<std::string, std::string> running[] = {{remote.keys().sim_running, "1"}};
   client->set(running);
@@ -140,7 +140,7 @@ int simulate(const RemoteOptions& o) {
     const control::Measurement<sim::kN>& in = data.measurement;
     sensors.t = in.t;
     sensors.measurement = in;
-    for (int i = 0; i < sim::kArms; ++i) sensors.wrenches[i] = data.sample.grasp[i];
+    for (std::size_t i = 0; i < model->world.arms.size(); ++i) sensors.wrenches[i] = data.sample.grasp[i];
     if (link.up() && !client->set(remote.sensorPairs(sensors))) link.lost();
 
     // The controller's answer to this message: until this cycle's time is up, and while the controller is
@@ -246,7 +246,7 @@ int controlRemote(const RemoteOptions& o) {
   if (!loadScenarioAndModel(who, o.scenario, o.settings, -1.0, scenario, model)) return 2;
   std::unique_ptr<redis::Client> client;
   if (!connectOrSay(who, o.redis, client)) return 2;
-  redis::RemoteLink remote(o.prefix);
+  redis::RemoteLink remote(o.prefix, io::SignalSchema::of(*model));
   Link link{who, *client, {}};
   auto controller = std::make_unique<control::ControllerData<sim::kN>>(model->controller);
   auto safety = std::make_unique<control::SafetyMonitor>(model->safety);

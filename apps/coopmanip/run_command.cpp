@@ -76,20 +76,12 @@ void progress(double fraction, double t, bool tty) {
 }  // namespace
 
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
-                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model,
-                          bool two_arms_only) {
+                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model) {
   const std::string scenario_file =
       file.empty() ? (fs::path(dataDir()) / "scenarios" / "two_puma_box.yaml").string() : file;
   try {
     scenario = io::loadScenario(scenario_file, settings);
     if (duration > 0.0) scenario.duration = duration;
-    if (two_arms_only && scenario.cell.arms.size() != static_cast<std::size_t>(sim::kArms))
-      throw io::InputError(
-          scenario_file, 0, "arms",
-          std::to_string(scenario.cell.arms.size()) +
-              " arms: the run's log, live page and Redis keys carry two arms today (the "
-              "library's closed loop, sim::LoopModel, runs 2 to 8; coopmanip scene shows and "
-              "exports the cell)");
     model = std::make_unique<sim::LoopModel>(scenario.loop);
   } catch (const io::InputError& e) {
     std::cerr << who << ": " << e.what() << "\n";
@@ -159,19 +151,9 @@ int runScenario(const RunOptions& options) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
   if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
-                            model, false))
+                            model))
     return 2;
-  // The log, the summary, the plots and the video take any cell; the live page and Redis carry two arms
-  // today.
-  const bool serves = options.serve && (!options.headless || options.web_asked);
-  if (scenario.cell.arms.size() != static_cast<std::size_t>(sim::kArms) &&
-      (serves || !options.redis.empty())) {
-    std::cerr
-        << "coopmanip run: " << scenario.source << ": arms: " << scenario.cell.arms.size()
-        << " arms: the live page and the Redis keys carry two arms today; run this cell with --headless "
-           "(no --host, --port or --redis)\n";
-    return 2;
-  }
+  const io::SignalSchema schema = io::SignalSchema::of(*model);
 
   const fs::path out =
       options.out.empty() ? fs::path("results") / (scenario.name + "-" + timestamp()) : fs::path(options.out);
@@ -208,7 +190,7 @@ int runScenario(const RunOptions& options) {
   std::unique_ptr<web::WebServer> server;
   std::string page_url;  // with its token
   if (live) {
-    channel = std::make_unique<io::LiveChannel>();
+    channel = std::make_unique<io::LiveChannel>(schema);
     channel->slowdown = options.slowdown;
     const std::string token = options.no_token ? "" : options.token.empty() ? web::newToken() : options.token;
     try {
@@ -251,7 +233,7 @@ int runScenario(const RunOptions& options) {
     bo.prefix = options.redis_prefix;
     if (options.redis_rate > 0)
       redis_every = std::max(1L, std::lround(1.0 / (options.redis_rate * model->control_period)));
-    redis_channel = std::make_unique<io::LiveChannel>();
+    redis_channel = std::make_unique<io::LiveChannel>(schema);
     bridge = std::make_unique<redis::RedisBridge>(bo, *redis_channel, scenario);
     if (bridge->connectedAtStart())
       std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n",
@@ -264,7 +246,7 @@ int runScenario(const RunOptions& options) {
   Segment seg;
   seg.summary.describeCell(*model, data_);
   try {
-    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
+    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), schema);
   } catch (const io::InputError& e) {
     std::cerr << "coopmanip run: --out: " << e.what() << "\n";
     return 2;
@@ -368,7 +350,7 @@ int runScenario(const RunOptions& options) {
           seg.summary.describeCell(*model, data_);
           seg.cycles = 0;
           try {
-            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
+            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), schema);
           } catch (const io::InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
             std::cerr << "coopmanip run: cannot start a new log after the reset (" << e.what()
                       << "); stopping, the run so far is in log." << n << ".csv\n";
@@ -408,7 +390,7 @@ int runScenario(const RunOptions& options) {
     }
     const bool to_redis = redis_channel && seg.cycles % redis_every == 0;
     const bool to_page = channel && seg.cycles % publish_every == 0;
-    if (to_redis || to_page) io::fillFrame(*model, data_, segment, *frame);
+    if (to_redis || to_page) (channel ? *channel : *redis_channel).fill(*model, data_, segment, *frame);
     if (to_redis) redis_channel->publish(*frame);
     if (to_page) channel->publish(*frame);
     if (channel) {

@@ -16,11 +16,9 @@ namespace coopmanip::app {
 void addRunCommand(CLI::App& app, int& exit_code);
 
 /// The scenario (default: scenarios/two_puma_box.yaml) with its --set overrides and --duration (if > 0), and
-/// the loop's models. False after printing one line "WHO: file:line: field: ..." when they cannot be made, or
-/// when `two_arms_only` and the cell has another arm count (what the log, the page and Redis carry today).
+/// the loop's models. False after printing one line "WHO: file:line: field: ..." when they cannot be made.
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
-                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model,
-                          bool two_arms_only = true);
+                          double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model);
 
 /// "20261212-091500", local time: output folder names.
 std::string timestamp();

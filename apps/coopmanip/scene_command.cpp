@@ -23,8 +23,7 @@ struct SceneOptions {
 int showScene(const SceneOptions& options) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
-  if (!loadScenarioAndModel("coopmanip scene", options.scenario, options.settings, -1.0, scenario, model,
-                            false))
+  if (!loadScenarioAndModel("coopmanip scene", options.scenario, options.settings, -1.0, scenario, model))
     return 2;
   const sim::WorldModel& world = model->world;
   const mjModel* m = world.mj.get();

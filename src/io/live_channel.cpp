@@ -2,66 +2,37 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 namespace coopmanip::io {
 
-const std::array<const char*, kSampleColumns>& sampleColumns() {
-  static const std::array<const char*, kSampleColumns> names = {"t",
-                                                                "mode",
-                                                                "x",
-                                                                "y",
-                                                                "z",
-                                                                "x_d",
-                                                                "y_d",
-                                                                "z_d",
-                                                                "tension_cmd",
-                                                                "tension_meas",
-                                                                "m_cmd_twist",
-                                                                "m_cmd_y1",
-                                                                "m_cmd_z1",
-                                                                "m_cmd_y2",
-                                                                "m_cmd_z2",
-                                                                "m_meas_twist",
-                                                                "m_meas_y1",
-                                                                "m_meas_z1",
-                                                                "m_meas_y2",
-                                                                "m_meas_z2",
-                                                                "tau1_1",
-                                                                "tau1_2",
-                                                                "tau1_3",
-                                                                "tau1_4",
-                                                                "tau1_5",
-                                                                "tau1_6",
-                                                                "tau1_7",
-                                                                "tau2_1",
-                                                                "tau2_2",
-                                                                "tau2_3",
-                                                                "tau2_4",
-                                                                "tau2_5",
-                                                                "tau2_6",
-                                                                "tau2_7",
-                                                                "friction_use1",
-                                                                "friction_use2"};
+const std::vector<std::string>& liveSignalNames() {
+  static const std::vector<std::string> names = {"time",
+                                                 "mode",
+                                                 "object.position",
+                                                 "object.desired_position",
+                                                 "member.tension_commanded",
+                                                 "member.tension_measured",
+                                                 "internal_moments.commanded",
+                                                 "internal_moments.measured",
+                                                 "arm.torque",
+                                                 "grasp.friction_use"};
   return names;
 }
 
-void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint32_t segment,
-               LiveFrame& out) {
+LiveChannel::LiveChannel(const SignalSchema& cell)
+    : cell_(cell), source_(), live_(cell.select(liveSignalNames(), &source_)), row_(cell.width()) {
+  if (live_.width() > static_cast<std::size_t>(kMaxLiveColumns))
+    throw std::invalid_argument("a live frame carries at most " + std::to_string(kMaxLiveColumns) +
+                                " columns; this cell has " + std::to_string(live_.width()));
+}
+
+void LiveChannel::fill(const sim::LoopModel& model, const sim::LoopData& data, std::uint32_t segment,
+                       LiveFrame& out) {
   const sim::Sample& s = data.sample;
-  double* v = out.sample.data();
-  *v++ = s.t;
-  *v++ = static_cast<double>(s.mode);
-  for (int k = 0; k < 3; ++k) *v++ = s.object.p_WC[k];
-  for (int k = 0; k < 3; ++k) *v++ = s.desired.p[k];
-  *v++ = s.tension_cmd[0];
-  *v++ = s.tension_meas[0];
-  for (int k = 0; k < 5; ++k) *v++ = s.moments_cmd[k];
-  for (int k = 0; k < 5; ++k) *v++ = s.moments_meas[k];
-  for (int i = 0; i < sim::kArms; ++i)
-    for (int k = 0; k < 7; ++k)
-      *v++ = k < s.torques[i].size() ? s.torques[i][k] : std::numeric_limits<double>::quiet_NaN();
-  for (int i = 0; i < sim::kArms; ++i) *v++ = s.grasp[i].friction_use;
+  cell_.fill(s, row_.data());
+  for (std::size_t c = 0; c < source_.size(); ++c) out.sample[c] = row_[source_[c]];
 
   const mjModel* m = model.world.mj.get();
   const mjData* d = data.world.mj.get();
@@ -70,7 +41,8 @@ void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint
     std::copy_n(d->xpos + 3 * b, 3, out.poses.data() + 7 * b);
     std::copy_n(d->xquat + 4 * b, 4, out.poses.data() + 7 * b + 3);
   }
-  for (int i = 0; i < sim::kArms; ++i) {
+  const int n = arms();
+  for (int i = 0; i < n; ++i) {
     double* g = out.grasps.data() + 18 * i;
     const int site = model.world.arms[i].grasp_site;
     std::copy_n(d->site_xpos + 3 * site, 3, g);
@@ -81,12 +53,14 @@ void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint
     }
   }
   out.q_WO = {s.object.q_WO.w(), s.object.q_WO.x(), s.object.q_WO.y(), s.object.q_WO.z()};
-  for (int i = 0; i < sim::kArms; ++i)
-    for (int k = 0; k < 7; ++k) {
-      const bool has = k < s.arms[i].q.size();
-      out.joints[14 * i + k] = has ? s.arms[i].q[k] : std::numeric_limits<double>::quiet_NaN();
-      out.joints[14 * i + 7 + k] = has ? s.arms[i].qd[k] : std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < n; ++i) {
+    double* j = out.joints.data() + LiveFrame::kJointStride * i;
+    const auto& arm = s.arms[i];
+    for (int k = 0; k < arm.q.size(); ++k) {
+      j[k] = arm.q[k];
+      j[arm.q.size() + k] = arm.qd[k];
     }
+  }
   out.segment = segment;
 }
 

@@ -15,30 +15,37 @@
 #include <vector>
 
 #include "coopmanip/sim/closed_loop.hpp"
+#include "io/signal_schema.hpp"
 
 namespace coopmanip::io {
 
-/// The plotted values of one sample, in this order (the page reads the names from the hello message).
-inline constexpr int kSampleColumns = 36;
-const std::array<const char*, kSampleColumns>& sampleColumns();
+/// The signals a live frame's sample carries (what the page plots and Redis publishes), by name: time, mode,
+/// the object's and the desired position, every member's tension and the internal moments (commanded and
+/// measured), every arm's torques, every grasp's friction use.
+const std::vector<std::string>& liveSignalNames();
 
+/// The widest live sample: eight arms of model::kMaxArmDof joints.
+inline constexpr int kMaxLiveColumns = 8 + 2 * grasp::memberCount(control::kMaxArms) +
+                                       2 * grasp::internalMomentCount(control::kMaxArms) +
+                                       control::kMaxArms * (model::kMaxArmDof + 1);
 inline constexpr int kMaxBodies = 64;
 
 /// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.
 struct LiveFrame {
-  std::array<double, kSampleColumns> sample{};
+  std::array<double, kMaxLiveColumns>
+      sample{};  // the live schema's columns (LiveChannel::schema()), in order
   int bodies = 0;
   std::array<double, 7 * kMaxBodies> poses{};  // per body: position (m, world), quaternion w x y z
-  // Per grasp: point (3, m), frame axes as a row-major rotation (9), measured force (3, N) and moment (3, N
-  // m) on the object, world.
-  std::array<double, 18 * sim::kArms> grasps{};
-  std::array<double, 4> q_WO{};                  // object orientation, w x y z
-  std::array<double, 14 * sim::kArms> joints{};  // per arm: q (7; rad, m) then qdot (7; rad/s, m/s), measured
-  std::uint32_t segment = 0;                     // counts resets: frames of an older segment are stale
+  // Per grasp (the cell's arm count in use): point (3, m), frame axes as a row-major rotation (9), measured
+  // force (3, N) and moment (3, N m) on the object, world.
+  std::array<double, 18 * control::kMaxArms> grasps{};
+  std::array<double, 4> q_WO{};  // object orientation, w x y z
+  // Per arm i from kJointStride * i: its joints' measured q (rad, m) then qdot (rad/s, m/s), as many of each
+  // as the arm has joints (arm joints, then its gripper's).
+  static constexpr int kJointStride = 2 * model::kMaxArmDof;
+  std::array<double, kJointStride * control::kMaxArms> joints{};
+  std::uint32_t segment = 0;  // counts resets: frames of an older segment are stale
 };
-
-/// Fills a frame from the loop's state after a cycle. Allocates nothing.
-void fillFrame(const sim::LoopModel& model, const sim::LoopData& data, std::uint32_t segment, LiveFrame& out);
 
 /// A command from a page, already validated by the server.
 struct LiveCommand {
@@ -50,10 +57,21 @@ struct LiveCommand {
 
 class LiveChannel {
  public:
+  /// A channel for the cell of this (whole) schema: its frames carry liveSignalNames() of it.
+  explicit LiveChannel(const SignalSchema& cell);
+
   static constexpr std::size_t kFrameQueue = 512;  // ~5 s of frames at 100 Hz of sim time
   static constexpr std::size_t kCommandQueue = 64;
 
+  // --- Either side, fixed at construction.
+  // -------------------------------------------------------------------
+  /// What a frame's sample holds, column by column: consumers find a signal by name here.
+  const SignalSchema& schema() const { return live_; }
+  int arms() const { return static_cast<int>(live_.armNames().size()); }
+
   // --- Loop side (one thread). -----------------------------------------------------------------------------
+  /// Fills a frame from the loop's state after a cycle. Allocates nothing.
+  void fill(const sim::LoopModel& model, const sim::LoopData& data, std::uint32_t segment, LiveFrame& out);
   /// Hands a frame to the server; never blocks. False (and counted) when the server is that far behind.
   bool publish(const LiveFrame& frame);
   /// Takes the next command, if any; never blocks.
@@ -83,6 +101,10 @@ class LiveChannel {
   std::atomic<std::uint64_t> frames_dropped{0};  // by the loop: the queue was full
 
  private:
+  SignalSchema cell_;
+  std::vector<int> source_;  // per live column, its column in cell_ (filled by live_'s initialiser)
+  SignalSchema live_;
+  std::vector<double> row_;  // one row of cell_ (loop side)
   boost::lockfree::spsc_queue<LiveFrame, boost::lockfree::capacity<kFrameQueue>> frames_;
   boost::lockfree::spsc_queue<LiveCommand, boost::lockfree::capacity<kCommandQueue>> commands_;
   mutable std::mutex mutex_;

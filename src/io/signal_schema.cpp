@@ -1,6 +1,7 @@
 #include "io/signal_schema.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace coopmanip::io {
 
@@ -19,10 +20,11 @@ std::vector<std::string> numbered(const std::string& prefix, int count, const st
 }  // namespace
 
 SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
-                           int members, int internal_moments)
+                           std::vector<Member> members, int internal_moments)
     : arm_names_(std::move(arm_names)),
       arm_joints_(arm_joints),
-      members_(members),
+      member_pairs_(std::move(members)),
+      members_(static_cast<int>(member_pairs_.size())),
       moments_(internal_moments) {
   using Scope = Signal::Scope;
   const int n = static_cast<int>(arm_names_.size());
@@ -63,7 +65,12 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
     joints.push_back(static_cast<int>(model.world.arms[i].qpos.size()));
   }
   const int n = static_cast<int>(names.size());
-  return SignalSchema(names, joints, grasp::memberCount(n), grasp::internalMomentCount(n));
+  // The loop's members: those of the layout its sensing starts from (sim::LoopData).
+  const grasp::GraspMatrix<sim::kN> sensing(grasp::placeholderLayout<sim::kN>(n));
+  std::vector<Member> members;
+  for (int k = 0; k < sensing.memberCount(); ++k)
+    members.push_back({sensing.members()(0, k), sensing.members()(1, k)});
+  return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n));
 }
 
 void SignalSchema::add(std::string name, std::string unit, Signal::Scope scope, int index,
@@ -84,8 +91,30 @@ int SignalSchema::column(const std::string& name) const {
   return it == columns_.end() ? -1 : static_cast<int>(it - columns_.begin());
 }
 
+SignalSchema SignalSchema::select(const std::vector<std::string>& names, std::vector<int>* source) const {
+  for (const std::string& name : names)
+    if (std::none_of(signals_.begin(), signals_.end(), [&](const Signal& s) { return s.name == name; }))
+      throw std::invalid_argument("no signal named " + name);
+  SignalSchema out;
+  out.arm_names_ = arm_names_;
+  out.arm_joints_ = arm_joints_;
+  out.member_pairs_ = member_pairs_;
+  out.members_ = members_;
+  out.moments_ = moments_;
+  out.selection_ = true;
+  if (source) source->clear();
+  for (const Signal& s : signals_) {
+    if (std::find(names.begin(), names.end(), s.name) == names.end()) continue;
+    if (source)
+      for (std::size_t c = 0; c < s.columns.size(); ++c) source->push_back(static_cast<int>(s.offset + c));
+    out.add(s.name, s.unit, s.scope, s.index, s.columns);
+  }
+  return out;
+}
+
 // In the order of the constructor's add() calls.
 void SignalSchema::fill(const sim::Sample& s, double* row) const {
+  if (selection_) throw std::logic_error("SignalSchema::fill on a selection of signals");
   const int n = static_cast<int>(arm_names_.size());
   double* v = row;
   *v++ = s.t;

@@ -10,6 +10,7 @@
 // moment_meas_{k} for k = 1 ... 5 (two arms) or 3N; per arm i and joint j of that arm: tau{i}_{j}, q{i}_{j};
 // friction_use_{i}.
 
+#include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -31,33 +32,47 @@ struct Signal {
 
 class SignalSchema {
  public:
-  /// The schema of a cell: its arms' names and joint counts, its members and internal moments.
-  SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints, int members,
-               int internal_moments);
-  /// The schema of the loop's cell.
+  using Member = std::array<int, 2>;  // the member's two grasps, 0-based, first < second
+
+  /// The schema of a cell: its arms' names and joint counts, its members (in column order) and its number of
+  /// internal moments.
+  SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
+               std::vector<Member> members, int internal_moments);
+  /// The schema of the loop's cell (its members are the loop's: sim::LoopData::sensing's).
   static SignalSchema of(const sim::LoopModel& model);
 
   const std::vector<Signal>& signals() const { return signals_; }
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t width() const { return columns_.size(); }
   const std::vector<std::string>& armNames() const { return arm_names_; }
-  int members() const { return members_; }
+  int members() const { return static_cast<int>(member_pairs_.size()); }
+  const std::vector<Member>& memberPairs() const { return member_pairs_; }
 
   /// The signal of that name (and arm, grasp or member index), or null.
   const Signal* find(const std::string& name, int index = -1) const;
   /// The column of that log name, or -1.
   int column(const std::string& name) const;
 
-  /// Writes one cycle's values into row[0 .. width()), in column order. Allocates nothing.
+  /// Writes one cycle's values into row[0 .. width()), in column order. Allocates nothing. Only for a cell's
+  /// whole schema (not a selection: throws std::logic_error).
   void fill(const sim::Sample& sample, double* row) const;
+
+  /// The signals of these names (every index of each), in this schema's order, with their columns numbered
+  /// anew from 0; `source`, if given, gets each selected column's column in this schema. Throws
+  /// std::invalid_argument for a name the schema does not have.
+  SignalSchema select(const std::vector<std::string>& names, std::vector<int>* source = nullptr) const;
 
  private:
   void add(std::string name, std::string unit, Signal::Scope scope, int index,
            std::vector<std::string> columns);
 
+  SignalSchema() = default;
+
   std::vector<std::string> arm_names_;
   std::vector<int> arm_joints_;
-  int members_, moments_;
+  std::vector<Member> member_pairs_;
+  int members_ = 0, moments_ = 0;
+  bool selection_ = false;
   std::vector<Signal> signals_;
   std::vector<std::string> columns_;
 };

@@ -3,13 +3,15 @@
 #include <chrono>
 #include <cstdio>
 #include <span>
+#include <stdexcept>
+#include <string_view>
 
 #include "io/input_error.hpp"
 #include "io/live_setting.hpp"
 
 namespace coopmanip::redis {
 
-Keys::Keys(const std::string& prefix) {
+Keys::Keys(const std::string& prefix, const std::vector<std::string>& arm_names) {
   const std::string p = prefix + "::";
   sim_time = p + "sim::time";
   mode = p + "controller::mode";
@@ -20,8 +22,8 @@ Keys::Keys(const std::string& prefix) {
   tension_meas = p + "tension::measured";
   moments_cmd = p + "internal_moments::commanded";
   moments_meas = p + "internal_moments::measured";
-  for (int i = 1; i <= sim::kArms; ++i) {
-    const std::string robot = p + "robot" + std::to_string(i) + "::";
+  for (const std::string& name : arm_names) {
+    const std::string robot = p + name + "::";
     q.push_back(robot + "q");
     dq.push_back(robot + "dq");
     torque.push_back(robot + "torque");
@@ -42,7 +44,7 @@ Keys::Keys(const std::string& prefix) {
 
 RedisBridge::RedisBridge(const BridgeOptions& options, io::LiveChannel& channel, const io::Scenario& scenario)
     : options_(options),
-      keys_(options.prefix),
+      keys_(options.prefix, channel.schema().armNames()),
       channel_(channel),
       scenario_(scenario),
       client_(options.address) {
@@ -55,6 +57,15 @@ RedisBridge::RedisBridge(const BridgeOptions& options, io::LiveChannel& channel,
     was_lost_ = true;
   }
   last_inputs_.assign(keys_.inputs.size(), std::nullopt);
+  time_ = span("time");
+  mode_ = span("mode");
+  position_ = span("object.position");
+  desired_ = span("object.desired_position");
+  tension_cmd_ = span("member.tension_commanded");
+  tension_meas_ = span("member.tension_measured");
+  moments_cmd_ = span("internal_moments.commanded");
+  moments_meas_ = span("internal_moments.measured");
+  for (int i = 0; i < channel.arms(); ++i) torque_.push_back(span("arm.torque", i));
   thread_ = std::thread([this] { run(); });
 }
 
@@ -74,25 +85,40 @@ void RedisBridge::lost() {
   backoff_.failed();
 }
 
+// A signal of the run's (a member's tension: every member's, in order, as one value).
+RedisBridge::Span RedisBridge::span(const char* signal, int index) const {
+  const io::SignalSchema& schema = channel_.schema();
+  const bool per_member = std::string_view(signal).rfind("member.", 0) == 0;
+  const io::Signal* first = schema.find(signal, per_member ? 0 : index);
+  if (!first) throw std::logic_error(std::string("the live schema has no ") + signal);
+  Span out{first->offset, first->columns.size()};
+  if (per_member) out.size = static_cast<std::size_t>(schema.members());  // consecutive columns
+  return out;
+}
+
 bool RedisBridge::publish(const io::LiveFrame& f) {
-  const auto v = [&](int first, int n) {
-    return formatVector(std::span<const double>(f.sample.data() + first, n));
+  const auto v = [&](const Span& s) {
+    return formatVector(std::span<const double>(f.sample.data() + s.offset, s.size));
   };
+  // One member (two arms): a number, as the reference framework has it; more: one per member, in order.
+  const auto tension = [&](const Span& s) { return s.size == 1 ? formatNumber(f.sample[s.offset]) : v(s); };
   pairs_.clear();
-  pairs_.emplace_back(keys_.sim_time, formatNumber(f.sample[0]));
-  const int mode = static_cast<int>(f.sample[1]);
+  pairs_.emplace_back(keys_.sim_time, formatNumber(f.sample[time_.offset]));
+  const int mode = static_cast<int>(f.sample[mode_.offset]);
   pairs_.emplace_back(keys_.mode, std::string(control::modeName(static_cast<control::Mode>(mode))));
-  pairs_.emplace_back(keys_.position, v(2, 3));
+  pairs_.emplace_back(keys_.position, v(position_));
   pairs_.emplace_back(keys_.orientation, formatVector(f.q_WO));
-  pairs_.emplace_back(keys_.desired_position, v(5, 3));
-  pairs_.emplace_back(keys_.tension_cmd, formatNumber(f.sample[8]));
-  pairs_.emplace_back(keys_.tension_meas, formatNumber(f.sample[9]));
-  pairs_.emplace_back(keys_.moments_cmd, v(10, 5));
-  pairs_.emplace_back(keys_.moments_meas, v(15, 5));
-  for (int i = 0; i < sim::kArms; ++i) {
-    pairs_.emplace_back(keys_.q[i], formatVector(std::span<const double>(f.joints.data() + 14 * i, 7)));
-    pairs_.emplace_back(keys_.dq[i], formatVector(std::span<const double>(f.joints.data() + 14 * i + 7, 7)));
-    pairs_.emplace_back(keys_.torque[i], v(20 + 7 * i, 7));
+  pairs_.emplace_back(keys_.desired_position, v(desired_));
+  pairs_.emplace_back(keys_.tension_cmd, tension(tension_cmd_));
+  pairs_.emplace_back(keys_.tension_meas, tension(tension_meas_));
+  pairs_.emplace_back(keys_.moments_cmd, v(moments_cmd_));
+  pairs_.emplace_back(keys_.moments_meas, v(moments_meas_));
+  for (std::size_t i = 0; i < torque_.size(); ++i) {
+    const double* joints = f.joints.data() + io::LiveFrame::kJointStride * i;
+    const std::size_t n = torque_[i].size;  // the arm's joints, gripper included
+    pairs_.emplace_back(keys_.q[i], formatVector(std::span<const double>(joints, n)));
+    pairs_.emplace_back(keys_.dq[i], formatVector(std::span<const double>(joints + n, n)));
+    pairs_.emplace_back(keys_.torque[i], v(torque_[i]));
   }
   if (!client_.set(pairs_)) return false;
   ++published_;

@@ -19,18 +19,19 @@
 
 namespace coopmanip::redis {
 
-/// The keys, under a prefix ("coopmanip": "coopmanip::object::position").
+/// The keys, under a prefix ("coopmanip": "coopmanip::object::position"), per arm under its name
+/// ("coopmanip::left::q").
 struct Keys {
-  explicit Keys(const std::string& prefix);
+  Keys(const std::string& prefix, const std::vector<std::string>& arm_names);
   std::string sim_time, mode, position, orientation, desired_position, tension_cmd, tension_meas, moments_cmd,
       moments_meas;
-  std::vector<std::string> q, dq, torque;  // per robot: robot1, robot2
+  std::vector<std::string> q, dq, torque;  // per arm, in the cell's order
   // Inputs, in this order: tension, trajectory_type, amplitude, period, pause.
   std::vector<std::string> inputs;
   // Multi-process (coopmanip sim / coopmanip control). Sensors, from the simulation: sim_time, q, dq,
   // position, orientation and these; commands, from the controller: these, written together in one MSET.
   std::string linear_velocity, angular_velocity, sim_running;
-  std::vector<std::string> grasp_wrench, torque_command;  // per robot
+  std::vector<std::string> grasp_wrench, torque_command;  // per arm
   std::string command_time, command_mode, command_desired, command_tension, command_moments;
 };
 
@@ -60,6 +61,13 @@ class RedisBridge {
  private:
   void run();
   bool publish(const io::LiveFrame& frame);
+  // Where the published signals sit in a frame's sample (the channel's schema, found by name once).
+  struct Span {
+    std::size_t offset = 0, size = 0;
+  };
+  Span span(const char* signal, int index = -1) const;
+  Span time_, mode_, position_, desired_, tension_cmd_, tension_meas_, moments_cmd_, moments_meas_;
+  std::vector<Span> torque_;  // per arm
   void pollInputs();
   void lost();
 

@@ -38,10 +38,15 @@ Eigen::Vector3d v3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
 }  // namespace
 
-RemoteLink::RemoteLink(const std::string& prefix, int arm_dofs) : keys_(prefix), dofs_(arm_dofs) {
+RemoteLink::RemoteLink(const std::string& prefix, const io::SignalSchema& cell)
+    : keys_(prefix, cell.armNames()),
+      moments_(static_cast<int>(cell.find("internal_moments.commanded")->columns.size())) {
+  const int arms = static_cast<int>(cell.armNames().size());
+  for (int i = 0; i < arms; ++i)
+    dofs_.push_back(static_cast<int>(cell.find("arm.position", i)->columns.size()));
   // Sensors: time first (a new time is a new message), then per robot q, dq, grasp wrench, then the object.
   sensor_keys_.push_back(keys_.sim_time);
-  for (int i = 0; i < sim::kArms; ++i) {
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
     sensor_keys_.push_back(keys_.q[i]);
     sensor_keys_.push_back(keys_.dq[i]);
     sensor_keys_.push_back(keys_.grasp_wrench[i]);
@@ -50,7 +55,7 @@ RemoteLink::RemoteLink(const std::string& prefix, int arm_dofs) : keys_(prefix),
        {&keys_.position, &keys_.orientation, &keys_.linear_velocity, &keys_.angular_velocity})
     sensor_keys_.push_back(*k);
   command_keys_.push_back(keys_.command_time);
-  for (int i = 0; i < sim::kArms; ++i) command_keys_.push_back(keys_.torque_command[i]);
+  for (std::size_t i = 0; i < dofs_.size(); ++i) command_keys_.push_back(keys_.torque_command[i]);
   for (const std::string* k :
        {&keys_.command_mode, &keys_.command_desired, &keys_.command_tension, &keys_.command_moments})
     command_keys_.push_back(*k);
@@ -59,7 +64,7 @@ RemoteLink::RemoteLink(const std::string& prefix, int arm_dofs) : keys_(prefix),
 const std::vector<std::pair<std::string, std::string>>& RemoteLink::sensorPairs(const SensorMessage& m) {
   pairs_.clear();
   pairs_.emplace_back(keys_.sim_time, formatNumber(m.t));
-  for (int i = 0; i < sim::kArms; ++i) {
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
     pairs_.emplace_back(keys_.q[i], vec(m.measurement.arms[i].q));
     pairs_.emplace_back(keys_.dq[i], vec(m.measurement.arms[i].qd));
     Eigen::Matrix<double, 6, 1> w;
@@ -83,10 +88,10 @@ std::optional<SensorMessage> RemoteLink::parseSensors(
   m.t = r.number(0);
   m.measurement.t = m.t;
   std::size_t k = 1;
-  for (int i = 0; i < sim::kArms; ++i) {
-    const auto q = r.vector(k++, dofs_), dq = r.vector(k++, dofs_), w = r.vector(k++, 6);
-    m.measurement.arms[i].q = Eigen::Map<const Eigen::VectorXd>(q.data(), dofs_);
-    m.measurement.arms[i].qd = Eigen::Map<const Eigen::VectorXd>(dq.data(), dofs_);
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
+    const auto q = r.vector(k++, dofs_[i]), dq = r.vector(k++, dofs_[i]), w = r.vector(k++, 6);
+    m.measurement.arms[i].q = Eigen::Map<const Eigen::VectorXd>(q.data(), dofs_[i]);
+    m.measurement.arms[i].qd = Eigen::Map<const Eigen::VectorXd>(dq.data(), dofs_[i]);
     m.wrenches[i].f_W = Eigen::Vector3d(w[0], w[1], w[2]);
     m.wrenches[i].m_W = Eigen::Vector3d(w[3], w[4], w[5]);
   }
@@ -105,7 +110,8 @@ std::optional<SensorMessage> RemoteLink::parseSensors(
 const std::vector<std::pair<std::string, std::string>>& RemoteLink::commandPairs(const CommandMessage& m) {
   pairs_.clear();
   pairs_.emplace_back(keys_.command_time, formatNumber(m.t));
-  for (int i = 0; i < sim::kArms; ++i) pairs_.emplace_back(keys_.torque_command[i], vec(m.torques[i]));
+  for (std::size_t i = 0; i < dofs_.size(); ++i)
+    pairs_.emplace_back(keys_.torque_command[i], vec(m.torques[i]));
   pairs_.emplace_back(keys_.command_mode, std::string(control::modeName(m.mode)));
   pairs_.emplace_back(keys_.command_desired, vec(m.desired));
   pairs_.emplace_back(keys_.command_tension, formatNumber(m.tension));
@@ -120,9 +126,9 @@ std::optional<CommandMessage> RemoteLink::parseCommand(
   CommandMessage m;
   m.t = r.number(0);
   std::size_t k = 1;
-  for (int i = 0; i < sim::kArms; ++i) {
-    const auto tau = r.vector(k++, dofs_);
-    m.torques[i] = Eigen::Map<const Eigen::VectorXd>(tau.data(), dofs_);
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
+    const auto tau = r.vector(k++, dofs_[i]);
+    m.torques[i] = Eigen::Map<const Eigen::VectorXd>(tau.data(), dofs_[i]);
   }
   const std::string& mode = r.at(k++);
   if (mode == "stabilising")
@@ -136,8 +142,8 @@ std::optional<CommandMessage> RemoteLink::parseCommand(
                      "'");
   m.desired = v3(r.vector(k++, 3));
   m.tension = r.number(k++);
-  const auto mo = r.vector(k++, 5);
-  for (int j = 0; j < 5; ++j) m.moments[j] = mo[j];
+  const auto mo = r.vector(k++, moments_);
+  m.moments = Eigen::Map<const Eigen::VectorXd>(mo.data(), moments_);
   return m;
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coopmanip/sim/closed_loop.hpp"
+#include "io/signal_schema.hpp"
 #include "redis/redis_bridge.hpp"
 
 namespace coopmanip::redis {
@@ -20,23 +21,24 @@ namespace coopmanip::redis {
 struct SensorMessage {
   double t = 0.0;  // s, sim time
   control::Measurement<sim::kN> measurement;
-  std::array<sim::GraspWrench, sim::kArms> wrenches;  // measured, world, about each grasp point
+  control::PerArm<sim::GraspWrench, sim::kN> wrenches;  // measured, world, about each grasp point
 };
 
 /// What the controller answers.
 struct CommandMessage {
   double t = 0.0;  // s: the sim time of the sensor message these torques answer
-  control::PerArm<model::ArmVector, sim::kN> torques;  // the first sim::kArms in use
+  control::PerArm<model::ArmVector, sim::kN> torques;  // the cell's arm count in use
   control::Mode mode = control::Mode::kStabilising;
-  Eigen::Vector3d desired = Eigen::Vector3d::Zero();  // desired object position, world (m)
-  double tension = 0.0;                               // N, commanded
-  grasp::GraspTypes<sim::kArms>::InternalMoments moments =
-      grasp::GraspTypes<sim::kArms>::InternalMoments::Zero();
+  Eigen::Vector3d desired = Eigen::Vector3d::Zero();    // desired object position, world (m)
+  double tension = 0.0;                                 // N, commanded
+  grasp::GraspTypes<sim::kN>::InternalMoments moments;  // the cell's count (5 for two arms, 3N)
 };
 
 class RemoteLink {
  public:
-  explicit RemoteLink(const std::string& prefix, int arm_dofs = 7);
+  /// The keys of a cell (its arms' names, joint counts and internal moments: its whole signal schema) under
+  /// a prefix.
+  RemoteLink(const std::string& prefix, const io::SignalSchema& cell);
   const Keys& keys() const { return keys_; }
 
   // Simulation side.
@@ -53,7 +55,8 @@ class RemoteLink {
 
  private:
   Keys keys_;
-  int dofs_;
+  std::vector<int> dofs_;  // per arm: its joints, gripper included
+  int moments_;
   std::vector<std::string> sensor_keys_, command_keys_;
   std::vector<std::pair<std::string, std::string>> pairs_;
 };

@@ -169,9 +169,11 @@ struct WebServer::Impl {
   std::set<std::string> hosts;    // on loopback: the host names a request may name in its Host header
   std::set<std::string> origins;  // the page's own origins ("http://127.0.0.1:8000", ...)
 
-  // Samples of the current segment, for pages that connect later; the latest poses.
-  std::deque<std::array<double, io::kSampleColumns>> history;
-  std::vector<std::array<double, io::kSampleColumns>> fresh;
+  // Samples of the current segment, for pages that connect later, row after row of the live schema's width;
+  // the latest poses.
+  std::size_t width = channel.schema().width();
+  std::deque<double> history;
+  std::vector<double> fresh;
   io::LiveFrame latest;
   bool have_latest = false;
   std::uint32_t segment = 0;
@@ -180,8 +182,7 @@ struct WebServer::Impl {
   void accept();
   void tick();
   void drain();
-  std::shared_ptr<const std::string> frameBytes(
-      const std::vector<std::array<double, io::kSampleColumns>>& rows) const;
+  std::shared_ptr<const std::string> frameBytes(const std::vector<double>& rows) const;
   std::shared_ptr<const std::string> historyBytes() const;
   json status(const WsSession& s) const;
   void broadcast(const Outgoing& out);
@@ -572,25 +573,25 @@ void WebServer::Impl::drain() {
       fresh.clear();
       broadcast({text({{"type", "reset"}, {"segment", segment}}), false, false});
     }
-    fresh.push_back(frame.sample);
+    fresh.insert(fresh.end(), frame.sample.begin(), frame.sample.begin() + width);
     latest = frame;
     have_latest = true;
   }
 }
 
 // Binary frame, little-endian doubles: [n_rows, n_columns, rows..., n_bodies, 7 per body, n_grasps, 18 per
-// grasp]. The page reads it as one Float64Array.
-std::shared_ptr<const std::string> WebServer::Impl::frameBytes(
-    const std::vector<std::array<double, io::kSampleColumns>>& rows) const {
+// grasp]. The page reads it as one Float64Array, the columns named by the hello message.
+std::shared_ptr<const std::string> WebServer::Impl::frameBytes(const std::vector<double>& rows) const {
+  const int grasps = channel.arms();
   std::vector<double> v;
-  v.reserve(4 + rows.size() * io::kSampleColumns + 7 * latest.bodies + latest.grasps.size());
-  v.push_back(static_cast<double>(rows.size()));
-  v.push_back(io::kSampleColumns);
-  for (const auto& r : rows) v.insert(v.end(), r.begin(), r.end());
+  v.reserve(4 + rows.size() + 7 * latest.bodies + 18 * grasps);
+  v.push_back(static_cast<double>(rows.size() / width));
+  v.push_back(static_cast<double>(width));
+  v.insert(v.end(), rows.begin(), rows.end());
   v.push_back(latest.bodies);
   v.insert(v.end(), latest.poses.begin(), latest.poses.begin() + 7 * latest.bodies);
-  v.push_back(sim::kArms);
-  v.insert(v.end(), latest.grasps.begin(), latest.grasps.end());
+  v.push_back(grasps);
+  v.insert(v.end(), latest.grasps.begin(), latest.grasps.begin() + 18 * grasps);
   return std::make_shared<const std::string>(reinterpret_cast<const char*>(v.data()),
                                              v.size() * sizeof(double));
 }
@@ -629,8 +630,9 @@ void WebServer::Impl::tick() {
     broadcast({frameBytes(fresh), true, true});
     history.insert(history.end(), fresh.begin(), fresh.end());
     fresh.clear();
-    const double t_end = history.back()[0];
-    while (!history.empty() && history.front()[0] < t_end - options.history) history.pop_front();
+    const double t_end = history[history.size() - width];
+    while (!history.empty() && history.front() < t_end - options.history)
+      history.erase(history.begin(), history.begin() + static_cast<std::ptrdiff_t>(width));
   }
   const auto now = std::chrono::steady_clock::now();
   if (now >= next_status) {
@@ -656,18 +658,26 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
   }
   sessions.insert(s);
   session_count = sessions.size();
-  json columns = json::array();
-  for (const char* c : io::sampleColumns()) columns.push_back(c);
   json live = json::array();
   for (const std::string& path : io::livePaths())
     for (const io::ScenarioField& f : io::scenarioFields())
       if (f.path == path) live.push_back({{"path", f.path}, {"expected", f.expected}});
   live.push_back({{"path", "run.slowdown"}, {"expected", "a number from 0.01 to 1000"}});
+  const io::SignalSchema& schema = channel.schema();
+  json signals = json::array();
+  for (const io::Signal& g : schema.signals())
+    signals.push_back({{"name", g.name}, {"unit", g.unit}, {"index", g.index}, {"columns", g.columns}});
+  json members = json::array();
+  for (const auto& [a, b] : schema.memberPairs())
+    members.push_back({a + 1, b + 1});  // 1-based, as summary.json
   const json hello = {{"type", "hello"},
                       {"scenario", scenario.name},
                       {"grasp", std::string(sim::graspTypeName(scenario.loop.world.grasp))},
                       {"duration", scenario.duration},
-                      {"columns", columns},
+                      {"columns", schema.columns()},
+                      {"signals", signals},
+                      {"arms", schema.armNames()},
+                      {"members", members},
                       {"modes", {"stabilising", "cooperative", "safe"}},  // the mode column's 0, 1, 2
                       {"scene", scene},
                       {"settings", settingsOf(scenario, channel.slowdown.load())},
@@ -675,8 +685,7 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                       {"segment", segment}};
   s->send({text(hello), false, false});
   if (have_latest) {
-    std::vector<std::array<double, io::kSampleColumns>> rows(history.begin(), history.end());
-    s->send({frameBytes(rows), true, false});
+    s->send({frameBytes(std::vector<double>(history.begin(), history.end())), true, false});
   }
   s->send({text(status(*s)), false, false});
 }

@@ -123,6 +123,43 @@ TEST(RunRedis, KeysMatchTheLogAndInputKeysSetTheSetpoint) {
   EXPECT_EQ(server.cli("GET coopmanip::controller::mode"), "cooperative");
 }
 
+const std::string kThreePumas = COOPMANIP_SOURCE_DIR "/scenarios/three_puma_table.yaml";
+
+// Three arms: keys per arm under its name, a tension per member; what the log says, by column name.
+TEST(RunRedis, AThreeArmCellPublishesKeysPerArmAndPerMember) {
+  RedisServer server;
+  const std::string out = freshDir("three");
+  const CommandResult r = runCommand(kBin + " run --headless --duration 1 --redis " + server.address() +
+                                     " --out " + out + " " + kThreePumas);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream log(out + "/log.csv");
+  std::string header, row, last;
+  std::getline(log, header);
+  while (std::getline(log, row)) last = row;
+  const auto names = split(header), cells = split(last);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << name;
+    return it == names.end() ? 0.0 : std::stod(cells[it - names.begin()]);
+  };
+  const char* arms[] = {"left", "right", "far"};
+  for (int i = 0; i < 3; ++i) {
+    const auto q = nlohmann::json::parse(server.cli(std::string("GET coopmanip::") + arms[i] + "::q"));
+    const auto tau = nlohmann::json::parse(server.cli(std::string("GET coopmanip::") + arms[i] + "::torque"));
+    ASSERT_EQ(q.size(), 7u) << arms[i];
+    for (int j = 0; j < 7; ++j) {
+      const std::string ij = std::to_string(i + 1) + "_" + std::to_string(j + 1);
+      EXPECT_NEAR(q[j].get<double>(), column("q" + ij), 1e-8) << ij;
+      EXPECT_NEAR(tau[j].get<double>(), column("tau" + ij), 1e-6) << ij;
+    }
+  }
+  const auto tension = nlohmann::json::parse(server.cli("GET coopmanip::tension::measured"));
+  ASSERT_EQ(tension.size(), 3u);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(tension[k].get<double>(), column("tension_meas_" + std::to_string(k + 1)), 1e-6) << k;
+  EXPECT_EQ(nlohmann::json::parse(server.cli("GET coopmanip::internal_moments::measured")).size(), 9u);
+}
+
 TEST(RunRedis, AServerKilledMidRunLosesNoLogRowsAndIsReconnected) {
   RedisServer server;
   const std::string out = freshDir("killed");
@@ -167,6 +204,24 @@ TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
   EXPECT_LE(a["internal_moment_meas_max_Nm"].get<double>(), 0.5);
   EXPECT_NEAR(a["realtime_factor"].get<double>(), 1.0, 0.05) << "the simulation paces itself in real time";
   EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
+}
+
+// Three arms in two processes: the figures of the three-PUMA cell.
+TEST(SimAndControl, ThreeArmsCarryTheTableThroughRedis) {
+  RedisServer server;
+  const std::string out = freshDir("two-three");
+  Spawned control(kBin + " control --redis " + server.address() + " " + kThreePumas);
+  const CommandResult sim = runCommand(kBin + " sim --redis " + server.address() + " --duration 3 --out " +
+                                       out + " " + kThreePumas);
+  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+  EXPECT_EQ(control.wait(), 0) << control.out();
+  const auto a = readJson(out + "/summary.json");
+  EXPECT_EQ(a["arms"], nlohmann::json({"left", "right", "far"}));
+  EXPECT_TRUE(a["safety_events"].empty()) << a["safety_events"];
+  EXPECT_LE(a["tracking_rms_m"].get<double>(), 1e-3);
+  EXPECT_LE(a["tracking_max_m"].get<double>(), 3e-3);
+  EXPECT_LE(a["tension_error_max_N"].get<double>(), 0.5);
+  EXPECT_EQ(server.cli("EXISTS coopmanip::far::torque_command"), "1");
 }
 
 TEST(SimAndControl, TheSimulationHoldsTheArmsWhenTheControllerStopsAndResumes) {

@@ -64,8 +64,7 @@ std::string threeGantries() {
   return coopmanip::test::writeTempFile("three_gantries.yaml", text);
 }
 
-// A cell of three arms: shown, exported, and run headless with its log, summary and plots per arm and member;
-// the live page and Redis say in one line that they carry two arms today.
+// A cell of three arms: shown, exported, and run headless with its log, summary and plots per arm and member.
 TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
   const std::string file = threeGantries();
   const CommandResult shown = coopmanip("scene " + file + " --export " + file + ".xml");
@@ -93,16 +92,6 @@ TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
   EXPECT_TRUE(j["safety_events"].empty()) << j["safety_events"];
   for (const char* png : {"torques_g1.png", "torques_g3.png", "tension.png", "friction_use.png"})
     EXPECT_GT(fs::file_size(out + "/" + png), 1000u) << png;
-
-  for (const std::string& live :
-       {std::string("--port 0 --duration 0.1"), std::string("--headless --redis 127.0.0.1:1")}) {
-    const CommandResult refused = coopmanip("run " + live + " --out " + out + "-live " + file);
-    EXPECT_EQ(refused.exit_code, 2) << live;
-    EXPECT_NE(refused.err.find("arms: 3 arms: the live page and the Redis keys carry two arms today"),
-              std::string::npos)
-        << refused.err;
-    EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
-  }
 }
 
 TEST(SceneCommand, BadInputIsOneLineAndExit2) {

@@ -22,7 +22,7 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // The reference cell's schema: two PUMAs of seven joints (six and the gripper).
-io::SignalSchema twoPumas() { return io::SignalSchema({"robot1", "robot2"}, {7, 7}, 1, 5); }
+io::SignalSchema twoPumas() { return io::SignalSchema({"robot1", "robot2"}, {7, 7}, {{0, 1}}, 5); }
 
 TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
   const std::string path = test::writeTempFile("log.csv", "");

@@ -33,13 +33,13 @@ TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
     for (int i = 1; i <= 2; ++i)
       for (int j = 1; j <= 7; ++j) expected.push_back(col(what, i, col("_", j)));
   for (int i = 1; i <= 2; ++i) expected.push_back(col("friction_use_", i));
-  const io::SignalSchema schema({"robot1", "robot2"}, {7, 7}, 1, 5);
+  const io::SignalSchema schema({"robot1", "robot2"}, {7, 7}, {{0, 1}}, 5);
   EXPECT_EQ(schema.columns(), expected);
 }
 
 TEST(SignalSchema, ThreeArmsOfTwoKindsGetAColumnPerMemberAndPerJoint) {
   const int members = grasp::memberCount(3), moments = grasp::internalMomentCount(3);
-  const io::SignalSchema schema({"left", "middle", "right"}, {7, 6, 7}, members, moments);
+  const io::SignalSchema schema({"left", "middle", "right"}, {7, 6, 7}, {{0, 1}, {0, 2}, {1, 2}}, moments);
   for (const char* name : {"g3_z", "m3_x", "tension_cmd_1", "tension_meas_3", "moment_cmd_9", "moment_meas_1",
                            "tau2_6", "q3_7", "friction_use_3"})
     EXPECT_GE(schema.column(name), 0) << name;
@@ -86,6 +86,34 @@ TEST(SignalSchema, ThreeArmsOfTwoKindsGetAColumnPerMemberAndPerJoint) {
   EXPECT_EQ(at("tau3_1"), 200.0);
   EXPECT_EQ(at("q2_1"), 0.5);
   EXPECT_EQ(at("friction_use_3"), 0.2);
+}
+
+// What the live page and Redis get: a selection of the signals, its columns numbered anew, each one's column
+// in the whole schema kept so a frame can be gathered from a log row.
+TEST(SignalSchema, ASelectionKeepsItsSignalsInOrderAndSaysWhereEachColumnCameFrom) {
+  const io::SignalSchema schema({"left", "middle", "right"}, {7, 6, 7}, {{0, 1}, {0, 2}, {1, 2}}, 9);
+  std::vector<int> source;
+  const io::SignalSchema live = schema.select({"arm.torque", "time", "member.tension_measured"}, &source);
+  ASSERT_EQ(live.width(), 1u + 3u + 20u);
+  EXPECT_EQ(live.columns().front(), "t");
+  EXPECT_EQ(live.columns()[1], "tension_meas_1");
+  EXPECT_EQ(live.find("arm.torque", 1)->offset, 4u + 7u);
+  EXPECT_EQ(live.find("arm.torque", 1)->columns.front(), "tau2_1");
+  ASSERT_EQ(source.size(), live.width());
+  for (std::size_t c = 0; c < source.size(); ++c) EXPECT_EQ(schema.columns()[source[c]], live.columns()[c]);
+  EXPECT_EQ(live.memberPairs(), schema.memberPairs());
+  EXPECT_EQ(live.armNames(), schema.armNames());
+  EXPECT_THROW(schema.select({"arm.velocity"}), std::invalid_argument);
+  sim::Sample s;
+  std::vector<double> row(schema.width());
+  EXPECT_THROW(live.fill(s, row.data()), std::logic_error);
+}
+
+// The loop's members for three arms: every pair, in the order summary.json and the columns list them.
+TEST(SignalSchema, ALoopsSchemaHasTheLoopsMembers) {
+  const io::SignalSchema two({"a", "b"}, {7, 7}, {{0, 1}}, 5);
+  EXPECT_EQ(two.members(), 1);
+  EXPECT_EQ(two.column("tension_meas"), two.find("member.tension_measured", 0)->offset);
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "redis/remote_link.hpp"
+#include "support/cell_yaml.hpp"
 #include "support/redis_server.hpp"
 #include "support/reference_scene.hpp"
 
@@ -64,13 +66,15 @@ TEST(RedisValues, JsonArraysBothWays) {
 
 class RedisBridgeTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    scenario_ = test::referenceScenario();
+  void SetUp() override { start(test::referenceScenario()); }
+
+  void start(const io::Scenario& scenario) {
+    scenario_ = scenario;
     model_ = std::make_unique<sim::LoopModel>(scenario_.loop);
     data_ = std::make_unique<sim::LoopData>(*model_);
     data_->setpoint = scenario_.setpoint;
     sim::reset(*model_, *data_);
-    channel_ = std::make_unique<io::LiveChannel>();
+    channel_ = std::make_unique<io::LiveChannel>(io::SignalSchema::of(*model_));
     BridgeOptions options;
     options.address = parseAddress(server_.address());
     options.who = "test";
@@ -81,7 +85,7 @@ class RedisBridgeTest : public ::testing::Test {
     auto frame = std::make_unique<io::LiveFrame>();
     for (int k = 0; k < n; ++k) {
       sim::cycle(*model_, *data_);
-      io::fillFrame(*model_, *data_, 0, *frame);
+      channel_->fill(*model_, *data_, 0, *frame);
       channel_->publish(*frame);
     }
   }
@@ -137,6 +141,67 @@ TEST_F(RedisBridgeTest, KeysHoldTheLoopsLatestState) {
   }
   // Written as the reference framework's plotter reads them: a JSON array string, no spaces.
   EXPECT_EQ(server_.cli("GET coopmanip::object::position").find(' '), std::string::npos);
+}
+
+// Three arms: keys per arm under its name, sized to that arm; a tension per member, in the members' order.
+class RedisBridgeThreeArms : public RedisBridgeTest {
+ protected:
+  void SetUp() override { start(io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"), {})); }
+};
+
+TEST_F(RedisBridgeThreeArms, KeysArePerArmByNameAndPerMember) {
+  ASSERT_TRUE(bridge_->connectedAtStart());
+  cycles(300);
+  const std::string t = formatNumber(data_->sample.t);
+  ASSERT_TRUE(eventually([&] { return server_.cli("GET coopmanip::sim::time") == t; }));
+  const sim::Sample& s = data_->sample;
+  const char* names[] = {"left", "right", "far"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string arm = std::string(names[i]) + "::";
+    const auto q = vec(arm + "q", 7), dq = vec(arm + "dq", 7), tau = vec(arm + "torque", 7);
+    for (int k = 0; k < 7; ++k) {
+      EXPECT_EQ(q[k], s.arms[i].q[k]) << arm << k;
+      EXPECT_EQ(dq[k], s.arms[i].qd[k]) << arm << k;
+      EXPECT_EQ(tau[k], s.torques[i][k]) << arm << k;
+    }
+  }
+  EXPECT_EQ(server_.cli("GET coopmanip::robot1::q"), "") << "no keys for arms the cell does not have";
+  const auto tension = vec("tension::measured", 3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(tension[k], s.tension_meas[k]);
+  EXPECT_EQ(vec("tension::commanded", 3), std::vector<double>(3, -5.0));
+  EXPECT_EQ(vec("internal_moments::measured", 9)[8], s.moments_meas[8]);
+}
+
+// The two-process link for three arms: what the simulation writes, the controller reads back exactly.
+TEST_F(RedisBridgeThreeArms, TheRemoteLinkCarriesEveryArm) {
+  cycles(50);
+  RemoteLink sim_side("coopmanip", io::SignalSchema::of(*model_)), control_side = sim_side;
+  SensorMessage sensors;
+  sensors.t = data_->sample.t;
+  sensors.measurement = data_->measurement;
+  for (int i = 0; i < 3; ++i) sensors.wrenches[i] = data_->sample.grasp[i];
+  std::vector<std::optional<std::string>> values;
+  for (const auto& [key, value] : sim_side.sensorPairs(sensors)) values.emplace_back(value);
+  ASSERT_EQ(values.size(), control_side.sensorKeys().size());
+  EXPECT_EQ(control_side.sensorKeys()[1], "coopmanip::left::q");
+  const auto read = control_side.parseSensors(values);
+  ASSERT_TRUE(read);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(read->measurement.arms[i].q, sensors.measurement.arms[i].q) << i;
+    EXPECT_EQ(read->wrenches[i].f_W, sensors.wrenches[i].f_W) << i;
+  }
+  CommandMessage command;
+  command.t = sensors.t;
+  for (int i = 0; i < 3; ++i) command.torques[i] = data_->sample.torques[i];
+  command.moments = data_->setpoint.internal_moments;
+  values.clear();
+  for (const auto& [key, value] : control_side.commandPairs(command)) values.emplace_back(value);
+  const auto back = sim_side.parseCommand(values);
+  ASSERT_TRUE(back);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(back->torques[i], command.torques[i]) << i;
+  EXPECT_EQ(back->moments.size(), 9);
+  values[2] = "[1,2,3]";  // the second arm's torques, too short
+  EXPECT_THROW(sim_side.parseCommand(values), RedisError);
 }
 
 TEST_F(RedisBridgeTest, InputKeysAreCheckedLikeSetAndGarbageIsNeverApplied) {

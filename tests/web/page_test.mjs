@@ -345,6 +345,44 @@ try {
     }
   });
 
+  // A cell of three arms: the page draws what the hello's signals say, a torque plot per arm and a series per
+  // member and per grasp.
+  await check('a three-arm cell gets a torque plot per arm and every member and grasp plotted', async () => {
+    const scenario = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../scenarios/three_puma_table.yaml');
+    const three = startRun(['--duration', '300', scenario], path.join(artifacts, 'web-run-three'));
+    try {
+      await page.goto(await three.url);
+      await page.waitForFunction(() => window.coopmanip.hello && window.coopmanip.hello.arms.length === 3
+        && window.coopmanip.plots.columns[0].length > 100, null, { timeout: 20000 });
+      assert.match(await page.textContent('#title'), /three_puma_table \(friction grasp\)/);
+      const plots = await page.evaluate(() => Object.keys(window.coopmanip.plots.plots));
+      for (const name of ['torques_left', 'torques_right', 'torques_far'])
+        assert.ok(plots.includes(name), `no plot ${name} in ${plots}`);
+      assert.ok(!plots.includes('torques_robot1'));
+      const titles = await page.$$eval('.plot h3', (hs) => hs.map((h) => h.firstChild.textContent));
+      assert.ok(titles.includes('Joint torques, far (N m (N))'), titles.join(' | '));
+      const legend = (name) => page.evaluate((n) => window.coopmanip.plots.plots[n].series.slice(1).map((x) => x.label), name);
+      assert.deepEqual(await legend('tension'), ['left–right measured', 'left–right commanded', 'left–far measured',
+        'left–far commanded', 'right–far measured', 'right–far commanded']);
+      assert.deepEqual(await legend('friction'), ['left', 'right', 'far']);
+      assert.equal((await legend('torques_far')).length, 7);
+      await waitSimTime(page, 2.0);
+      const [t, ...tension] = await plotData(page, 'tension');
+      const last = t.length - 1;
+      for (let k = 0; k < 3; ++k) {
+        assert.equal(tension[2 * k + 1][last], -5, `member ${k + 1} commanded`);
+        assert.ok(Math.abs(tension[2 * k][last] + 5) < 0.5, `member ${k + 1} measured ${tension[2 * k][last]} N`);
+      }
+      const [, ...torques] = await plotData(page, 'torques_far');
+      assert.ok(torques.some((series) => series.some((v) => Math.abs(v) > 0.1)), 'the far arm sends no torque');
+      assert.equal(await page.evaluate(() => window.coopmanip.scene.grasps.length), 3);
+      await page.screenshot({ path: path.join(artifacts, 'live_page_three_arms.png'), fullPage: true });
+    } finally {
+      three.child.kill('SIGINT');
+      await three.child.exited;
+    }
+  });
+
   assert.deepEqual(pageErrors, [], 'errors in the page');
 } catch (e) {
   ++failures;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -18,6 +19,7 @@
 
 #include "io/live_channel.hpp"
 #include "io/scenario.hpp"
+#include "support/cell_yaml.hpp"
 #include "support/reference_scene.hpp"
 #include "web/scene_description.hpp"
 
@@ -146,7 +148,7 @@ class WebServerTest : public ::testing::Test {
   }
 
   void SetUp() override {
-    channel_ = std::make_unique<io::LiveChannel>();
+    channel_ = std::make_unique<io::LiveChannel>(io::SignalSchema::of(*model_));
     ServerOptions options;
     options.port = 0;
     options.root = COOPMANIP_WEB_BUILD_DIR;
@@ -160,7 +162,7 @@ class WebServerTest : public ::testing::Test {
     for (int k = 0; k < n; ++k) {
       sim::cycle(*model_, data);
       if (k % 10 == 9) {
-        io::fillFrame(*model_, data, 0, *frame);
+        channel_->fill(*model_, data, 0, *frame);
         channel_->publish(*frame);
       }
     }
@@ -231,8 +233,18 @@ TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
   Client client(server_->port());
   const json hello = client.nextText("hello");
   EXPECT_EQ(hello["scenario"], "two_puma_box");
-  EXPECT_EQ(hello["columns"].size(), static_cast<std::size_t>(io::kSampleColumns));
-  EXPECT_EQ(hello["columns"][3], "y");
+  const std::size_t width = channel_->schema().width();
+  EXPECT_EQ(hello["columns"].size(), width);
+  EXPECT_EQ(hello["columns"][3], "obj_y");
+  EXPECT_EQ(hello["arms"], json({"robot1", "robot2"}));
+  EXPECT_EQ(hello["members"], json::parse("[[1, 2]]"));
+  int torques = 0;
+  for (const json& signal : hello["signals"]) {
+    std::size_t columns = signal["columns"].size();
+    EXPECT_GE(columns, 1u) << signal;
+    torques += signal["name"] == "arm.torque";
+  }
+  EXPECT_EQ(torques, 2);
   EXPECT_EQ(hello["scene"]["bodies"].size(), static_cast<std::size_t>(model_->world.mj->nbody));
   EXPECT_GE(hello["scene"]["geoms"].size(), 10u);
   std::vector<std::string> cameras;
@@ -249,23 +261,71 @@ TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
     ASSERT_EQ(bytes.size() % sizeof(double), 0u);
     f.resize(bytes.size() / sizeof(double));
     std::memcpy(f.data(), bytes.data(), bytes.size());
-    if (f[2 + (static_cast<int>(f[0]) - 1) * io::kSampleColumns] == data.sample.t) break;
+    if (f[2 + (static_cast<int>(f[0]) - 1) * width] == data.sample.t) break;
   }
   const int rows = static_cast<int>(f[0]);
-  ASSERT_EQ(f[1], io::kSampleColumns);
+  ASSERT_EQ(f[1], width);
   ASSERT_GE(rows, 1);
-  const std::size_t poses = 2 + rows * io::kSampleColumns;
+  const std::size_t poses = 2 + rows * width;
   ASSERT_EQ(f[poses], model_->world.mj->nbody);
   const std::size_t grasps = poses + 1 + 7 * model_->world.mj->nbody;
-  ASSERT_EQ(f[grasps], sim::kArms);
-  ASSERT_EQ(f.size(), grasps + 1 + 18 * sim::kArms);
+  ASSERT_EQ(f[grasps], 2);
+  ASSERT_EQ(f.size(), grasps + 1 + 18 * 2);
   // The latest row is the latest published sample; the object's body pose is the world's.
-  const double* last = f.data() + 2 + (rows - 1) * io::kSampleColumns;
+  const double* last = f.data() + 2 + (rows - 1) * width;
   EXPECT_NEAR(last[0], data.sample.t, 1e-12);
   EXPECT_NEAR(last[3], data.sample.object.p_WC.y(), 1e-12);
   const int box = model_->world.object_body;
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(f[poses + 1 + 7 * box + k], data.world.mj->xpos[3 * box + k], 1e-12);
+}
+
+// A cell of three arms: the hello names them, a torque signal each and a tension per member; a frame carries
+// every grasp, and its sample is the loop's by column name.
+TEST(WebServerCells, AThreeArmCellIsDescribedAndFramedByName) {
+  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"), {});
+  const sim::LoopModel model(scenario.loop);
+  auto channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model));
+  ServerOptions options;
+  options.port = 0;
+  options.root = COOPMANIP_WEB_BUILD_DIR;
+  WebServer server(options, *channel, scenario, sceneDescription(model.world.mj.get()));
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  sim::reset(model, data);
+  Client client(server.port());
+  const json hello = client.nextText("hello");
+  EXPECT_EQ(hello["arms"], json({"left", "right", "far"}));
+  EXPECT_EQ(hello["members"], json::parse("[[1, 2], [1, 3], [2, 3]]"));
+  std::vector<std::string> torque_columns;
+  for (const json& signal : hello["signals"])
+    if (signal["name"] == "arm.torque") torque_columns.push_back(signal["columns"][0]);
+  EXPECT_EQ(torque_columns, (std::vector<std::string>{"tau1_1", "tau2_1", "tau3_1"}));
+  const std::vector<std::string> columns = hello["columns"];
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  ASSERT_LT(column("tension_meas_3"), columns.size());
+  ASSERT_LT(column("friction_use_3"), columns.size());
+
+  auto frame = std::make_unique<io::LiveFrame>();
+  for (int k = 0; k < 300; ++k) sim::cycle(model, data);
+  channel->fill(model, data, 0, *frame);
+  channel->publish(*frame);
+  const std::string bytes = client.nextBinary();
+  std::vector<double> f(bytes.size() / sizeof(double));
+  std::memcpy(f.data(), bytes.data(), bytes.size());
+  ASSERT_EQ(f[0], 1);
+  ASSERT_EQ(f[1], columns.size());
+  const double* row = f.data() + 2;
+  EXPECT_EQ(row[column("t")], data.sample.t);
+  EXPECT_EQ(row[column("tension_meas_3")], data.sample.tension_meas[2]);
+  EXPECT_EQ(row[column("tau3_2")], data.sample.torques[2][1]);
+  EXPECT_EQ(row[column("friction_use_2")], data.sample.grasp[1].friction_use);
+  const std::size_t grasps = 2 + columns.size() + 1 + 7 * static_cast<std::size_t>(f[2 + columns.size()]);
+  ASSERT_EQ(f[grasps], 3);
+  ASSERT_EQ(f.size(), grasps + 1 + 18 * 3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(f[grasps + 1 + 2 * 18 + 12 + k], data.sample.grasp[2].f_W[k]);
 }
 
 TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
@@ -335,7 +395,8 @@ TEST_F(WebServerTest, AnOversizedMessageClosesThatConnectionOnly) {
   other.nextText("hello");
   beast::error_code ec;
   big.ws().text(true);
-  big.ws().write(asio::buffer(std::string(200000, 'x')), ec);  // the server may close before it is all written
+  big.ws().write(asio::buffer(std::string(200000, 'x')),
+                 ec);  // the server may close before it is all written
   beast::flat_buffer buffer;
   for (int k = 0; k < 20 && !ec; ++k) big.ws().read(buffer, ec);  // status messages, then the close
   // Beast answers with close code 1009; whether the client sees the code or only the reset depends on how
@@ -361,7 +422,7 @@ TEST_F(WebServerTest, ASlowPageLosesFramesNotTheLoop) {
   std::uint64_t refused = 0;
   for (int k = 0; k < 1500; ++k) {  // 15 s of frames in ~3 s of wall time
     sim::cycle(*model_, data);
-    io::fillFrame(*model_, data, 0, *frame);
+    channel_->fill(*model_, data, 0, *frame);
     if (!channel_->publish(*frame)) ++refused;
     if (k % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -391,7 +452,8 @@ TEST_F(WebServerTest, StopClosesPagesAsGoingAway) {
 
 TEST(WebServerOptions, ABusyPortOrAMissingPageIsAClearError) {
   const io::Scenario scenario = test::referenceScenario();
-  auto owned = std::make_unique<io::LiveChannel>();  // 2 MB of queues: not on the stack
+  auto owned = std::make_unique<io::LiveChannel>(
+      io::SignalSchema::of(sim::LoopModel(scenario.loop)));  // 2 MB of queues: not on the stack
   io::LiveChannel& channel = *owned;
   ServerOptions options;
   options.port = 0;
@@ -418,7 +480,7 @@ TEST(WebServerOptions, ABusyPortOrAMissingPageIsAClearError) {
 class WebServerAccess : public WebServerTest {
  protected:
   void SetUp() override {
-    channel_ = std::make_unique<io::LiveChannel>();
+    channel_ = std::make_unique<io::LiveChannel>(io::SignalSchema::of(*model_));
     ServerOptions options;
     options.port = 0;
     options.root = COOPMANIP_WEB_BUILD_DIR;
@@ -543,7 +605,7 @@ TEST_F(WebServerAccess, AFloodOfCommandsIsAnsweredCountedAndDropped) {
 
 TEST(WebServerOptions, BeyondLoopbackTheTokenIsMandatory) {
   const io::Scenario scenario = test::referenceScenario();
-  auto channel = std::make_unique<io::LiveChannel>();
+  auto channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(sim::LoopModel(scenario.loop)));
   ServerOptions options;
   options.port = 0;
   options.root = COOPMANIP_WEB_BUILD_DIR;

@@ -1,6 +1,7 @@
 // The live page: connects to the run's WebSocket, draws the scene and the plots, sends the controls' commands.
 // Messages: text JSON (hello, status, settings, reply, reset) and binary frames (Float64Array: n_rows,
-// n_columns, rows..., n_bodies, 7 per body, n_grasps, 18 per grasp).
+// n_columns, rows..., n_bodies, 7 per body, n_grasps, 18 per grasp). The hello names the columns and says
+// which signal each belongs to (signals: name, unit, index of its arm, grasp or member, columns).
 import { Scene3D } from './scene3d.js';
 import { Plots } from './plots.js';
 
@@ -49,7 +50,7 @@ function onHello(hello) {
       presets.appendChild(b);
     }
   }
-  state.plots = new Plots($('plots'), hello.columns);
+  state.plots = new Plots($('plots'), hello);
   state.plots.window = Number($('window').value) || 10;
   state.modes = hello.modes;
   showSettings(hello.settings);

@@ -13,30 +13,53 @@ function tickLabels(u, ticks) {
   return ticks.map((v) => (Math.abs(v) < step / 1e6 ? 0 : v).toFixed(decimals));
 }
 
-// name, title, unit, then series: [column, label, dashed?]
-const layout = [
-  ['x', 'Object x', 'm', [['x', 'x'], ['x_d', 'x desired', true]]],
-  ['y', 'Object y', 'm', [['y', 'y'], ['y_d', 'y desired', true]]],
-  ['z', 'Object z', 'm', [['z', 'z'], ['z_d', 'z desired', true]]],
-  ['tension', 'Internal tension', 'N', [['tension_meas', 'measured'], ['tension_cmd', 'commanded', true]]],
-  ['moments', 'Internal moments (measured)', 'N m',
-    [['m_meas_twist', 'twist'], ['m_meas_y1', 'bend y1'], ['m_meas_z1', 'bend z1'], ['m_meas_y2', 'bend y2'],
-     ['m_meas_z2', 'bend z2']]],
-  ['torques1', 'Joint torques, robot1', 'N m (N)', [1, 2, 3, 4, 5, 6, 7].map((j) => [`tau1_${j}`, `joint ${j}`])],
-  ['torques2', 'Joint torques, robot2', 'N m (N)', [1, 2, 3, 4, 5, 6, 7].map((j) => [`tau2_${j}`, `joint ${j}`])],
-  ['friction', 'Friction use', '|f_t| / (mu f_n)',
-    [['friction_use1', 'grasp 1'], ['friction_use2', 'grasp 2']]],
-];
+// The plots of a cell, from the hello message's signals (consumers read signals by name, never by position):
+// the object's x, y, z against the desired ones, every member's tension, the internal moments, one torque plot
+// per arm, and friction use per grasp. Each: [name, title, unit, series], a series [column, label, dashed?].
+export function layoutFor(hello) {
+  const signal = (name, index = -1) => {
+    const s = hello.signals.find((g) => g.name === name && g.index === index);
+    if (!s) throw new Error(`the run has no signal ${name}${index >= 0 ? ` ${index}` : ''}`);
+    return s;
+  };
+  const arms = hello.arms;
+  const position = signal('object.position').columns, desired = signal('object.desired_position').columns;
+  const layout = ['x', 'y', 'z'].map((axis, k) =>
+    [axis, `Object ${axis}`, 'm', [[position[k], axis], [desired[k], `${axis} desired`, true]]]);
+  const members = hello.members.map(([a, b]) => `${arms[a - 1]}–${arms[b - 1]}`);
+  const tension = [];
+  hello.members.forEach((_, k) => {
+    const label = members.length === 1 ? '' : `${members[k]} `;
+    tension.push([signal('member.tension_measured', k).columns[0], `${label}measured`]);
+    tension.push([signal('member.tension_commanded', k).columns[0], `${label}commanded`, true]);
+  });
+  layout.push(['tension', members.length === 1 ? 'Internal tension' : 'Internal tensions', 'N', tension]);
+  // Two grasps: the twist and the bending moments; more: each grasp's moment, x y z.
+  const moments = signal('internal_moments.measured').columns;
+  const momentLabels = arms.length === 2 ? ['twist', 'bend y1', 'bend z1', 'bend y2', 'bend z2']
+    : arms.flatMap((arm) => ['x', 'y', 'z'].map((axis) => `${arm} ${axis}`));
+  layout.push(['moments', 'Internal moments (measured)', 'N m', moments.map((c, k) => [c, momentLabels[k]])]);
+  arms.forEach((arm, i) => {
+    const torque = signal('arm.torque', i);
+    layout.push([`torques_${arm}`, `Joint torques, ${arm}`, 'N m (N)',
+      torque.columns.map((c, j) => [c, `joint ${j + 1}`])]);
+  });
+  layout.push(['friction', 'Friction use', '|f_t| / (mu f_n)',
+    arms.map((arm, i) => [signal('grasp.friction_use', i).columns[0], arm])]);
+  return layout;
+}
 
 export class Plots {
-  constructor(container, columns) {
+  // hello: the run's hello message (columns, signals, arms, members).
+  constructor(container, hello) {
+    const columns = hello.columns;
     this.index = Object.fromEntries(columns.map((c, i) => [c, i]));
     this.columns = columns.map(() => []);
     this.window = 10;
     this.plots = {};
     this.container = container;
     container.replaceChildren();
-    for (const [name, title, unit, series] of layout) {
+    for (const [name, title, unit, series] of layoutFor(hello)) {
       const card = document.createElement('div');
       card.className = 'plot';
       card.dataset.plot = name;
@@ -55,7 +78,8 @@ export class Plots {
         axes: [{ label: 'sim time (s)' },
                { label: unit, size: 70, values: tickLabels }],
         series: [{ label: 't' }, ...series.map(([col, label, dashed], k) => ({
-          label, stroke: palette[k % palette.length], width: 1.5, dash: dashed ? [6, 4] : undefined,
+          label, stroke: palette[(name === 'tension' ? k >> 1 : k) % palette.length], width: 1.5,
+          dash: dashed ? [6, 4] : undefined,
           value: (u, v) => (v == null ? '–' : v.toFixed(4)) }))],
         legend: { live: true },
       };

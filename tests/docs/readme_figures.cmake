@@ -1,0 +1,16 @@
+# README.md shows what `coopmanip run --headless` prints for the two reference cells: check that the figures
+# line (tracking, orientation, tension, friction use; not the wall time) is still what the binary prints.
+# Called with -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=...
+file(READ "${SOURCE_DIR}/README.md" readme)
+foreach(scenario two_puma_box three_puma_table)
+  execute_process(COMMAND "${BIN}" run --headless --out "${WORK_DIR}/${scenario}" scenarios/${scenario}.yaml
+    WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "coopmanip run ${scenario} failed with ${rc}: ${err}")
+  endif()
+  string(REGEX MATCH "tracking [^\n]*" figures "${out}")
+  string(FIND "${readme}" "${figures}\n" at)
+  if(figures STREQUAL "" OR at LESS 0)
+    message(FATAL_ERROR "README.md does not show ${scenario}'s figures as coopmanip prints them now:\n${figures}")
+  endif()
+endforeach()
