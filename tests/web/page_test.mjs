@@ -62,8 +62,14 @@ async function waitSimTime(page, t, timeoutMs = 30000) {
     await page.waitForTimeout(100);
   }
 }
-// A plot's data as uPlot has it: [t, series...].
-const plotData = (page, name) => page.evaluate((n) => window.coopmanip.plots.plots[n].data.map((a) => Array.from(a)), name);
+// A plot's data as uPlot has it: [t, series...]. Plots off screen are not redrawn: scroll it into view first
+// (it is drawn at once), as a user would.
+async function plotData(page, name) {
+  await page.locator(`.plot[data-plot="${name}"]`).scrollIntoViewIfNeeded();
+  await page.waitForFunction((n) => window.coopmanip.plots.onScreen.has(n), name, { timeout: 5000 });
+  await page.waitForTimeout(300);  // the next redraw has the latest samples
+  return page.evaluate((n) => window.coopmanip.plots.plots[n].data.map((a) => Array.from(a)), name);
+}
 
 const outDir = path.join(artifacts, 'web-run');
 fs.rmSync(outDir, { recursive: true, force: true });
@@ -151,7 +157,9 @@ try {
     await page.waitForTimeout(2000);
     const r1 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
     const hz = (r1[0] - r0[0]) / ((r1[1] - r0[1]) / 1000);
-    console.log(`     3D view: ${hz.toFixed(1)} frames/s of wall time`);
+    const ratio = await page.evaluate(() => window.coopmanip.scene.pixelRatio / window.devicePixelRatio);
+    console.log(`     3D view: ${hz.toFixed(1)} frames/s of wall time at ${ratio} of full resolution`);
+    assert.ok(ratio >= 0.5, `resolution ${ratio}`);
     assert.ok(hz >= 30, `the 3D view draws at ${hz.toFixed(1)} Hz`);
   });
 
@@ -188,6 +196,7 @@ try {
     await page.press('#tension', 'Enter');
     await page.waitForFunction(() => window.coopmanip.replies.some((r) => r.ok), null, { timeout: 5000 });
     assert.match(await page.textContent('#message'), /set controller\.internal_tension = -10/);
+    await page.locator('.plot[data-plot="tension"]').scrollIntoViewIfNeeded();
     await page.waitForFunction(() => {
       const d = window.coopmanip.plots.plots.tension.data;
       return d[2].length && d[2][d[2].length - 1] === -10;

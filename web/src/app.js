@@ -140,14 +140,17 @@ $('window').addEventListener('change', () => {
 $('show-frames').addEventListener('change', (e) => { if (state.scene) state.scene.showFrames = e.target.checked; });
 $('show-forces').addEventListener('change', (e) => { if (state.scene) state.scene.showForces = e.target.checked; });
 
-// Draw at the display's rate; plots at most 20 times a second (they follow sim time, not wall time).
-let lastPlot = 0;
+// Draw the 3D view at the display's rate; the plots at most 10 times a second (they follow sim time, not wall
+// time), and less often when drawing them is slow, so that they take at most a fifth of the page's time and the
+// 3D view keeps its rate on a slow machine.
+let nextPlot = 0;
 function animate(now) {
   if (state.scene) state.scene.render();
-  if (state.plots && state.plotsDirty && now - lastPlot > 50) {
+  if (state.plots && state.plotsDirty && now >= nextPlot) {
+    const start = performance.now();
     state.plots.redraw();
     state.plotsDirty = false;
-    lastPlot = now;
+    nextPlot = now + Math.max(100, 4 * (performance.now() - start));
   }
   requestAnimationFrame(animate);
 }

@@ -1,5 +1,6 @@
 // Live plots over a sliding window of sim time (uPlot). Samples are kept column-wise for the longest window
-// (120 s); each redraw hands uPlot the columns' tail.
+// (120 s); each redraw hands uPlot the columns' tail, for the plots on screen only (drawing the others costs
+// the 3D view its frame rate); a plot scrolled into view is drawn at once.
 import uPlot from './vendor/uplot/uPlot.esm.js';
 
 const palette = ['#2b6cb0', '#c05621', '#2f855a', '#6b46c1', '#b83280', '#2c7a7b', '#975a16'];
@@ -57,8 +58,20 @@ export class Plots {
     this.columns = columns.map(() => []);
     this.window = 10;
     this.plots = {};
+    this.onScreen = new Set();
     this.container = container;
     container.replaceChildren();
+    const seen = new IntersectionObserver((entries) => {
+      for (const e of entries) {
+        const name = e.target.dataset.plot;
+        if (e.isIntersecting && !this.onScreen.has(name)) {
+          this.onScreen.add(name);
+          this.draw(name);
+        } else if (!e.isIntersecting) {
+          this.onScreen.delete(name);
+        }
+      }
+    }, { rootMargin: '100px' });
     for (const [name, title, unit, series] of layoutFor(hello)) {
       const card = document.createElement('div');
       card.className = 'plot';
@@ -86,6 +99,7 @@ export class Plots {
       const u = new uPlot(opts, [[], ...series.map(() => [])], card);
       u.columns = series.map(([col]) => this.index[col]);
       this.plots[name] = u;
+      seen.observe(card);
     }
     new ResizeObserver(() => this.resize()).observe(container);
   }
@@ -111,17 +125,21 @@ export class Plots {
     }
   }
 
-  // The plotted window ends at the latest sample (sim time).
+  // The plotted window ends at the latest sample (sim time). Plots off screen wait until they are on it.
   redraw() {
+    for (const name of this.onScreen) this.draw(name);
+  }
+
+  draw(name) {
+    const u = this.plots[name];
     const t = this.columns[0];
     const end = t.length ? t[t.length - 1] : 0;
     let lo = 0, hi = t.length;
     while (lo < hi) { const mid = (lo + hi) >> 1; if (t[mid] < end - this.window) lo = mid + 1; else hi = mid; }
-    for (const u of Object.values(this.plots)) {
-      const data = [t.slice(lo), ...u.columns.map((c) => this.columns[c].slice(lo))];
-      u.setData(data, false);
+    u.batch(() => {  // one redraw for both
+      u.setData([t.slice(lo), ...u.columns.map((c) => this.columns[c].slice(lo))], false);
       u.setScale('x', { min: Math.max(0, end - this.window), max: Math.max(end, this.window) });
-    }
+    });
   }
 
   // The plot's canvas with its title and legend, as a PNG download.

@@ -63,6 +63,10 @@ export class Scene3D {
     if (this.cameras.length) this.usePreset(this.cameras[0].name);
     else { this.camera.position.set(1.5, 0, 0.8); this.controls.target.set(0, 0, 0.4); this.controls.update(); }
     this.renders = 0;
+    // Dynamic resolution: a machine that cannot draw the view at 45 frames a second (software rendering, a busy
+    // CPU) gets fewer pixels, down to half, rather than a jerky view; back up after 5 s at the display's rate.
+    this.pixelRatio = window.devicePixelRatio;
+    this.rateWindow = { start: performance.now(), frames: 0, fast: 0 };
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -128,5 +132,25 @@ export class Scene3D {
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
     ++this.renders;
+    this.adaptResolution();
+  }
+
+  adaptResolution() {
+    const w = this.rateWindow, now = performance.now();
+    ++w.frames;
+    if (now - w.start < 1000) return;
+    const rate = (1000 * w.frames) / (now - w.start);
+    const full = window.devicePixelRatio;
+    let ratio = this.pixelRatio;
+    w.fast = rate >= 55 ? w.fast + 1 : 0;
+    if (rate < 45 && ratio > full / 2) ratio = Math.max(full / 2, ratio - full / 4);
+    else if (w.fast >= 5 && ratio < full) { ratio = Math.min(full, ratio + full / 4); w.fast = 0; }
+    if (ratio !== this.pixelRatio) {
+      this.pixelRatio = ratio;
+      this.renderer.setPixelRatio(ratio);
+      this.resize();
+    }
+    w.start = now;
+    w.frames = 0;
   }
 }
