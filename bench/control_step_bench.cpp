@@ -78,7 +78,7 @@ void BM_ControlStepFixedTwo(benchmark::State& state) {
   data.last_t = s.data->controller.last_t;
   control::Setpoint<2> setpoint;
   setpoint.trajectory = s.data->setpoint.trajectory;
-  setpoint.internal_tension = s.data->setpoint.internal_tension;
+  setpoint.internal_tensions = s.data->setpoint.internal_tensions;
   const control::Measurement<sim::kN> any = measure(s);
   control::Measurement<2> in;
   in.t = any.t;

@@ -39,8 +39,8 @@ int main(int argc, char** argv) {
 
   const sim::LoopModel model(config);  // const: shared by every run below
   for (const double tension : {-15.0, -25.0}) {
-    sim::LoopData data(model);  // one per run (or per thread)
-    data.setpoint.internal_tension = tension;
+    sim::LoopData data(model);                                // one per run (or per thread)
+    data.setpoint.internal_tensions.setConstant(1, tension);  // every member
     sim::reset(model, data);
     double sum = 0.0, worst_mm = 0.0;
     int n = 0;

@@ -177,7 +177,7 @@ int simulate(const RemoteOptions& o) {
       out.mode = command->mode;
       out.desired = control::sample(scenario.setpoint.trajectory, 0.0);
       out.desired.p = command->desired;
-      data.setpoint.internal_tension = command->tension;
+      data.setpoint.internal_tensions = command->tensions;
       data.setpoint.internal_moments = command->moments;
     } else {
       if (!holding) {
@@ -343,7 +343,7 @@ int controlRemote(const RemoteOptions& o) {
     command.torques = out.torques;
     command.mode = out.mode;
     command.desired = out.desired.p;
-    command.tension = setpoint.internal_tension;
+    command.tensions = setpoint.internal_tensions;
     command.moments = setpoint.internal_moments;
     if (!client->set(remote.commandPairs(command))) link.lost();
     ++commanded;

@@ -196,8 +196,8 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
 
   try {
     data.grasp.update(out.p_WG, obj.p_WC, out.z_WG);
-    const typename grasp::GraspTypes<N>::Tensions t =
-        grasp::GraspTypes<N>::Tensions::Constant(data.grasp.memberCount(), setpoint.internal_tension);
+    const typename grasp::GraspTypes<N>::Tensions t = memberTensions(setpoint, data.grasp.memberCount());
+    if (t.size() != data.grasp.memberCount()) throw grasp::GraspError("a tension setpoint of the wrong size");
     data.grasp.solve(F_object, t, setpoint.internal_moments, out.f_cmd, out.m_cmd);
   } catch (const grasp::GraspError&) {
     out.model_ok = false;

@@ -44,7 +44,7 @@ void applyLiveSetting(Scenario& scenario, sim::LoopData& data, const std::string
   applySetting(scenario, assignment, "live");
   if (pathOf(assignment).rfind("trajectory.", 0) == 0)
     control::changeTrajectory(data.controller, data.setpoint, scenario.setpoint.trajectory, t);
-  data.setpoint.internal_tension = scenario.setpoint.internal_tension;
+  data.setpoint.internal_tensions = scenario.setpoint.internal_tensions;
   data.setpoint.internal_moments = scenario.setpoint.internal_moments;
 }
 

@@ -120,6 +120,10 @@ Field choiceField(std::string path, std::vector<std::string> choices,
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Internal moments of the scenario's cell: 5 for two arms, 3N for N (as the grasp library names them).
+int memberCount(const Scenario& s) {
+  return grasp::memberCount(std::max<int>(2, static_cast<int>(s.cell.arms.size())));
+}
+
 int internalMomentCount(const Scenario& s) {
   return grasp::internalMomentCount(std::max<int>(2, static_cast<int>(s.cell.arms.size())));
 }
@@ -246,8 +250,21 @@ const std::vector<Field>& fields() {
         numberField("controller.kp", 0, 1e9, "1/s^2", [](Scenario& s, double v) { s.loop.gains.kp = v; }));
     f.push_back(
         numberField("controller.kv", 0, 1e6, "1/s", [](Scenario& s, double v) { s.loop.gains.kv = v; }));
-    f.push_back(numberField("controller.internal_tension", -1000, 1000, "N, negative is compression",
-                            [](Scenario& s, double v) { s.setpoint.internal_tension = v; }));
+    f.push_back(
+        {{"controller.internal_tension",
+          "a number from -1000 to 1000 (N, negative is compression) for every member, or a list of one such "
+          "number per member (1 for two arms, 3N - 6 for N arms; in summary.json's members order)"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const std::string one = "a number from -1000 to 1000 (N, negative is compression)";
+           if (!n.IsSequence()) {
+             s.setpoint.internal_tensions.setConstant(1, number(at, n, f, -1000, 1000, one));
+             return;
+           }
+           const int count = memberCount(s);
+           s.setpoint.internal_tensions =
+               numbers(at, n, f, count, -1000, 1000,
+                       one + " or a list of " + std::to_string(count) + " of them, one per member");
+         }});
     f.push_back(
         {{"controller.internal_moments",
           "5 numbers for two arms (N m: twist, then bending y1, z1, y2, z2), 3N for N arms (each grasp's "
@@ -441,6 +458,11 @@ void finish(Scenario& s) {
                      "expected " + std::to_string(internalMomentCount(s)) + " numbers for " +
                          std::to_string(s.cell.arms.size()) + " arms, got " +
                          std::to_string(s.setpoint.internal_moments.size()));
+  const auto tensions = s.setpoint.internal_tensions.size();
+  if (tensions != 1 && tensions != memberCount(s))  // a list given before the arms were known
+    throw InputError(source, 0, "controller.internal_tension",
+                     "expected one number or " + std::to_string(memberCount(s)) + " (one per member) for " +
+                         std::to_string(s.cell.arms.size()) + " arms, got " + std::to_string(tensions));
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));

@@ -40,6 +40,7 @@ Eigen::Vector3d v3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
 RemoteLink::RemoteLink(const std::string& prefix, const io::SignalSchema& cell)
     : keys_(prefix, cell.armNames()),
+      members_(cell.members()),
       moments_(static_cast<int>(cell.find("internal_moments.commanded")->columns.size())) {
   const int arms = static_cast<int>(cell.armNames().size());
   for (int i = 0; i < arms; ++i)
@@ -114,7 +115,8 @@ const std::vector<std::pair<std::string, std::string>>& RemoteLink::commandPairs
     pairs_.emplace_back(keys_.torque_command[i], vec(m.torques[i]));
   pairs_.emplace_back(keys_.command_mode, std::string(control::modeName(m.mode)));
   pairs_.emplace_back(keys_.command_desired, vec(m.desired));
-  pairs_.emplace_back(keys_.command_tension, formatNumber(m.tension));
+  pairs_.emplace_back(keys_.command_tension,
+                      m.tensions.size() == 1 ? formatNumber(m.tensions[0]) : vec(m.tensions));
   pairs_.emplace_back(keys_.command_moments, vec(m.moments));
   return pairs_;
 }
@@ -141,7 +143,12 @@ std::optional<CommandMessage> RemoteLink::parseCommand(
     throw RedisError(command_keys_[k - 1] + ": expected stabilising, cooperative or safe, got '" + mode +
                      "'");
   m.desired = v3(r.vector(k++, 3));
-  m.tension = r.number(k++);
+  if (r.at(k).find('[') == std::string::npos) {
+    m.tensions.setConstant(1, r.number(k++));
+  } else {
+    const auto t = r.vector(k++, members_);
+    m.tensions = Eigen::Map<const Eigen::VectorXd>(t.data(), members_);
+  }
   const auto mo = r.vector(k++, moments_);
   m.moments = Eigen::Map<const Eigen::VectorXd>(mo.data(), moments_);
   return m;

@@ -29,8 +29,9 @@ struct CommandMessage {
   double t = 0.0;  // s: the sim time of the sensor message these torques answer
   control::PerArm<model::ArmVector, sim::kN> torques;  // the cell's arm count in use
   control::Mode mode = control::Mode::kStabilising;
-  Eigen::Vector3d desired = Eigen::Vector3d::Zero();    // desired object position, world (m)
-  double tension = 0.0;                                 // N, commanded
+  Eigen::Vector3d desired = Eigen::Vector3d::Zero();  // desired object position, world (m)
+  // N, commanded: one value for every member, or one per member (a number or a list in the key).
+  grasp::GraspTypes<sim::kN>::Tensions tensions = grasp::GraspTypes<sim::kN>::Tensions::Zero(1);
   grasp::GraspTypes<sim::kN>::InternalMoments moments;  // the cell's count (5 for two arms, 3N)
 };
 
@@ -56,7 +57,7 @@ class RemoteLink {
  private:
   Keys keys_;
   std::vector<int> dofs_;  // per arm: its joints, gripper included
-  int moments_;
+  int members_, moments_;
   std::vector<std::string> sensor_keys_, command_keys_;
   std::vector<std::pair<std::string, std::string>> pairs_;
 };

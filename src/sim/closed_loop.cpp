@@ -128,7 +128,7 @@ void actuate(const LoopModel& model, LoopData& data) {
   s.mode = out.mode;
   s.object = in.object;
   s.desired = out.desired;
-  s.tension_cmd.setConstant(data.sensing.memberCount(), data.setpoint.internal_tension);
+  s.tension_cmd = control::memberTensions(data.setpoint, data.sensing.memberCount());
   s.moments_cmd = data.setpoint.internal_moments;
   for (int i = 0; i < n; ++i) {
     s.torques[i] = out.torques[i];

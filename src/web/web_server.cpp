@@ -132,12 +132,15 @@ json settingsOf(const io::Scenario& s, double slowdown) {
   json moments = json::array();
   for (int k = 0; k < s.setpoint.internal_moments.size(); ++k)
     moments.push_back(s.setpoint.internal_moments[k]);
+  // One value for every member is a number, as it was set; one per member a list.
+  const auto& t = s.setpoint.internal_tensions;
+  json tension = t.size() == 1 ? json(t[0]) : json(std::vector<double>(t.data(), t.data() + t.size()));
   return {{"trajectory.type", std::string(control::trajectoryName(tr.type))},
           {"trajectory.amplitude", tr.amplitude},
           {"trajectory.period", tr.period},
           {"trajectory.center", v3(tr.center)},
           {"trajectory.target", v3(tr.target)},
-          {"controller.internal_tension", s.setpoint.internal_tension},
+          {"controller.internal_tension", tension},
           {"controller.internal_moments", moments},
           {"run.slowdown", slowdown}};
 }

@@ -30,7 +30,7 @@ TEST(RunLog, EveryRowIsWrittenAndReadsBack) {
   {
     io::CsvLog log(path, twoPumas(), 100);
     sim::Sample s;
-    for (int i = 0; i < sim::kArms; ++i) {
+    for (int i = 0; i < 2; ++i) {
       s.torques[i] = model::ArmVector::Constant(7, 1.5 * (i + 1));
       s.arms[i].q = model::ArmVector::Constant(7, 0.25);
       s.arms[i].qd = model::ArmVector::Zero(7);

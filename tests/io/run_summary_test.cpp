@@ -20,7 +20,7 @@ sim::Sample sampleAt(double t, control::Mode mode) {
   s.object.p_WC = s.desired.p;
   s.moments_meas.setZero();
   s.tension_cmd[0] = -15.0;
-  for (int i = 0; i < sim::kArms; ++i) s.grasp[i].p_WG = Eigen::Vector3d(0, i ? 0.16 : -0.16, 0.4);
+  for (int i = 0; i < 2; ++i) s.grasp[i].p_WG = Eigen::Vector3d(0, i ? 0.16 : -0.16, 0.4);
   return s;
 }
 

@@ -33,7 +33,8 @@ TEST(Scenario, TheDefaultFileIsTheHomeworksSetup) {
   EXPECT_DOUBLE_EQ(s.loop.gains.kp, 30.0);
   EXPECT_DOUBLE_EQ(s.loop.gains.kv, 10.0);
   EXPECT_DOUBLE_EQ(s.loop.gains.gripper_force, 15.0);
-  EXPECT_DOUBLE_EQ(s.setpoint.internal_tension, -15.0);
+  ASSERT_EQ(s.setpoint.internal_tensions.size(), 1);
+  EXPECT_DOUBLE_EQ(s.setpoint.internal_tensions[0], -15.0);
   EXPECT_EQ(s.setpoint.trajectory.type, control::TrajectoryType::kSine);
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.amplitude, 0.15);
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.period, 3.0);
@@ -88,6 +89,16 @@ TEST(Scenario, ACellOfThreeArmsTakesNineInternalMoments) {
               io::loadScenario(file, {"controller.internal_moments=[0, 0, 0, 0, 0]"});
             }).find("controller.internal_moments: expected 9 numbers"),
             std::string::npos);
+  // One tension for every member, or one per member (three for three arms).
+  EXPECT_EQ(s.setpoint.internal_tensions.size(), 1);
+  const io::Scenario listed = io::loadScenario(file, {"controller.internal_tension=[-5, -6, -7]"});
+  ASSERT_EQ(listed.setpoint.internal_tensions.size(), 3);
+  EXPECT_EQ(listed.setpoint.internal_tensions[2], -7.0);
+  EXPECT_NE(errorOf([&] { io::loadScenario(file, {"controller.internal_tension=[-5, -6]"}); })
+                .find("controller.internal_tension: expected a number from -1000 to 1000 (N, negative is "
+                      "compression) or a list of 3 of them, one per member, got a list of 2"),
+            std::string::npos)
+      << errorOf([&] { io::loadScenario(file, {"controller.internal_tension=[-5, -6]"}); });
   const sim::LoopModel loop(s.loop);  // the composed world runs
   EXPECT_EQ(loop.controller.arms.size(), 3u);
   EXPECT_EQ(loop.controller.arm_names[2], "g3");
@@ -153,7 +164,7 @@ TEST(Scenario, TheDocumentedPathsCanAllBeSet) {
   EXPECT_DOUBLE_EQ(s.setpoint.trajectory.period, 4.0);
   EXPECT_DOUBLE_EQ(s.loop.gains.kp, 40.0);
   EXPECT_DOUBLE_EQ(s.loop.gains.kv, 12.0);
-  EXPECT_DOUBLE_EQ(s.setpoint.internal_tension, -12.0);
+  EXPECT_DOUBLE_EQ(s.setpoint.internal_tensions[0], -12.0);
   EXPECT_DOUBLE_EQ(s.setpoint.internal_moments[4], -0.1);
   EXPECT_DOUBLE_EQ(s.loop.gains.gripper_force, 20.0);
   EXPECT_DOUBLE_EQ(s.cell.object.mass, 0.6);

@@ -206,15 +206,16 @@ namespace {
 
 using namespace coopmanip;
 
-// Cells of 3, 4 and 8 arms (the synthetic gantry cell, weld grasp): every member holds its tension, the
-// object follows the sine, and the cycle allocates nothing.
+// Cells of 2, 3, 4 and 8 arms (the synthetic gantry cell, weld grasp): every member holds its own tension (a
+// different one each, -6 to -14 N), the object follows the sine, and the cycle allocates nothing.
 class ManyArms : public ::testing::TestWithParam<int> {};
 
 TEST_P(ManyArms, CarryTheObjectWithEveryMembersTension) {
   const int n = GetParam();
   const sim::LoopModel model(test::gantryCell(n));
   sim::LoopData data(model);
-  data.setpoint.internal_tension = -10.0;
+  const int members = grasp::memberCount(n);
+  data.setpoint.internal_tensions = sim::Sample::Types::Tensions::LinSpaced(members, -6.0, -14.0);
   sim::reset(model, data);
   ASSERT_EQ(data.sensing.memberCount(), n == 2 ? 1 : 3 * n - 6);
   io::RunSummary summary;
@@ -244,6 +245,7 @@ TEST_P(ManyArms, CarryTheObjectWithEveryMembersTension) {
   EXPECT_LE(worst_moment, 0.2) << n << " arms";
   EXPECT_EQ(allocations, 0u) << n << " arms: the cycle allocated";
   EXPECT_EQ(data.sample.tension_meas.size(), data.sensing.memberCount());
+  EXPECT_EQ(data.sample.tension_cmd, data.setpoint.internal_tensions) << "each member its own command";
 }
 
 INSTANTIATE_TEST_SUITE_P(Cells, ManyArms, ::testing::Values(2, 3, 4, 8));

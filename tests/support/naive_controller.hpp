@@ -78,7 +78,7 @@ std::vector<Eigen::VectorXd> naiveCooperativeTorques(const control::ControllerMo
   const Eigen::MatrixXd G = grasp.G();
   Eigen::VectorXd rhs(6 * arms);
   rhs << Eigen::VectorXd(Eigen::MatrixXd(L.Lambda) * F_star + L.mu + L.p),
-      Eigen::VectorXd::Constant(grasp.memberCount(), setpoint.internal_tension),
+      Eigen::VectorXd(control::memberTensions(setpoint, grasp.memberCount())),
       Eigen::VectorXd(setpoint.internal_moments);
   const Eigen::VectorXd fm = G.fullPivLu().solve(rhs);  // [f_1; ...; f_N; m_1; ...; m_N]
   std::vector<Eigen::VectorXd> tau(arms);

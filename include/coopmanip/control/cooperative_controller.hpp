@@ -65,13 +65,21 @@ struct ControllerGains {
 /// What the user may change while running: the trajectory and the internal force setpoints.
 template <int N>
 struct Setpoint {
+  using Tensions = typename grasp::GraspTypes<N>::Tensions;
   using InternalMoments = typename grasp::GraspTypes<N>::InternalMoments;
   TrajectoryConfig trajectory;
-  double internal_tension = -15.0;  // N, every member (negative: compression)
+  // N (negative: compression): one value for every member, or one per member in the grasp matrix's order.
+  Tensions internal_tensions = everyMember(-15.0);
   InternalMoments internal_moments =
       zeroMoments();  // N m; kAnyArms: sized for the cell (5 or 3N) by its user
 
  private:
+  static Tensions everyMember(double t) {
+    if constexpr (Tensions::SizeAtCompileTime == Eigen::Dynamic)
+      return Tensions::Constant(1, t);
+    else
+      return Tensions::Constant(t);
+  }
   static InternalMoments zeroMoments() {
     if constexpr (InternalMoments::SizeAtCompileTime == Eigen::Dynamic)
       return InternalMoments();
@@ -79,6 +87,18 @@ struct Setpoint {
       return InternalMoments::Zero();
   }
 };
+
+/// Every member's commanded tension (N) for a grasp matrix of `members` members: the setpoint's one value for
+/// each, or its own list. An empty result when the setpoint has neither 1 nor `members` values. Allocates
+/// nothing.
+template <int N>
+typename grasp::GraspTypes<N>::Tensions memberTensions(const Setpoint<N>& setpoint, int members) {
+  using Tensions = typename grasp::GraspTypes<N>::Tensions;
+  const auto& t = setpoint.internal_tensions;
+  if (t.size() == members) return t;
+  if (t.size() == 1) return Tensions::Constant(members, t[0]);
+  return Tensions(0);
+}
 
 /// Measured joint state of one arm.
 struct ArmState {

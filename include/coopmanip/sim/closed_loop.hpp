@@ -16,9 +16,6 @@
 
 namespace coopmanip::sim {
 
-/// The arm count the run's log, live page and Redis keys carry today (the loop itself runs 2 to kMaxArms).
-inline constexpr int kArms = 2;
-
 /// The controller's size: the arm count comes from the cell, at run time.
 inline constexpr int kN = control::kAnyArms;
 
@@ -49,12 +46,12 @@ struct Sample {
   control::Mode mode = control::Mode::kStabilising;
   model::ObjectState object;
   control::DesiredState desired;
-  control::PerArm<GraspWrench, kN> grasp;            // measured, world, about each grasp point
+  control::PerArm<GraspWrench, kN> grasp;  // measured, world, about each grasp point
   // N, per member (negative: compression); N m. Sized for two arms until a cycle fills them for its cell.
   Types::Tensions tension_cmd = Types::Tensions::Zero(1), tension_meas = Types::Tensions::Zero(1);
   Types::InternalMoments moments_cmd = Types::InternalMoments::Zero(5), moments_meas = moments_cmd;
-  control::PerArm<model::ArmVector, kN> torques;     // sent this cycle
-  control::PerArm<control::ArmState, kN> arms;       // measured
+  control::PerArm<model::ArmVector, kN> torques;  // sent this cycle
+  control::PerArm<control::ArmState, kN> arms;    // measured
 };
 
 /// Per-run part.
