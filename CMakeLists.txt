@@ -37,7 +37,8 @@ add_library(coopmanip
   src/control/safety_monitor.cpp
   src/sim/cell.cpp
   src/sim/world.cpp
-  src/sim/closed_loop.cpp)
+  src/sim/closed_loop.cpp
+  src/run/run.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
 target_compile_features(coopmanip PUBLIC cxx_std_20)
 target_include_directories(coopmanip
@@ -64,6 +65,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/io/live_setting.cpp
     src/io/plots.cpp
     src/io/run_log.cpp
+    src/io/run_record.cpp
     src/io/run_summary.cpp
     src/io/scenario.cpp
     src/io/signal_schema.cpp)

@@ -61,6 +61,12 @@ coopmanip_add_test_binary(coopmanip_sim_tests
     support/run_command.cpp
   LIBS coopmanip_io)
 
+coopmanip_add_test_binary(coopmanip_run_tests
+  SOURCES
+    run/run_test.cpp
+    support/alloc_counter.cpp
+  LIBS coopmanip_io)
+
 coopmanip_add_test_binary(coopmanip_web_tests
   SOURCES web/web_server_test.cpp
   LIBS coopmanip_web)

@@ -12,12 +12,14 @@
 #include <memory>
 #include <thread>
 
+#include "coopmanip/run/run.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/input_error.hpp"
 #include "io/run_log.hpp"
-#include "io/run_summary.hpp"
+#include "io/run_record.hpp"
 #include "redis/remote_link.hpp"
 #include "run_command.hpp"
+#include "stop_signal.hpp"
 
 namespace coopmanip::app {
 
@@ -25,9 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_stop{false};
-extern "C" void onRemoteSignal(int) { g_stop = true; }
 
 struct RemoteOptions {
   std::string scenario;
@@ -98,23 +97,20 @@ int simulate(const RemoteOptions& o) {
       o.out.empty() ? fs::path("results") / (scenario.name + "-sim-" + timestamp()) : fs::path(o.out);
   std::error_code ec;
   fs::create_directories(out, ec);
-  std::unique_ptr<io::CsvLog> log;
+  run::Run run(*model, scenario.setpoint, scenario.duration);
+  sim::LoopData& data = run.data();
+  std::unique_ptr<io::RunRecord> record;
   try {
-    log = std::make_unique<io::CsvLog>((out / "log.csv").string(), io::SignalSchema::of(*model));
+    record = std::make_unique<io::RunRecord>(out.string(), run, scenario.name);
   } catch (const io::InputError& e) {
     std::cerr << who << ": --out: " << e.what() << "\n";
     return 2;
   }
-  io::RunSummary summary;
   redis::RemoteLink remote(o.prefix, io::SignalSchema::of(*model));
   Link link{who, *client, {}};
   const std::pair<std::string, std::string> running[] = {{remote.keys().sim_running, "1"}};
   client->set(running);
 
-  sim::LoopData data(*model);
-  data.setpoint = scenario.setpoint;
-  sim::reset(*model, data);
-  summary.describeCell(*model, data);
   control::ControllerData<sim::kN> hold(model->controller);  // the safe controller, while commands are stale
   control::ControlOutput<sim::kN> held;
   redis::SensorMessage sensors;
@@ -124,19 +120,16 @@ int simulate(const RemoteOptions& o) {
   std::uint64_t rejected = 0, late = 0;
   std::string last_rejected;
 
-  const long cycles = std::max(1L, std::lround(scenario.duration / model->control_period));
   std::printf(
       "%s: %s, %s grasp, %.1f s of sim time in real time; sensors to and torques from %s under %s::\n", who,
       scenario.name.c_str(), std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
       client->address().text().c_str(), o.prefix.c_str());
   std::fflush(stdout);
-  g_stop = false;
-  auto previous_int = std::signal(SIGINT, onRemoteSignal);
-  auto previous_term = std::signal(SIGTERM, onRemoteSignal);
+  StopOnSignal stop;
   const auto start = Clock::now();
-  long k = 0;
-  for (; k < cycles && !g_stop; ++k) {
-    sim::sense(*model, data);
+  record->startClock();
+  while (!run.done() && !stop.requested()) {
+    run.sense();
     const control::Measurement<sim::kN>& in = data.measurement;
     sensors.t = in.t;
     sensors.measurement = in;
@@ -202,32 +195,25 @@ int simulate(const RemoteOptions& o) {
       out.desired = control::sample(scenario.setpoint.trajectory, 0.0);
       if (command) out.desired.p = command->desired;
     }
-    sim::actuate(*model, data);
+    run.actuate();
     if (!data.pending_warning.empty()) {
       std::fprintf(stderr, "%s: warning: t = %.3f s: MuJoCo: %s\n", who, in.t,
                    std::string(data.pending_warning).c_str());
       data.pending_warning = {};
     }
-    log->append(data.sample);
-    summary.add(data.sample);
+    record->add(data.sample);
     std::this_thread::sleep_until(start + seconds(data.world.mj->time * o.slowdown));
   }
-  std::signal(SIGINT, previous_int);
-  std::signal(SIGTERM, previous_term);
   const std::pair<std::string, std::string> done[] = {{remote.keys().sim_running, "0"}};
   if (link.up()) client->set(done);
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  if (g_stop) std::printf("stopped at t = %.3f s; writing what was computed\n", data.world.mj->time);
-  log.reset();
-  const std::string json =
-      summary.json(wall, scenario.name, std::string(sim::graspTypeName(model->world.grasp)));
-  std::ofstream file(out / "summary.json");
-  file << json;
-  if (!file.flush()) {  // the log is written; show the summary rather than lose it
-    std::cerr << who << ": cannot write " << (out / "summary.json").string() << "; the summary:\n" << json;
+  const double wall = record->wallSeconds();
+  if (stop.requested()) std::printf("stopped at t = %.3f s; writing what was computed\n", run.time());
+  if (const std::string problem = record->finish(); !problem.empty()) {  // show the summary, not lose it
+    std::cerr << who << ": " << problem;
     return 2;
   }
-  const io::RunSummary::Figures f = summary.figures();
+  const long k = run.cycles();
+  const io::RunSummary::Figures f = record->summary().figures();
   std::printf(
       "tracking %.2f mm RMS, %.2f mm max; tension %.2f +- %.2f N (asked %.1f); %.1f s in %.2f s\n"
       "%ld cycles, %llu on an older command than their own (or none), %llu commands rejected\n"
@@ -266,11 +252,9 @@ int controlRemote(const RemoteOptions& o) {
   std::printf("%s: %s; reading sensors from %s under %s::, answering with torques\n", who,
               scenario.name.c_str(), client->address().text().c_str(), o.prefix.c_str());
   std::fflush(stdout);
-  g_stop = false;
-  auto previous_int = std::signal(SIGINT, onRemoteSignal);
-  auto previous_term = std::signal(SIGTERM, onRemoteSignal);
+  StopOnSignal stop;
   auto next_check = Clock::now();
-  while (!g_stop) {
+  while (!stop.requested()) {
     if (!link.up()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       continue;
@@ -348,8 +332,6 @@ int controlRemote(const RemoteOptions& o) {
     if (!client->set(remote.commandPairs(command))) link.lost();
     ++commanded;
   }
-  std::signal(SIGINT, previous_int);
-  std::signal(SIGTERM, previous_term);
   std::printf("%s: %llu commands sent, %llu sensor messages rejected\n", who,
               static_cast<unsigned long long>(commanded), static_cast<unsigned long long>(rejected));
   return events ? 3 : 0;

@@ -16,17 +16,18 @@
 #include <vector>
 
 #include "coopmanip/model/robot_model.hpp"
+#include "coopmanip/run/run.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
 #include "io/live_channel.hpp"
 #include "io/live_setting.hpp"
 #include "io/plots.hpp"
-#include "io/run_log.hpp"
-#include "io/run_summary.hpp"
+#include "io/run_record.hpp"
 #include "io/scenario.hpp"
 #include "plot_command.hpp"
 #include "redis/redis_bridge.hpp"
+#include "stop_signal.hpp"
 #include "video/video_recorder.hpp"
 #include "web/scene_description.hpp"
 #include "web/web_server.hpp"
@@ -37,9 +38,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_stop{false};
-extern "C" void onSignal(int) { g_stop = true; }
 
 struct RunOptions {
   std::string scenario;
@@ -104,38 +102,17 @@ std::string timestamp() {
 
 namespace {
 
-// One stretch of the run between resets: its log and summary (log.csv, summary.json; an earlier segment's
-// are renamed log.N.csv, summary.N.json when the page resets the run).
-struct Segment {
-  std::unique_ptr<io::CsvLog> log;
-  io::RunSummary summary{1.0};
-  Clock::time_point start;
-  long cycles = 0;
-  bool finished = false;
-};
-
-// Closes the log and writes the summary. False (after saying so and printing the summary) if it cannot.
-bool finishSegment(Segment& seg, const fs::path& out, const io::Scenario& scenario,
-                   const sim::LoopModel& model) {
-  if (seg.finished) return true;
-  seg.finished = true;
-  seg.log.reset();  // flush and close
-  const double wall = std::chrono::duration<double>(Clock::now() - seg.start).count();
-  const std::string json =
-      seg.summary.json(wall, scenario.name, std::string(sim::graspTypeName(model.world.grasp)));
-  std::ofstream file(out / "summary.json");
-  file << json;
-  if (!file.flush()) {  // the log is already written; say so and show the summary instead of losing it
-    std::cerr << "coopmanip run: cannot write " << (out / "summary.json").string() << "; the summary:\n"
-              << json;
-    return false;
-  }
-  return true;
+// Writes the summary; false (after saying so and showing it) when it cannot.
+bool finishRecord(io::RunRecord& record) {
+  const std::string problem = record.finish();
+  if (problem.empty()) return true;
+  std::cerr << "coopmanip run: " << problem;
+  return false;
 }
 
-void printFigures(const Segment& seg, const fs::path& out) {
-  const io::RunSummary::Figures f = seg.summary.figures();
-  const double wall = std::chrono::duration<double>(Clock::now() - seg.start).count();
+void printFigures(const io::RunRecord& record, const fs::path& out) {
+  const io::RunSummary::Figures f = record.summary().figures();
+  const double wall = record.wallSeconds();
   std::printf(
       "tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
       "friction use %.2f max\n",
@@ -240,13 +217,11 @@ int runScenario(const RunOptions& options) {
                   bo.address.text().c_str(), bo.prefix.c_str(), redis_every);
   }
 
-  sim::LoopData data_(*model);
-  data_.setpoint = scenario.setpoint;
-  sim::reset(*model, data_);
-  Segment seg;
-  seg.summary.describeCell(*model, data_);
+  run::Run run(*model, scenario.setpoint, scenario.duration);
+  sim::LoopData& data_ = run.data();
+  std::unique_ptr<io::RunRecord> record;
   try {
-    seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), schema);
+    record = std::make_unique<io::RunRecord>(out.string(), run, scenario.name);
   } catch (const io::InputError& e) {
     std::cerr << "coopmanip run: --out: " << e.what() << "\n";
     return 2;
@@ -264,7 +239,7 @@ int runScenario(const RunOptions& options) {
   }
   char overlay[160];
 
-  const long cycles = std::max(1L, std::lround(scenario.duration / model->control_period));
+  const long cycles = run.totalCycles();
   const bool tty = isatty(STDERR_FILENO);
   std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
               std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
@@ -272,16 +247,14 @@ int runScenario(const RunOptions& options) {
   if (server) std::printf("Serving on %s\n", page_url.c_str());
   std::fflush(stdout);
 
-  g_stop = false;
-  auto previous_int = std::signal(SIGINT, onSignal);
-  auto previous_term = std::signal(SIGTERM, onSignal);
+  StopOnSignal stop;
 
   // Pacing (without --headless): sim time t is due at base_wall + (t - base_sim) * slowdown. Rebased whenever
   // the slowdown changes or the run resumes.
   double slowdown = options.slowdown;
   Clock::time_point base_wall = Clock::now();
   double base_sim = 0.0;
-  seg.start = base_wall;
+  record->startClock();
   auto next_status = base_wall + std::chrono::seconds(1);
   Clock::time_point rt_wall = base_wall;
   double rt_sim = 0.0;
@@ -303,11 +276,11 @@ int runScenario(const RunOptions& options) {
     next_status = base_wall + std::chrono::seconds(1);
   };
 
-  while (!g_stop) {
+  while (!stop.requested()) {
     // Commands from the page and from Redis input keys, already checked by the server or the bridge, applied
     // here between two cycles.
     io::LiveCommand command;
-    while (!g_stop &&
+    while (!stop.requested() &&
            ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command)))) {
       switch (command.kind) {
         case io::LiveCommand::Kind::kSet:
@@ -336,30 +309,26 @@ int runScenario(const RunOptions& options) {
           paused = false;
           break;
         case io::LiveCommand::Kind::kReset: {
-          if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
           ++segment;
           const std::string n = std::to_string(segment);
-          fs::rename(out / "log.csv", out / ("log." + n + ".csv"), ec);
-          fs::rename(out / "summary.json", out / ("summary." + n + ".json"), ec);
-          std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n",
-                      data_.world.mj->time, n.c_str(), n.c_str());
-          video_offset += data_.world.mj->time;
-          data_.setpoint = scenario.setpoint;
-          sim::reset(*model, data_);
-          seg.summary = io::RunSummary();
-          seg.summary.describeCell(*model, data_);
-          seg.cycles = 0;
+          const double t_reset = run.time();
+          video_offset += t_reset;
+          run.reset(scenario.setpoint);
+          if (const std::string problem = record->finish(); !problem.empty()) {
+            std::cerr << "coopmanip run: " << problem;
+            write_failed = true;
+          }
           try {
-            seg.log = std::make_unique<io::CsvLog>((out / "log.csv").string(), schema);
+            record->startOver(segment, run);
           } catch (const io::InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
             std::cerr << "coopmanip run: cannot start a new log after the reset (" << e.what()
                       << "); stopping, the run so far is in log." << n << ".csv\n";
             write_failed = true;
-            g_stop = true;
+            stop.stop();
             break;
           }
-          seg.finished = false;
-          seg.start = Clock::now();
+          std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n", t_reset,
+                      n.c_str(), n.c_str());
           mode = control::Mode::kStabilising;
           if (channel) {
             channel->setSafety("");
@@ -372,24 +341,23 @@ int runScenario(const RunOptions& options) {
       }
     }
     if (channel) channel->paused = paused;
-    if (paused || seg.finished) {
-      if (seg.finished && (!live || options.headless)) break;  // a headless run that serves ends when done
+    if (paused || record->finished()) {
+      if (record->finished() && (!live || options.headless))
+        break;  // a headless run that serves ends when done
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
       continue;
     }
 
-    const control::SafetyEvent* event = sim::cycle(*model, data_);
-    const sim::Sample& s = data_.sample;
-    seg.log->append(s);
-    seg.summary.add(s);
-    ++seg.cycles;
+    const control::SafetyEvent* event = run.step();
+    const sim::Sample& s = run.sample();
+    record->add(s, event);
     if (recorder && recorder->due(video_offset + s.t)) {
       std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
                     std::string(control::modeName(s.mode)).c_str(), s.tension_meas[0]);
       recorder->offer(data_.world.mj.get(), overlay);
     }
-    const bool to_redis = redis_channel && seg.cycles % redis_every == 0;
-    const bool to_page = channel && seg.cycles % publish_every == 0;
+    const bool to_redis = redis_channel && run.cycles() % redis_every == 0;
+    const bool to_page = channel && run.cycles() % publish_every == 0;
     if (to_redis || to_page) (channel ? *channel : *redis_channel).fill(*model, data_, segment, *frame);
     if (to_redis) redis_channel->publish(*frame);
     if (to_page) channel->publish(*frame);
@@ -399,7 +367,6 @@ int runScenario(const RunOptions& options) {
     }
     if (event) {
       latched = true;
-      seg.summary.addEvent(*event);
       if (tty && options.headless) std::fputc('\n', stderr);
       std::printf("t = %.3f s: safety: %s: %s; latched the safe controller\n", event->t,
                   std::string(control::safetyKindName(event->kind)).c_str(), event->message.c_str());
@@ -414,10 +381,10 @@ int runScenario(const RunOptions& options) {
       std::fflush(stdout);
     }
     if (options.headless) {
-      const int percent = static_cast<int>(100 * seg.cycles / cycles);
+      const int percent = static_cast<int>(100 * run.cycles() / cycles);
       if (percent != last_percent) {
         last_percent = percent;
-        progress(static_cast<double>(seg.cycles) / cycles, s.t, tty);
+        progress(static_cast<double>(run.cycles()) / cycles, s.t, tty);
       }
     } else {
       const double t_next = data_.world.mj->time;
@@ -441,25 +408,23 @@ int runScenario(const RunOptions& options) {
         std::fflush(stdout);
       }
     }
-    if (seg.cycles >= cycles) {
+    if (run.done()) {
       if (tty && options.headless) std::fputc('\n', stderr);
-      if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
+      if (!finishRecord(*record)) write_failed = true;
       if (live && !options.headless) {
         channel->finished = true;
-        printFigures(seg, out);
+        printFigures(*record, out);
         std::printf("finished; the page stays up (Reset runs again), Ctrl-C quits\n");
         std::fflush(stdout);
       }
     }
   }
-  std::signal(SIGINT, previous_int);
-  std::signal(SIGTERM, previous_term);
-  if (tty && options.headless && !seg.finished) std::fputc('\n', stderr);
-  const bool interrupted = !seg.finished;
+  if (tty && options.headless && !record->finished()) std::fputc('\n', stderr);
+  const bool interrupted = !record->finished();
   if (interrupted) std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
   if (server) server->stop();  // the pages see the run end
   if (bridge) bridge->stop();  // the last state published
-  if (!finishSegment(seg, out, scenario, *model)) write_failed = true;
+  if (!finishRecord(*record)) write_failed = true;
   if (write_failed) return 2;
 
   if (recorder) {
@@ -481,7 +446,7 @@ int runScenario(const RunOptions& options) {
       extras_failed = true;
     }
   }
-  if (!live || options.headless || interrupted) printFigures(seg, out);
+  if (!live || options.headless || interrupted) printFigures(*record, out);
   if (latched) return 3;
   return extras_failed ? 4 : 0;
 }
