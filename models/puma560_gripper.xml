@@ -11,6 +11,9 @@
   - gripper range -0.005 ... 0.068 m, damping 10 (the URDF's -0.06 ... 0 cannot close on the box).
   - armature: the motor rotor inertias reflected through the gear ratios (Corke's PUMA 560 data, Jm G^2),
     which a real PUMA has and which makes joint-space control tamer.
+  The motors carry the reference setup's joint effort limits (URDF: 97.6, 186.4, 89.4, 24.2, 20.1, 21.3 N m,
+  gripper 21.3 N) as their force ranges: what coopmanip's safety monitor and safe controller read as the
+  arm's torque limits. coopmanip applies its torques directly (qfrc_applied); the motors stay at zero.
 -->
 <mujoco model="puma560_gripper">
   <compiler angle="radian" eulerseq="XYZ" autolimits="true"/>
@@ -57,4 +60,13 @@
       </body>
     </body>
   </worldbody>
+  <actuator>
+    <motor name="shoulder_yaw_motor" joint="shoulder_yaw" forcerange="-97.6 97.6"/>
+    <motor name="shoulder_pitch_motor" joint="shoulder_pitch" forcerange="-186.4 186.4"/>
+    <motor name="elbow_motor" joint="elbow" forcerange="-89.4 89.4"/>
+    <motor name="wrist_roll1_motor" joint="wrist_roll1" forcerange="-24.2 24.2"/>
+    <motor name="wrist_pitch_motor" joint="wrist_pitch" forcerange="-20.1 20.1"/>
+    <motor name="wrist_roll2_motor" joint="wrist_roll2" forcerange="-21.3 21.3"/>
+    <motor name="gripper_motor" joint="gripper" forcerange="-21.3 21.3"/>
+  </actuator>
 </mujoco>

@@ -43,6 +43,7 @@ coopmanip_add_test_binary(coopmanip_model_tests
   SOURCES
     model/robot_model_test.cpp
     model/augmented_object_test.cpp
+    support/run_command.cpp
   LIBS coopmanip_io)
 
 coopmanip_add_test_binary(coopmanip_control_tests

@@ -50,7 +50,11 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
                  ArmVector& tau) {
   model::multiplyMass(robot, data, data.qd, tau);
   tau = data.g - gains.safe_damping * tau;
-  tau = tau.cwiseMax(-gains.torque_limit).cwiseMin(gains.torque_limit);
+  // Each joint's limit: the arm's own where it is lower than the controller's.
+  for (int j = 0; j < tau.size(); ++j) {
+    const double limit = std::min(gains.torque_limit, robot.torqueLimits()[j]);
+    tau[j] = std::clamp(tau[j], -limit, limit);
+  }
 }
 
 void addGripperForce(const ControllerGains& gains, const model::RobotModel& robot, ArmVector& tau) {

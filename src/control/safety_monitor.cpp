@@ -60,10 +60,11 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
       if (!std::isfinite(tau[j]))
         return trip(SafetyKind::kNonFinite,
                     format("%s joint %d: commanded torque is not finite", arm(i).c_str(), j + 1));
-      if (std::abs(tau[j]) > config_.torque_limit)
+      const double limit = std::min(config_.torque_limit, model.arms[i].torqueLimits()[j]);
+      if (std::abs(tau[j]) > limit)
         return trip(SafetyKind::kTorqueLimit,
                     format("%s joint %d: commanded torque %.1f beyond the limit %.1f", arm(i).c_str(), j + 1,
-                           tau[j], config_.torque_limit));
+                           tau[j], limit));
     }
     const int gripper = model.arms[i].gripperDof();
     if (gripper >= 0 && in.arms[i].q[gripper] > config_.drop_gripper_q)

@@ -191,6 +191,20 @@ const std::vector<ArmField>& armFields() {
           x.initial_q_deg = numbers(at, n, field, static_cast<int>(n.size()), -720, 720,
                                     "one number per arm joint (deg), each from -720 to 720");
         });
+    add("torque_limit",
+        "a number from 0.001 to 1e6 (N m; N for slides) for every joint, or a list of one per joint, the "
+        "gripper's last (default: the arm model's actuator limits; safety.torque_limit caps them all)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          const std::string one = "a number from 0.001 to 1e6 (N m; N for slides)";
+          if (!n.IsSequence()) {
+            arm.torque_limits.setConstant(1, number(at, n, field, 0.001, 1e6, one));
+            return;
+          }
+          if (n.size() < 1 || n.size() > static_cast<std::size_t>(model::kMaxArmDof))
+            fail(at, n, field, "expected " + one + " or a list of one per joint, got " + describe(n));
+          arm.torque_limits = numbers(at, n, field, static_cast<int>(n.size()), 0.001, 1e6,
+                                      one + " or a list of one per joint");
+        });
     add("initial_gripper", "a number from -1 to 1 (m or rad: the gripper joint's initial position)",
         [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
           x.initial_gripper = number(at, n, field, -1, 1, "a number from -1 to 1 (m or rad)");
@@ -425,6 +439,11 @@ void finish(Scenario& s) {
       throw InputError(source, 0, field, e.what());
     }
     const mjModel* m = robot->mj();
+    if (arm.torque_limits.size() > 1 && arm.torque_limits.size() != robot->dof())
+      throw InputError(source, 0, field + ".torque_limit",
+                       "expected one number or " + std::to_string(robot->dof()) + " (one per joint of " +
+                           fs::path(arm.model_file).filename().string() + ", the gripper's last), got " +
+                           std::to_string(arm.torque_limits.size()));
     const int gripper = robot->gripperDof();
     const int arm_joints = robot->dof() - (gripper >= 0 ? 1 : 0);
     if (x.initial_q_deg.size() != arm_joints)

@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <regex>
 
 #include "model/mjcf_loading.hpp"
@@ -55,8 +56,8 @@ void factorDense(const mjModel* m, const mjData* d, double* L) {
   for (int j = 0; j < n; ++j) {
     double diag = L[j * n + j];
     for (int k = 0; k < j; ++k) diag -= L[j * n + k] * L[j * n + k];
-    // A is positive definite for any finite q; a non-finite measurement makes this NaN, which propagates to the
-    // torques, where the safety monitor catches it (so no assert: bad input must not abort).
+    // A is positive definite for any finite q; a non-finite measurement makes this NaN, which propagates to
+    // the torques, where the safety monitor catches it (so no assert: bad input must not abort).
     const double inv = 1.0 / std::sqrt(diag);
     L[j * n + j] = inv;  // the diagonal holds 1 / L_jj: the solves multiply instead of dividing
     for (int i = j + 1; i < n; ++i) {
@@ -70,7 +71,7 @@ void factorDense(const mjModel* m, const mjData* d, double* L) {
 }  // namespace
 
 RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB,
-                       const Eigen::Vector3d& g_W, const ArmNames& names)
+                       const Eigen::Vector3d& g_W, const ArmNames& names, const ArmVector& torque_limits)
     : X_WB_(X_WB), X_BW_(X_WB.inverse()) {
   model_ = loadWithoutGeoms(mjcf_path);
   {
@@ -82,6 +83,24 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
       if (std::abs(full->body_mass[b] - model_->body_mass[b]) > 1e-12 * (1.0 + full->body_mass[b]))
         throw ModelError(mjcf_path + ": body '" + mj_id2name(full.get(), mjOBJ_BODY, b) +
                          "' takes its mass from its geoms; give it an <inertial>");
+    // What the model says a joint's torque may be: its actuators' force range or a motor's control range,
+    // through the gear.
+    torque_limits_.setConstant(full->nv, std::numeric_limits<double>::infinity());
+    for (int a = 0; a < full->nu; ++a) {
+      if (full->actuator_trntype[a] != mjTRN_JOINT) continue;
+      const int dof = full->jnt_dofadr[full->actuator_trnid[2 * a]];
+      const double gear = std::abs(full->actuator_gear[6 * a]);
+      const double* force = full->actuator_forcerange + 2 * a;
+      const double* ctrl = full->actuator_ctrlrange + 2 * a;
+      double limit = std::numeric_limits<double>::infinity();
+      if (full->actuator_forcelimited[a])
+        limit = gear * std::max(std::abs(force[0]), std::abs(force[1]));
+      else if (full->actuator_ctrllimited[a] && full->actuator_gaintype[a] == mjGAIN_FIXED &&
+               full->actuator_biastype[a] == mjBIAS_NONE)
+        limit = gear * std::abs(full->actuator_gainprm[mjNGAIN * a]) *
+                std::max(std::abs(ctrl[0]), std::abs(ctrl[1]));
+      torque_limits_[dof] = std::min(torque_limits_[dof], limit);
+    }
   }
   const mjModel* m = model_.get();
   if (m->nv < 1 || m->nv > kMaxArmDof)
@@ -104,6 +123,15 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     if (joint < 0) throw ModelError(mjcf_path + ": no joint named '" + names.gripper_joint + "'");
     gripper_dof_ = m->jnt_dofadr[joint];
   }
+  if (torque_limits.size() == 1)
+    torque_limits_.setConstant(m->nv, torque_limits[0]);
+  else if (torque_limits.size() == m->nv)
+    torque_limits_ = torque_limits;
+  else if (torque_limits.size() != 0)
+    throw ModelError(mjcf_path + ": " + std::to_string(torque_limits.size()) + " torque limits for " +
+                     std::to_string(m->nv) + " joints (one, or one per joint)");
+  if (!(torque_limits_.array() > 0.0).all())
+    throw ModelError(mjcf_path + ": a torque limit that is not positive");
   // The arm's MuJoCo world is its base frame: gravity in base axes.
   const Eigen::Vector3d g_B = X_WB.linear().transpose() * g_W;
   for (int k = 0; k < 3; ++k) model_->opt.gravity[k] = g_B[k];

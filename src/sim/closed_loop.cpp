@@ -19,7 +19,7 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   const Eigen::Vector3d g_W(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
   for (int i = 0; i < n; ++i) {
     const CellArm& arm = config.world.arms[i];
-    c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names);
+    c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names, arm.torque_limits);
     c.arm_names.push_back(arm.name);
   }
   c.object = config.object;

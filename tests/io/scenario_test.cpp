@@ -104,6 +104,22 @@ TEST(Scenario, ACellOfThreeArmsTakesNineInternalMoments) {
   EXPECT_EQ(loop.controller.arm_names[2], "g3");
 }
 
+TEST(Scenario, AnArmsTorqueLimitsAreOneNumberOrOnePerJoint) {
+  const io::Scenario one = test::referenceScenario({"arms.robot1.torque_limit=50"});
+  EXPECT_EQ(one.cell.arms[0].torque_limits, model::ArmVector::Constant(1, 50.0));
+  EXPECT_EQ(one.cell.arms[1].torque_limits.size(), 0) << "the other arm keeps its model's";
+  const std::string error = errorOf([] { test::referenceScenario({"arms.robot2.torque_limit=[10, 20]"}); });
+  EXPECT_NE(
+      error.find("arms.robot2.torque_limit: expected one number or 7 (one per joint of puma560_gripper.xml, "
+                 "the gripper's last), got 2"),
+      std::string::npos)
+      << error;
+  EXPECT_NE(errorOf([] {
+              test::referenceScenario({"arms.robot2.torque_limit=0"});
+            }).find("arms.robot2.torque_limit: expected a number from 0.001 to 1e6"),
+            std::string::npos);
+}
+
 TEST(Scenario, BadCellsNameTheArmAndTheField) {
   const std::string puma = test::sourcePath("models/puma560_gripper.xml");
   const auto arm = [&](const std::string& name, const std::string& more = "") {

@@ -8,7 +8,9 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "support/gantry_arm.hpp"
 #include "support/reference_scene.hpp"
+#include "support/run_command.hpp"
 
 namespace {
 
@@ -46,6 +48,29 @@ TEST(RobotModel, LoadsTheArmAndItsNames) {
   EXPECT_EQ(robot.gripperDof(), 6);
   EXPECT_NEAR(robot.p_EG().x(), -0.025, 1e-12);
   EXPECT_NEAR(robot.p_EG().z(), -0.005, 1e-12);
+}
+
+// The PUMA's joint limits come from its model's motors (the reference setup's effort limits); an override
+// replaces them, one value for all joints or one per joint.
+TEST(RobotModel, TorqueLimitsComeFromTheModelUnlessOverridden) {
+  const model::RobotModel robot(kArm, tiltedBase(), Eigen::Vector3d(0, 0, -9.8));
+  model::ArmVector efforts(7);
+  efforts << 97.6, 186.4, 89.4, 24.2, 20.1, 21.3, 21.3;
+  EXPECT_EQ(robot.torqueLimits(), efforts);
+  const model::RobotModel all(kArm, tiltedBase(), Eigen::Vector3d(0, 0, -9.8), {},
+                              model::ArmVector::Constant(1, 50));
+  EXPECT_EQ(all.torqueLimits(), model::ArmVector::Constant(7, 50.0));
+  efforts[1] = 30.0;
+  const model::RobotModel each(kArm, tiltedBase(), Eigen::Vector3d(0, 0, -9.8), {}, efforts);
+  EXPECT_EQ(each.torqueLimits()[1], 30.0);
+  EXPECT_THROW(
+      model::RobotModel(kArm, tiltedBase(), Eigen::Vector3d::Zero(), {}, model::ArmVector::Constant(3, 9)),
+      model::ModelError);
+  // A model without actuators says nothing: no limit of its own.
+  const model::RobotModel gantry(test::writeTempFile("gantry_limits.xml", test::kGantryArm),
+                                 Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero(),
+                                 {"end_effector", "grasp", ""});
+  EXPECT_TRUE(gantry.torqueLimits().array().isInf().all());
 }
 
 TEST(RobotModel, BadFilesAndNamesAreClearErrors) {

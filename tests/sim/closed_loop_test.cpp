@@ -167,6 +167,18 @@ TEST(ClosedLoop, ATorqueTripLatchesWithinOneCycleAndTheRunStaysFinite) {
   EXPECT_NEAR(r.last_t, 2.0 - 0.001, 1e-9) << "the run goes on to the end";
 }
 
+// An arm's own limit, below what carrying the box takes on its shoulder (about 50 N m): the monitor latches,
+// naming the arm, the joint and that limit; the other arm's limits are its model's.
+TEST(ClosedLoop, AnArmsOwnTorqueLimitLatchesNamingTheJoint) {
+  const LoopRun r = runLoop({"arms.robot2.torque_limit=[97.6, 30, 89.4, 24.2, 20.1, 21.3, 21.3]"}, 3.0);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kTorqueLimit);
+  EXPECT_NE(r.events[0].message.find("robot2 joint 2: commanded torque"), std::string::npos)
+      << r.events[0].message;
+  EXPECT_NE(r.events[0].message.find("beyond the limit 30.0"), std::string::npos) << r.events[0].message;
+  EXPECT_TRUE(r.finite);
+}
+
 TEST(ClosedLoop, ADropIsDetected) {
   const LoopRun r = runLoop({"gripper.force=0"}, 3.0);
   ASSERT_FALSE(r.events.empty());

@@ -54,9 +54,10 @@ struct ArmNames {
 class RobotModel {
  public:
   /// Loads an arm MJCF (one kinematic chain, fixed to its mount frame) and places it at X_WB in the world;
-  /// gravity g_W is given in world axes and turned into the arm's base axes. Throws ModelError.
+  /// gravity g_W is given in world axes and turned into the arm's base axes. `torque_limits` overrides the
+  /// model's (one value for every joint, or one per joint; empty: the model's). Throws ModelError.
   RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& g_W,
-             const ArmNames& names = {});
+             const ArmNames& names = {}, const ArmVector& torque_limits = ArmVector());
 
   const mjModel* mj() const { return model_.get(); }
   int dof() const { return model_->nv; }
@@ -66,6 +67,10 @@ class RobotModel {
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
   const Eigen::Matrix3d& R_EG() const { return R_EG_; }    // grasp frame axes in the end-effector frame
+  /// Per joint (N m; N for slides), what the torque may be: the override, else what the model says (an
+  /// actuator on the joint with a force range, or a motor with a control range, times its gear), else
+  /// infinity.
+  const ArmVector& torqueLimits() const { return torque_limits_; }
   bool jointPassiveOnly() const {
     return joint_passive_only_;
   }  // passive forces are joint damping and springs
@@ -78,6 +83,7 @@ class RobotModel {
   Eigen::Vector3d p_EG_;
   Eigen::Matrix3d R_EG_;
   bool joint_passive_only_ = true;
+  ArmVector torque_limits_;
 };
 
 /// Per-thread part: MuJoCo data and what update() computed from the last measured state.

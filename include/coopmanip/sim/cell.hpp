@@ -23,6 +23,9 @@ struct CellArm {
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  // mount orientation, world
   model::ArmNames names;  // in its model: end-effector body, grasp site, gripper joint ("": none)
   model::ArmVector q0;    // initial positions of every joint of the model, in its order (rad, m)
+  // Per joint (N m, N), overriding the model's limits: one value for every joint, or one per joint; empty:
+  // the model's (model::RobotModel::torqueLimits()).
+  model::ArmVector torque_limits;
 };
 
 enum class ObjectShape { kBox, kCylinder };
