@@ -84,7 +84,7 @@ if(TARGET coopmanip_app)
     SOURCES apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
       apps/redis_run_test.cpp
       support/run_command.cpp support/redis_server.cpp
-    LIBS nlohmann_json::nlohmann_json)
+    LIBS nlohmann_json::nlohmann_json coopmanip::coopmanip)
   add_dependencies(coopmanip_app_tests coopmanip_app)
   target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")
 endif()

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "coopmanip/model/robot_model.hpp"
 #include "support/gantry_arm.hpp"
 #include "support/run_command.hpp"
 
@@ -92,6 +93,34 @@ TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
   EXPECT_TRUE(j["safety_events"].empty()) << j["safety_events"];
   for (const char* png : {"torques_g1.png", "torques_g3.png", "tension.png", "friction_use.png"})
     EXPECT_GT(fs::file_size(out + "/" + png), 1000u) << png;
+}
+
+// docs/scenarios.md's way for a URDF arm: MuJoCo's compile tool converts it, a grasp site and one motor per
+// joint with the URDF's effort are added, and the arm loads with those torque limits.
+TEST(SceneCommand, AUrdfArmConvertedAsDocumentedLoads) {
+  const std::string urdf = coopmanip::test::writeTempFile("two_link.urdf", R"(<robot name="two_link">
+  <link name="base"/>
+  <link name="upper"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="end_effector"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="80" velocity="2"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="end_effector"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="40" velocity="2"/></joint>
+</robot>)");
+  const std::string xml = urdf + ".xml";
+  ASSERT_EQ(runCommand("mujoco-compile " + urdf + " " + xml).exit_code, 0);
+  std::ifstream in(xml);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto body = text.find("<body name=\"end_effector\"");
+  ASSERT_NE(body, std::string::npos) << text;
+  text.insert(text.find('>', body) + 1, "<site name=\"grasp\" pos=\"0.1 0 0\"/>");
+  text.insert(text.find("</mujoco>"),
+              "<actuator><motor joint=\"shoulder\" forcerange=\"-80 80\"/>"
+              "<motor joint=\"elbow\" forcerange=\"-40 40\"/></actuator>");
+  std::ofstream(xml) << text;
+  const coopmanip::model::RobotModel arm(xml, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8),
+                                         {"end_effector", "grasp", ""});
+  EXPECT_EQ(arm.dof(), 2);
+  EXPECT_EQ(arm.torqueLimits()[0], 80.0);
+  EXPECT_EQ(arm.torqueLimits()[1], 40.0);
 }
 
 TEST(SceneCommand, BadInputIsOneLineAndExit2) {
