@@ -40,8 +40,10 @@ TEST(SceneCommand, TheExportOpensInMujocosOwnTools) {
     const CommandResult r = coopmanip(std::string("scene --set grasp.type=") + grasp + " --export " + file);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("wrote " + file), std::string::npos);
+    fs::remove(file + ".mjb");  // mujoco-compile asks before it overwrites, and without an answer does not
     const CommandResult compiled = runCommand("mujoco-compile " + file + " " + file + ".mjb");
     EXPECT_EQ(compiled.exit_code, 0) << compiled.out << compiled.err;
+    EXPECT_NE(compiled.out.find("Done"), std::string::npos) << compiled.out << compiled.err;
     EXPECT_TRUE(fs::exists(file + ".mjb"));
     const CommandResult speed = runCommand("mujoco-testspeed " + file + " 200 1");
     EXPECT_EQ(speed.exit_code, 0) << speed.out << speed.err;
@@ -71,7 +73,10 @@ TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
   const CommandResult shown = coopmanip("scene " + file + " --export " + file + ".xml");
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   EXPECT_NE(shown.out.find("three_gantries: 3 arms, weld grasp"), std::string::npos) << shown.out;
-  EXPECT_EQ(runCommand("mujoco-compile " + file + ".xml " + file + ".mjb").exit_code, 0);
+  fs::remove(file + ".mjb");
+  const CommandResult compiled = runCommand("mujoco-compile " + file + ".xml " + file + ".mjb");
+  EXPECT_EQ(compiled.exit_code, 0);
+  EXPECT_TRUE(fs::exists(file + ".mjb")) << compiled.out << compiled.err;
 
   const std::string out = (fs::temp_directory_path() / "coopmanip_three_gantries").string();
   fs::remove_all(out);
@@ -106,6 +111,7 @@ TEST(SceneCommand, AUrdfArmConvertedAsDocumentedLoads) {
   <joint name="elbow" type="revolute"><parent link="upper"/><child link="end_effector"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="40" velocity="2"/></joint>
 </robot>)");
   const std::string xml = urdf + ".xml";
+  fs::remove(xml);  // mujoco-compile asks before it overwrites, and without an answer does not
   ASSERT_EQ(runCommand("mujoco-compile " + urdf + " " + xml).exit_code, 0);
   std::ifstream in(xml);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
