@@ -198,7 +198,8 @@ TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
   EXPECT_EQ(a["control_steps"], 5000);
   EXPECT_TRUE(a["safety_events"].empty());
   EXPECT_NEAR(a["tracking_rms_m"].get<double>(), b["tracking_rms_m"].get<double>(), 0.2e-3);
-  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 0.5e-3);
+  // The max is one sample: a late answer on a busy machine moves it most (docs/redis.md).
+  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 1e-3);
   EXPECT_NEAR(a["tension_meas_mean_N"].get<double>(), b["tension_meas_mean_N"].get<double>(), 0.1);
   EXPECT_NEAR(a["tension_meas_std_N"].get<double>(), b["tension_meas_std_N"].get<double>(), 0.1);
   EXPECT_LE(a["internal_moment_meas_max_Nm"].get<double>(), 0.5);

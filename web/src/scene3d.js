@@ -128,11 +128,12 @@ export class Scene3D {
     }
   }
 
+  // A change of resolution clears the canvas: it comes before the frame is drawn, never after.
   render() {
+    this.adaptResolution();
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
     ++this.renders;
-    this.adaptResolution();
   }
 
   adaptResolution() {
