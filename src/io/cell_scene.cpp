@@ -82,12 +82,6 @@ void readArm(const sim::CellArm& arm, ArmFile& file) {
   }
 }
 
-// Appends a deep copy of every child element of `from` to `to`.
-void copyChildren(const XMLElement* from, XMLElement* to) {
-  for (const XMLElement* c = from->FirstChildElement(); c; c = c->NextSiblingElement())
-    to->InsertEndChild(c->DeepClone(to->GetDocument()));
-}
-
 // A new child element with these attributes, in order.
 XMLElement* element(XMLNode* parent, const char* name,
                     std::initializer_list<std::pair<const char*, std::string>> attributes = {}) {

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -10,6 +11,7 @@
 #include <regex>
 #include <sstream>
 
+#include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/robot_model.hpp"
 #include "io/cell_scene.hpp"
 #include "io/input_error.hpp"
@@ -290,6 +292,23 @@ const std::vector<Field>& fields() {
                                         "to 1000";
            s.setpoint.internal_moments = numbers(at, n, f, count, -1000, 1000, expected);
          }});
+    f.push_back(
+        {{"controller.members",
+          "a list of the virtual linkage's members, each a pair [i, j] of arm numbers (1-based, in the arms' "
+          "order), one per tension (1 for two arms, 3N - 6 for N; default: the grasp library's)"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const std::string expected = "a list of pairs [i, j] of arm numbers from 1 to 8";
+           if (!n.IsSequence() || n.size() < 1 || n.size() > 18)
+             fail(at, n, f, "expected " + expected + ", got " + describe(n));
+           s.loop.members.clear();
+           for (const YAML::Node& pair : n) {
+             const Eigen::VectorXd v = numbers(at, pair, f, 2, 1, 8, expected);
+             if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+               fail(at, pair, f, "expected " + expected + ", got " + describe(pair));
+             const int a = static_cast<int>(v[0]) - 1, b = static_cast<int>(v[1]) - 1;
+             s.loop.members.push_back({std::min(a, b), std::max(a, b)});  // a member has no direction
+           }
+         }});
     f.push_back(numberField("controller.velocity_filter", 0, 1, "s, time constant",
                             [](Scenario& s, double v) { s.loop.gains.velocity_filter = v; }));
     f.push_back(numberField("stabilise.damping", 0, 1000, "1/s",
@@ -423,6 +442,37 @@ void readArms(Scenario& s, const Origin& at, const YAML::Node& arms) {
   }
 }
 
+// The listed members against the cell: one per tension, arms it has, each pair once, and a linkage the grasp
+// library can solve with.
+void checkMembers(const Scenario& s) {
+  const int n = static_cast<int>(s.cell.arms.size());
+  const auto fail = [&](const std::string& why) { throw InputError(s.source, 0, "controller.members", why); };
+  if (static_cast<int>(s.loop.members.size()) != memberCount(s))
+    fail("expected " + std::to_string(memberCount(s)) + " members for " + std::to_string(n) + " arms, got " +
+         std::to_string(s.loop.members.size()));
+  std::vector<std::array<int, 2>> seen;
+  for (const auto& [a, b] : s.loop.members) {
+    const std::string pair = "[" + std::to_string(a + 1) + ", " + std::to_string(b + 1) + "]";
+    if (a >= n || b >= n) fail(pair + ": the cell has " + std::to_string(n) + " arms");
+    if (a == b) fail(pair + ": a member joins two different arms");
+    if (std::find(seen.begin(), seen.end(), std::array<int, 2>{a, b}) != seen.end())
+      fail(pair + ": listed twice");
+    seen.push_back({a, b});
+  }
+  grasp::GraspLayout<grasp::kDynamic> layout = grasp::placeholderLayout<grasp::kDynamic>(n);
+  grasp::GraspTypes<grasp::kDynamic>::Members members(2, static_cast<int>(s.loop.members.size()));
+  for (std::size_t k = 0; k < s.loop.members.size(); ++k) {
+    members(0, k) = seen[k][0];
+    members(1, k) = seen[k][1];
+  }
+  layout.members = members;
+  try {
+    const grasp::GraspMatrix<grasp::kDynamic> linkage(layout);
+  } catch (const grasp::GraspError& e) {
+    fail(std::string("these members do not make a linkage the grasp library can solve: ") + e.what());
+  }
+}
+
 // Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
 // joint count), its q0 in the model's joint order, the world composed.
 void finish(Scenario& s) {
@@ -482,6 +532,7 @@ void finish(Scenario& s) {
     throw InputError(source, 0, "controller.internal_tension",
                      "expected one number or " + std::to_string(memberCount(s)) + " (one per member) for " +
                          std::to_string(s.cell.arms.size()) + " arms, got " + std::to_string(tensions));
+  if (!s.loop.members.empty()) checkMembers(s);
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));

@@ -66,7 +66,7 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
   }
   const int n = static_cast<int>(names.size());
   // The loop's members: those of the layout its sensing starts from (sim::LoopData).
-  const grasp::GraspMatrix<sim::kN> sensing(grasp::placeholderLayout<sim::kN>(n));
+  const grasp::GraspMatrix<sim::kN> sensing(control::initialLayout(model.controller));
   std::vector<Member> members;
   for (int k = 0; k < sensing.memberCount(); ++k)
     members.push_back({sensing.members()(0, k), sensing.members()(1, k)});

@@ -28,6 +28,7 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   c.gains.torque_limit = config.safety.torque_limit;
   if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze
   c.g_W = g_W;
+  c.members = config.members;
   return c;
 }
 
@@ -51,7 +52,7 @@ LoopData::LoopData(const LoopModel& model)
       controller(model.controller),
       safety(model.safety),
       wrenches(model.world.arms.size()),
-      sensing(grasp::placeholderLayout<kN>(static_cast<int>(model.world.arms.size()))) {
+      sensing(control::initialLayout(model.controller)) {
   setpoint.internal_moments.setZero(sensing.internalMomentCount());  // no internal moments until asked
   events.reserve(8);
 }

@@ -99,6 +99,19 @@ TEST(Scenario, ACellOfThreeArmsTakesNineInternalMoments) {
                       "compression) or a list of 3 of them, one per member, got a list of 2"),
             std::string::npos)
       << errorOf([&] { io::loadScenario(file, {"controller.internal_tension=[-5, -6]"}); });
+  // The members may be listed (1-based, either way round), one per tension; bad lists name what is wrong.
+  EXPECT_TRUE(s.loop.members.empty()) << "the grasp library's by default";
+  const io::Scenario members = io::loadScenario(file, {"controller.members=[[3, 2], [1, 3], [1, 2]]"});
+  EXPECT_EQ(members.loop.members, (std::vector<std::array<int, 2>>{{1, 2}, {0, 2}, {0, 1}}));
+  for (const auto& [list, why] : std::vector<std::pair<std::string, std::string>>{
+           {"[[1, 2]]", "expected 3 members for 3 arms, got 1"},
+           {"[[1, 2], [1, 4], [2, 3]]", "[1, 4]: the cell has 3 arms"},
+           {"[[1, 2], [2, 1], [1, 3]]", "[1, 2]: listed twice"},
+           {"[[1, 1], [1, 2], [2, 3]]", "[1, 1]: a member joins two different arms"},
+           {"[[1, 2.5], [1, 3], [2, 3]]", "expected a list of pairs [i, j] of arm numbers from 1 to 8"}}) {
+    const std::string error = errorOf([&] { io::loadScenario(file, {"controller.members=" + list}); });
+    EXPECT_NE(error.find("controller.members: " + why), std::string::npos) << list << ": " << error;
+  }
   const sim::LoopModel loop(s.loop);  // the composed world runs
   EXPECT_EQ(loop.controller.arms.size(), 3u);
   EXPECT_EQ(loop.controller.arm_names[2], "g3");

@@ -11,6 +11,7 @@
 
 #include "io/live_setting.hpp"
 #include "io/run_summary.hpp"
+#include "io/signal_schema.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/gantry_cell.hpp"
 #include "support/reference_scene.hpp"
@@ -261,5 +262,29 @@ TEST_P(ManyArms, CarryTheObjectWithEveryMembersTension) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cells, ManyArms, ::testing::Values(2, 3, 4, 8));
+
+// Members listed by the user, in their own order: the controller, the loop's sensing and the signal schema
+// all take that order, and each member holds the tension given for it.
+TEST(ListedMembers, AreHeldInTheirOwnOrder) {
+  sim::LoopConfig config = test::gantryCell(4);
+  config.members = {{2, 3}, {1, 3}, {1, 2}, {0, 3}, {0, 2}, {0, 1}};  // the defaults' reverse
+  const sim::LoopModel model(config);
+  sim::LoopData data(model);
+  data.setpoint.internal_tensions = sim::Sample::Types::Tensions::LinSpaced(6, -5.0, -15.0);
+  sim::reset(model, data);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(data.sensing.members()(0, k), config.members[k][0]) << k;
+    EXPECT_EQ(data.sensing.members()(1, k), config.members[k][1]) << k;
+  }
+  EXPECT_EQ(io::SignalSchema::of(model).memberPairs(), config.members);
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    if (const control::SafetyEvent* e = sim::cycle(model, data)) FAIL() << e->message;
+    if (data.sample.mode == control::Mode::kCooperative && data.sample.t > 1.5)
+      worst = std::max(worst, (data.sample.tension_meas - data.sample.tension_cmd).cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(data.sample.tension_cmd[0], -5.0) << "member [3, 4] has the first tension";
+  EXPECT_LE(worst, 0.5);
+}
 
 }  // namespace

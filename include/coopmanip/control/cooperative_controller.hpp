@@ -121,7 +121,26 @@ struct ControllerModel {
   model::ObjectInertia object;
   ControllerGains gains;
   Eigen::Vector3d g_W{0.0, 0.0, -9.8};  // gravity, world (m/s^2)
+  // The virtual linkage's members, 0-based pairs of arms, in the order of the tensions; empty: the grasp
+  // library's defaults (grasp::defaultMembers).
+  std::vector<std::array<int, 2>> members;
 };
+
+/// The layout the controller's linkage starts from before the first measurement: placeholder points for its
+/// arm count (grasp::placeholderLayout) and the model's members, if it lists them.
+template <int N>
+grasp::GraspLayout<N> initialLayout(const ControllerModel<N>& model) {
+  grasp::GraspLayout<N> layout = grasp::placeholderLayout<N>(static_cast<int>(model.arms.size()));
+  if (!model.members.empty()) {
+    typename grasp::GraspTypes<N>::Members members(2, static_cast<int>(model.members.size()));
+    for (std::size_t k = 0; k < model.members.size(); ++k) {
+      members(0, k) = model.members[k][0];
+      members(1, k) = model.members[k][1];
+    }
+    layout.members = members;
+  }
+  return layout;
+}
 
 /// What one cycle computed; the torques are what is sent.
 template <int N>

@@ -25,6 +25,9 @@ struct LoopConfig {
   control::ControllerGains gains;
   control::SafetyConfig safety;
   double control_rate = 1000.0;  // Hz; must divide the sim rate (1 / timestep)
+  // The virtual linkage's members (0-based pairs of arms, in tension order); empty: the grasp library's
+  // defaults. Checked by the grasp matrix (GraspError) when the loop's data is made.
+  std::vector<std::array<int, 2>> members;
 };
 
 /// Const part: the world and the controller's models.
