@@ -12,6 +12,7 @@ option(COOPMANIP_BUILD_APPS "Build the coopmanip command line" ON)
 option(COOPMANIP_BUILD_TESTS "Build the tests" ON)
 option(COOPMANIP_BUILD_BENCH "Build the benchmarks" ON)
 option(COOPMANIP_BUILD_EXAMPLES "Build the examples" ON)
+option(COOPMANIP_BUILD_FUZZ "Build the libFuzzer targets (clang; tests/fuzz)" OFF)
 
 # Everything we build lands in build/bin so the README's paths hold for every generator.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -52,7 +53,7 @@ target_compile_options(coopmanip PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -W
 set_target_properties(coopmanip PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
 
 # --- Front-end layers (YAML in, text/JSON out): never linked into the core. ----------------------------------
-if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(yaml-cpp REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
@@ -145,6 +146,10 @@ endif()
 
 if(COOPMANIP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(COOPMANIP_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- Install and the exported package config (find_package(coopmanip)). --------------------------------------

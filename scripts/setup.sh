@@ -25,6 +25,7 @@ packages=(
   chromium                       # the live page's browser tests (driven by playwright-core)
   libhiredis-dev                 # the Redis bridge (run --redis, sim, control)
   redis-server                   # its tests start a real server on a free port
+  clang-14                       # the fuzz targets (libFuzzer, ASan, UBSan come with it)
 )
 
 missing=()

@@ -115,3 +115,21 @@ if(TARGET coopmanip_app)
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/readme_figures -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.cmake)
 endif()
+
+# Fuzz targets (tests/fuzz): built with clang, ASan and UBSan in a build folder of their own, then each run for
+# 20 s on its committed seed corpus. Alone (RUN_SERIAL): the build takes both cores for a few minutes.
+find_program(COOPMANIP_CLANGXX NAMES clang++-14 clang++)
+if(COOPMANIP_CLANGXX)
+  set(fuzz_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz
+      -DCLANGXX=${COOPMANIP_CLANGXX})
+  add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} ${fuzz_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
+  set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets LABELS fuzz TIMEOUT 1500 RUN_SERIAL TRUE)
+  foreach(target grasp_problem scenario setting)
+    add_test(NAME fuzz_${target} COMMAND ${CMAKE_COMMAND} ${fuzz_args} -DTARGET=${target} -DSECONDS=20
+             -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
+    set_tests_properties(fuzz_${target} PROPERTIES FIXTURES_REQUIRED fuzz_targets LABELS fuzz TIMEOUT 120
+                         RUN_SERIAL TRUE)
+  endforeach()
+else()
+  message(STATUS "coopmanip: no clang++ found, the fuzz tests are left out (scripts/setup.sh installs clang-14)")
+endif()

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
@@ -84,6 +85,41 @@ class Reader {
   std::string source_;
 };
 
+// UTF-8 (well-formed, no overlong forms or surrogates) without control characters, and not empty.
+bool isPlainText(const std::string& text) {
+  if (text.empty()) return false;
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const auto* end = p + text.size();
+  while (p < end) {
+    const unsigned char c = *p;
+    int more = 0;
+    std::uint32_t code = 0;
+    if (c < 0x80) {
+      if (c < 0x20 || c == 0x7f) return false;
+      ++p;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      more = 1, code = c & 0x1f;
+    } else if ((c & 0xf0) == 0xe0) {
+      more = 2, code = c & 0x0f;
+    } else if ((c & 0xf8) == 0xf0) {
+      more = 3, code = c & 0x07;
+    } else {
+      return false;
+    }
+    if (end - p <= more) return false;
+    for (int k = 1; k <= more; ++k) {
+      if ((p[k] & 0xc0) != 0x80) return false;
+      code = (code << 6) | (p[k] & 0x3f);
+    }
+    static constexpr std::uint32_t kSmallest[] = {0, 0x80, 0x800, 0x10000};
+    if (code < kSmallest[more] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff) || code < 0xa0)
+      return false;
+    p += more + 1;
+  }
+  return true;
+}
+
 }  // namespace
 
 GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& source) {
@@ -115,6 +151,9 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
     in.onlyKeys(g, field, {"name", "position", "z_axis", "arm_dof"});
     problem.names.push_back(g["name"] ? g["name"].Scalar() : "grasp" + std::to_string(i + 1));
     if (g["name"] && !g["name"].IsScalar()) in.fail(g["name"], field + ".name", "expected a string");
+    // Names go into the text and JSON reports: UTF-8 text of a line's length, no control characters.
+    if (!isPlainText(problem.names.back()) || problem.names.back().size() > 64)
+      in.fail(g["name"], field + ".name", "expected a name of 1 to 64 characters of UTF-8 text");
     if (!g["position"]) in.fail(g, field + ".position", "missing; expected 3 numbers [x, y, z] (m)");
     problem.layout.p_W.col(i) = in.vector3(g["position"], field + ".position");
     if (g["z_axis"]) {

@@ -119,7 +119,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "internal.moments: expected 5 numbers (5 for 2 grasps), got 6"},
         BadCase{"unknown_resultant_key", "grasps: [{position: [0, 0, 0]}, {position: [1, 0, 0]}]\nresultant: {force: [0, 0, 1], torque: 1}\n",
                 "resultant.torque: unknown key (expected one of: force, moment)"},
-        BadCase{"yaml_syntax", "grasps: [{position: [0, 0, 0]}, {position: [1, 0, 0]}\n", "not valid YAML"}));
+        BadCase{"yaml_syntax", "grasps: [{position: [0, 0, 0]}, {position: [1, 0, 0]}\n", "not valid YAML"},
+        // Found by fuzz_grasp_problem: a name that is not UTF-8 made --json throw from the JSON writer.
+        BadCase{"name_not_utf8", "grasps: [{name: a\x8a, position: [0, 0, 0]}, {position: [1, 0, 0]}]\n",
+                "grasps[1].name: expected a name of 1 to 64 characters of UTF-8 text"},
+        BadCase{"name_control", "grasps: [{name: \"a\\tb\", position: [0, 0, 0]}, {position: [1, 0, 0]}]\n",
+                "grasps[1].name: expected a name of 1 to 64 characters of UTF-8 text"},
+        BadCase{"name_c1_control", "grasps: [{name: \"a\\x8a\", position: [0, 0, 0]}, {position: [1, 0, 0]}]\n",
+                "grasps[1].name: expected a name of 1 to 64 characters of UTF-8 text"}));
 
 TEST(GraspProblem, UnreadableFile) {
   EXPECT_THROW(loadGraspProblem("/nonexistent/file.yaml"), InputError);
