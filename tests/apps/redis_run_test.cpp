@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -184,27 +185,48 @@ TEST(RunRedis, AServerKilledMidRunLosesNoLogRowsAndIsReconnected) {
 // The two-process mode against the single process: the simulation and the controller as separate programs
 // through Redis, with the sim pacing itself in real time.
 TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
-  RedisServer server;
-  const std::string out = freshDir("two"), single = freshDir("single");
-  Spawned control(kBin + " control --redis " + server.address());
-  const CommandResult sim =
-      runCommand(kBin + " sim --redis " + server.address() + " --duration 5 --out " + out);
-  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
-  EXPECT_EQ(control.wait(), 0) << "the controller ends when the simulation says it has finished\n"
-                               << control.out();
+  const std::string single = freshDir("single");
   const CommandResult one = runCommand(kBin + " run --headless --duration 5 --out " + single);
   ASSERT_EQ(one.exit_code, 0) << one.err;
-  const auto a = readJson(out + "/summary.json"), b = readJson(single + "/summary.json");
+  const auto b = readJson(single + "/summary.json");
+  const auto within = [&](const nlohmann::json& a) {
+    return std::abs(a["tracking_rms_m"].get<double>() - b["tracking_rms_m"].get<double>()) <= 0.2e-3 &&
+           std::abs(a["tracking_max_m"].get<double>() - b["tracking_max_m"].get<double>()) <= 1e-3;
+  };
+  // A machine too busy to hold the lockstep (the sim then runs cycles on an older answer, and says how many)
+  // gets one more try; the figures below are the last try's.
+  nlohmann::json a;
+  double late_share = 0.0;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    RedisServer server;
+    const std::string out = freshDir("two" + std::to_string(attempt));
+    Spawned control(kBin + " control --redis " + server.address());
+    const CommandResult sim =
+        runCommand(kBin + " sim --redis " + server.address() + " --duration 5 --out " + out);
+    ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+    EXPECT_EQ(control.wait(), 0) << "the controller ends when the simulation says it has finished\n"
+                                 << control.out();
+    EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
+    a = readJson(out + "/summary.json");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(sim.out, m, std::regex("([0-9]+) cycles, ([0-9]+) on an older command")))
+        << sim.out;
+    late_share = std::stod(m[2]) / std::stod(m[1]);
+    if (within(a) || late_share < 0.01) break;
+    std::printf("the two processes lost their lockstep in %.1f%% of the cycles (a busy machine): once more\n",
+                100.0 * late_share);
+  }
   EXPECT_EQ(a["control_steps"], 5000);
   EXPECT_TRUE(a["safety_events"].empty());
-  EXPECT_NEAR(a["tracking_rms_m"].get<double>(), b["tracking_rms_m"].get<double>(), 0.2e-3);
+  EXPECT_NEAR(a["tracking_rms_m"].get<double>(), b["tracking_rms_m"].get<double>(), 0.2e-3)
+      << 100.0 * late_share << "% of the cycles on an older answer";
   // The max is one sample: a late answer on a busy machine moves it most (docs/redis.md).
-  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 1e-3);
+  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 1e-3)
+      << 100.0 * late_share << "% of the cycles on an older answer";
   EXPECT_NEAR(a["tension_meas_mean_N"].get<double>(), b["tension_meas_mean_N"].get<double>(), 0.1);
   EXPECT_NEAR(a["tension_meas_std_N"].get<double>(), b["tension_meas_std_N"].get<double>(), 0.1);
   EXPECT_LE(a["internal_moment_meas_max_Nm"].get<double>(), 0.5);
   EXPECT_NEAR(a["realtime_factor"].get<double>(), 1.0, 0.05) << "the simulation paces itself in real time";
-  EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
 }
 
 // Three arms in two processes: the figures of the three-PUMA cell.
