@@ -2,12 +2,9 @@
 
 #include "remote_commands.hpp"
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -15,7 +12,6 @@
 #include "coopmanip/run/run.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/input_error.hpp"
-#include "io/run_log.hpp"
 #include "io/run_record.hpp"
 #include "redis/remote_link.hpp"
 #include "run_command.hpp"
@@ -106,7 +102,7 @@ int simulate(const RemoteOptions& o) {
     std::cerr << who << ": --out: " << e.what() << "\n";
     return 2;
   }
-  redis::RemoteLink remote(o.prefix, io::SignalSchema::of(*model));
+  redis::RemoteLink remote(o.prefix, record->schema());
   Link link{who, *client, {}};
   const std::pair<std::string, std::string> running[] = {{remote.keys().sim_running, "1"}};
   client->set(running);

@@ -80,7 +80,7 @@ int checkedArmCount(const ControllerModel<N>& model) {
 
 template <int N>
 ControllerData<N>::ControllerData(const ControllerModel<N>& model)
-    : grasp((checkedArmCount(model), initialLayout(model))) {
+    : grasp(initialLayout<N>(checkedArmCount(model), model.members)) {
   const int n = static_cast<int>(model.arms.size());
   arms.reserve(n);
   for (int i = 0; i < n; ++i) {

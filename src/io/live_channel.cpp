@@ -1,7 +1,6 @@
 #include "io/live_channel.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <stdexcept>
 #include <utility>
 

@@ -32,8 +32,8 @@ inline constexpr int kMaxBodies = 64;
 
 /// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.
 struct LiveFrame {
-  std::array<double, kMaxLiveColumns>
-      sample{};  // the live schema's columns (LiveChannel::schema()), in order
+  // The live schema's columns (LiveChannel::schema()), in order.
+  std::array<double, kMaxLiveColumns> sample{};
   int bodies = 0;
   std::array<double, 7 * kMaxBodies> poses{};  // per body: position (m, world), quaternion w x y z
   // Per grasp (the cell's arm count in use): point (3, m), frame axes as a row-major rotation (9), measured
@@ -63,8 +63,7 @@ class LiveChannel {
   static constexpr std::size_t kFrameQueue = 512;  // ~5 s of frames at 100 Hz of sim time
   static constexpr std::size_t kCommandQueue = 64;
 
-  // --- Either side, fixed at construction.
-  // -------------------------------------------------------------------
+  // --- Either side, fixed at construction. -----------------------------------------------------------------
   /// What a frame's sample holds, column by column: consumers find a signal by name here.
   const SignalSchema& schema() const { return live_; }
   int arms() const { return static_cast<int>(live_.armNames().size()); }

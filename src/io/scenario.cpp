@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 
+#include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/robot_model.hpp"
 #include "io/cell_scene.hpp"
@@ -121,11 +122,12 @@ Field choiceField(std::string path, std::vector<std::string> choices,
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Internal moments of the scenario's cell: 5 for two arms, 3N for N (as the grasp library names them).
+// Members of the scenario's cell: 1 for two arms, 3N - 6 for N.
 int memberCount(const Scenario& s) {
   return grasp::memberCount(std::max<int>(2, static_cast<int>(s.cell.arms.size())));
 }
 
+// Internal moments of the scenario's cell: 5 for two arms, 3N for N (as the grasp library names them).
 int internalMomentCount(const Scenario& s) {
   return grasp::internalMomentCount(std::max<int>(2, static_cast<int>(s.cell.arms.size())));
 }
@@ -459,15 +461,9 @@ void checkMembers(const Scenario& s) {
       fail(pair + ": listed twice");
     seen.push_back({a, b});
   }
-  grasp::GraspLayout<grasp::kDynamic> layout = grasp::placeholderLayout<grasp::kDynamic>(n);
-  grasp::GraspTypes<grasp::kDynamic>::Members members(2, static_cast<int>(s.loop.members.size()));
-  for (std::size_t k = 0; k < s.loop.members.size(); ++k) {
-    members(0, k) = seen[k][0];
-    members(1, k) = seen[k][1];
-  }
-  layout.members = members;
   try {
-    const grasp::GraspMatrix<grasp::kDynamic> linkage(layout);
+    const grasp::GraspMatrix<grasp::kDynamic> linkage(
+        control::initialLayout<grasp::kDynamic>(n, s.loop.members));
   } catch (const grasp::GraspError& e) {
     fail(std::string("these members do not make a linkage the grasp library can solve: ") + e.what());
   }

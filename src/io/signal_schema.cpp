@@ -24,7 +24,6 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
     : arm_names_(std::move(arm_names)),
       arm_joints_(arm_joints),
       member_pairs_(std::move(members)),
-      members_(static_cast<int>(member_pairs_.size())),
       moments_(internal_moments) {
   using Scope = Signal::Scope;
   const int n = static_cast<int>(arm_names_.size());
@@ -40,11 +39,12 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
     add("grasp.moment", "N m", Scope::kGrasp, i, xyz("m" + g));
   }
   // Two arms keep the reference scene's names: one member, no number.
-  const bool one = members_ == 1;
-  for (int k = 0; k < members_; ++k)
+  const int m = static_cast<int>(member_pairs_.size());
+  const bool one = m == 1;
+  for (int k = 0; k < m; ++k)
     add("member.tension_commanded", "N", Scope::kMember, k,
         {one ? "tension_cmd" : "tension_cmd_" + std::to_string(k + 1)});
-  for (int k = 0; k < members_; ++k)
+  for (int k = 0; k < m; ++k)
     add("member.tension_measured", "N", Scope::kMember, k,
         {one ? "tension_meas" : "tension_meas_" + std::to_string(k + 1)});
   add("internal_moments.commanded", "N m", Scope::kRun, -1, numbered("moment_cmd", moments_));
@@ -99,7 +99,6 @@ SignalSchema SignalSchema::select(const std::vector<std::string>& names, std::ve
   out.arm_names_ = arm_names_;
   out.arm_joints_ = arm_joints_;
   out.member_pairs_ = member_pairs_;
-  out.members_ = members_;
   out.moments_ = moments_;
   out.selection_ = true;
   if (source) source->clear();
@@ -133,8 +132,9 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   }
   // A sample not yet filled for this cell (before its first cycle) reads as zeros.
   const auto at = [](const auto& vector, int k) { return k < vector.size() ? vector[k] : 0.0; };
-  for (int k = 0; k < members_; ++k) *v++ = at(s.tension_cmd, k);
-  for (int k = 0; k < members_; ++k) *v++ = at(s.tension_meas, k);
+  const int m = members();
+  for (int k = 0; k < m; ++k) *v++ = at(s.tension_cmd, k);
+  for (int k = 0; k < m; ++k) *v++ = at(s.tension_meas, k);
   for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_cmd, k);
   for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_meas, k);
   for (int i = 0; i < n; ++i)

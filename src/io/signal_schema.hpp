@@ -71,7 +71,7 @@ class SignalSchema {
   std::vector<std::string> arm_names_;
   std::vector<int> arm_joints_;
   std::vector<Member> member_pairs_;
-  int members_ = 0, moments_ = 0;
+  int moments_ = 0;
   bool selection_ = false;
   std::vector<Signal> signals_;
   std::vector<std::string> columns_;

@@ -174,7 +174,7 @@ struct WebServer::Impl {
 
   // Samples of the current segment, for pages that connect later, row after row of the live schema's width;
   // the latest poses.
-  std::size_t width = channel.schema().width();
+  const std::size_t width = channel.schema().width();
   std::deque<double> history;
   std::vector<double> fresh;
   io::LiveFrame latest;

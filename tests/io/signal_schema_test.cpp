@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include "support/gantry_cell.hpp"
+
 namespace {
 
 using namespace coopmanip;
@@ -109,11 +111,20 @@ TEST(SignalSchema, ASelectionKeepsItsSignalsInOrderAndSaysWhereEachColumnCameFro
   EXPECT_THROW(live.fill(s, row.data()), std::logic_error);
 }
 
-// The loop's members for three arms: every pair, in the order summary.json and the columns list them.
+// The loop's members for three arms: every pair, in the order the loop's own linkage has them (its tension
+// columns, summary.json's members); and the arms by name with their joint counts.
 TEST(SignalSchema, ALoopsSchemaHasTheLoopsMembers) {
-  const io::SignalSchema two({"a", "b"}, {7, 7}, {{0, 1}}, 5);
-  EXPECT_EQ(two.members(), 1);
-  EXPECT_EQ(two.column("tension_meas"), two.find("member.tension_measured", 0)->offset);
+  const sim::LoopModel model(test::gantryCell(3));
+  const sim::LoopData data(model);
+  const io::SignalSchema schema = io::SignalSchema::of(model);
+  ASSERT_EQ(schema.members(), data.sensing.memberCount());
+  for (int k = 0; k < schema.members(); ++k) {
+    EXPECT_EQ(schema.memberPairs()[k][0], data.sensing.members()(0, k)) << k;
+    EXPECT_EQ(schema.memberPairs()[k][1], data.sensing.members()(1, k)) << k;
+  }
+  EXPECT_EQ(schema.memberPairs(), (std::vector<io::SignalSchema::Member>{{0, 1}, {0, 2}, {1, 2}}));
+  EXPECT_EQ(schema.armNames(), (std::vector<std::string>{"gantry1", "gantry2", "gantry3"}));
+  EXPECT_EQ(schema.find("arm.position", 2)->columns.size(), 6u);
 }
 
 }  // namespace

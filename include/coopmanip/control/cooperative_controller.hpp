@@ -126,20 +126,26 @@ struct ControllerModel {
   std::vector<std::array<int, 2>> members;
 };
 
-/// The layout the controller's linkage starts from before the first measurement: placeholder points for its
-/// arm count (grasp::placeholderLayout) and the model's members, if it lists them.
+/// The layout a linkage of `arms` grasps starts from before the first measurement: placeholder points
+/// (grasp::placeholderLayout) and these members (0-based pairs), or the grasp library's defaults for none.
 template <int N>
-grasp::GraspLayout<N> initialLayout(const ControllerModel<N>& model) {
-  grasp::GraspLayout<N> layout = grasp::placeholderLayout<N>(static_cast<int>(model.arms.size()));
-  if (!model.members.empty()) {
-    typename grasp::GraspTypes<N>::Members members(2, static_cast<int>(model.members.size()));
-    for (std::size_t k = 0; k < model.members.size(); ++k) {
-      members(0, k) = model.members[k][0];
-      members(1, k) = model.members[k][1];
+grasp::GraspLayout<N> initialLayout(int arms, const std::vector<std::array<int, 2>>& members) {
+  grasp::GraspLayout<N> layout = grasp::placeholderLayout<N>(arms);
+  if (!members.empty()) {
+    typename grasp::GraspTypes<N>::Members listed(2, static_cast<int>(members.size()));
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      listed(0, k) = members[k][0];
+      listed(1, k) = members[k][1];
     }
-    layout.members = members;
+    layout.members = listed;
   }
   return layout;
+}
+
+/// The layout the controller's linkage starts from: its arm count and its model's members.
+template <int N>
+grasp::GraspLayout<N> initialLayout(const ControllerModel<N>& model) {
+  return initialLayout<N>(static_cast<int>(model.arms.size()), model.members);
 }
 
 /// What one cycle computed; the torques are what is sent.
