@@ -42,6 +42,7 @@ coopmanip_add_test_binary(coopmanip_io_tests
 coopmanip_add_test_binary(coopmanip_model_tests
   SOURCES
     model/robot_model_test.cpp
+    model/panda_model_test.cpp
     model/augmented_object_test.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
@@ -51,7 +52,9 @@ coopmanip_add_test_binary(coopmanip_control_tests
     control/trajectory_test.cpp
     control/cooperative_controller_test.cpp
     control/safety_monitor_test.cpp
+    control/redundant_arm_test.cpp
     support/alloc_counter.cpp
+    support/run_command.cpp
   LIBS coopmanip_io)
 
 coopmanip_add_test_binary(coopmanip_sim_tests

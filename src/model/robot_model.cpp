@@ -123,6 +123,39 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     if (joint < 0) throw ModelError(mjcf_path + ": no joint named '" + names.gripper_joint + "'");
     gripper_dof_ = m->jnt_dofadr[joint];
   }
+  // The fingers: the gripper joint and every joint below the end-effector body; the arm's joints come first.
+  arm_dof_ = m->nv;
+  for (int j = 0; j < m->njnt; ++j) {
+    bool below_ee = false;
+    for (int b = m->body_parentid[m->jnt_bodyid[j]]; b > 0 && !below_ee; b = m->body_parentid[b])
+      below_ee = b == ee_body_;
+    const int dof = m->jnt_dofadr[j];
+    if (dof == gripper_dof_ || below_ee) arm_dof_ = std::min(arm_dof_, dof);
+    else if (arm_dof_ < m->nv)
+      throw ModelError(mjcf_path + ": joint '" + mj_id2name(m, mjOBJ_JOINT, j) +
+                       "' of the arm comes after a finger joint; the fingers' joints must come last");
+  }
+  if (arm_dof_ < 1) throw ModelError(mjcf_path + ": the arm has no joint of its own, only fingers");
+  q_min_.setConstant(m->nv, -std::numeric_limits<double>::infinity());
+  q_max_.setConstant(m->nv, std::numeric_limits<double>::infinity());
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!m->jnt_limited[j]) continue;
+    q_min_[m->jnt_dofadr[j]] = m->jnt_range[2 * j];
+    q_max_[m->jnt_dofadr[j]] = m->jnt_range[2 * j + 1];
+  }
+  qd_max_.setConstant(m->nv, std::numeric_limits<double>::infinity());
+  if (const int id = mj_name2id(m, mjOBJ_NUMERIC, "velocity_limits"); id >= 0) {
+    const int size = m->numeric_size[id];
+    if (size != arm_dof_ && size != m->nv)
+      throw ModelError(mjcf_path + ": custom numeric 'velocity_limits' has " + std::to_string(size) +
+                       " values; expected one per arm joint (" + std::to_string(arm_dof_) + ") or per joint (" +
+                       std::to_string(m->nv) + ")");
+    for (int k = 0; k < size; ++k) {
+      const double v = m->numeric_data[m->numeric_adr[id] + k];
+      if (!(v > 0.0)) throw ModelError(mjcf_path + ": a velocity limit that is not positive");
+      qd_max_[k] = v;
+    }
+  }
   if (torque_limits.size() == 1)
     torque_limits_.setConstant(m->nv, torque_limits[0]);
   else if (torque_limits.size() == m->nv)

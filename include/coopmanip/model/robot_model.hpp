@@ -63,6 +63,18 @@ class RobotModel {
   int dof() const { return model_->nv; }
   int endEffectorBody() const { return ee_body_; }
   int gripperDof() const { return gripper_dof_; }          // -1 without a gripper
+  /// The arm's own joints: the first armDof() of the model's. The rest are the hand's fingers (the gripper
+  /// joint and any joint of a body below the end effector, e.g. a mirrored second finger); they come last.
+  int armDof() const { return arm_dof_; }
+  bool isFinger(int dof) const { return dof >= arm_dof_; }
+  /// Per joint, its position range (rad, m; -inf/+inf where the model sets none).
+  const ArmVector& lowerLimits() const { return q_min_; }
+  const ArmVector& upperLimits() const { return q_max_; }
+  /// Per joint, its speed limit (rad/s, m/s; +inf where none): the model's custom numeric `velocity_limits`,
+  /// one value per arm joint (or per joint).
+  const ArmVector& velocityLimits() const { return qd_max_; }
+  /// The model's name of joint `dof`.
+  const char* jointName(int dof) const { return mj_id2name(model_.get(), mjOBJ_JOINT, model_->dof_jntid[dof]); }
   const Eigen::Isometry3d& X_WB() const { return X_WB_; }  // base (mount) frame in world
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
@@ -80,6 +92,8 @@ class RobotModel {
   Eigen::Isometry3d X_WB_, X_BW_;
   int ee_body_ = -1;
   int gripper_dof_ = -1;
+  int arm_dof_ = 0;
+  ArmVector q_min_, q_max_, qd_max_;
   Eigen::Vector3d p_EG_;
   Eigen::Matrix3d R_EG_;
   bool joint_passive_only_ = true;
