@@ -57,11 +57,34 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
   }
 }
 
+// The grip force on every finger joint (a hand with mirrored fingers squeezes with each).
 void addGripperForce(const ControllerGains& gains, const model::RobotModel& robot, ArmVector& tau) {
-  if (robot.gripperDof() >= 0) tau[robot.gripperDof()] += gains.gripper_force;
+  if (robot.gripperDof() < 0) return;
+  for (int j = robot.armDof(); j < robot.dof(); ++j) tau[j] += gains.gripper_force;
 }
 
 }  // namespace
+
+void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
+                    const model::ArmShare& share, const Eigen::LLT<model::Matrix6>& LambdaInv,
+                    const ArmVector& posture, ArmVector& scratch, ArmVector& tau) {
+  const int n = robot.dof(), na = robot.armDof();
+  // The posture acceleration: PD to the target, and a push back from any limit the joint is within the zone
+  // of.
+  scratch.setZero(n);
+  for (int j = 0; j < na; ++j) {
+    double a = gains.posture_kp * (posture[j] - arm.q[j]) - gains.posture_kv * arm.qd[j];
+    const double lo = robot.lowerLimits()[j], hi = robot.upperLimits()[j];
+    if (arm.q[j] < lo + gains.limit_zone) a += gains.limit_kp * (lo + gains.limit_zone - arm.q[j]);
+    if (arm.q[j] > hi - gains.limit_zone) a -= gains.limit_kp * (arm.q[j] - (hi - gains.limit_zone));
+    scratch[j] = a;
+  }
+  model::multiplyMass(robot, arm, scratch, tau);
+  for (int j = na; j < n; ++j) tau[j] = 0.0;  // the fingers keep their grip
+  // N^T tau0 = tau0 - J^T Lambda (J A^-1 tau0): no acceleration of the grasp, so no wrench on the object.
+  const model::Vector6 task = LambdaInv.solve(share.JAinv * tau);
+  tau.noalias() -= share.J_WC.transpose() * task;
+}
 
 namespace {
 
@@ -90,6 +113,14 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     last_good[i].qd.setZero(n);
     LambdaInv[i].compute(
         model::Matrix6::Identity());  // an Eigen decomposition is not copyable before compute()
+    const int na = model.arms[i].armDof();
+    if (i < static_cast<int>(model.postures.size()) && model.postures[i].size() != 0) {
+      if (model.postures[i].size() != na)
+        throw model::ModelError(armName(model, i) + ": a posture of " +
+                                std::to_string(model.postures[i].size()) + " joint positions for " +
+                                std::to_string(na) + " arm joints");
+      posture[i] = model.postures[i];
+    }
   }
 }
 
@@ -102,8 +133,11 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   out.model_ok = true;
   out.p_WG.resize(3, n);  // bounded sizes: nothing allocated
   out.z_WG.resize(3, n);
-  for (int i = 0; i < n; ++i)
-    if (finite(in.arms[i])) data.last_good[i] = in.arms[i];
+  for (int i = 0; i < n; ++i) {
+    if (!finite(in.arms[i])) continue;
+    data.last_good[i] = in.arms[i];
+    if (data.posture[i].size() == 0) data.posture[i] = in.arms[i].q.head(model.arms[i].armDof());
+  }
   auto graspPoints = [&] {
     for (int i = 0; i < n; ++i) {
       const Eigen::Isometry3d X_WG = model::graspPose(model.arms[i], data.arms[i]);
@@ -223,6 +257,11 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     ArmVector& tau = out.torques[i];
     tau.noalias() = data.shares[i].J_WC.transpose() * F_i;
     tau += arm.g;
+    if (robot.armDof() > 6) {  // self-motion: held by the posture task, out of the object's way
+      postureTorques(model.gains, robot, arm, data.shares[i], data.LambdaInv[i], data.posture[i],
+                     data.posture_scratch, data.posture_tau);
+      tau += data.posture_tau;
+    }
     addGripperForce(model.gains, robot, tau);
   }
 }

@@ -9,6 +9,10 @@ std::string_view safetyKindName(SafetyKind kind) {
   switch (kind) {
     case SafetyKind::kTorqueLimit:
       return "torque_limit";
+    case SafetyKind::kJointLimit:
+      return "joint_limit";
+    case SafetyKind::kVelocityLimit:
+      return "velocity_limit";
     case SafetyKind::kDropped:
       return "dropped";
     case SafetyKind::kNonFinite:
@@ -65,6 +69,20 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
         return trip(SafetyKind::kTorqueLimit,
                     format("%s joint %d: commanded torque %.1f beyond the limit %.1f", arm(i).c_str(), j + 1,
                            tau[j], limit));
+    }
+    // The arm's joints (not its fingers, whose travel ends are where a gripper closing on nothing stops).
+    const model::RobotModel& robot = model.arms[i];
+    const ArmState& s = in.arms[i];
+    for (int j = 0; j < robot.armDof(); ++j) {
+      const double lo = robot.lowerLimits()[j], hi = robot.upperLimits()[j];
+      if (s.q[j] < lo || s.q[j] > hi)
+        return trip(SafetyKind::kJointLimit,
+                    format("%s joint %d (%s): at %.4f, past its range [%.4f, %.4f]", arm(i).c_str(), j + 1,
+                           robot.jointName(j), s.q[j], lo, hi));
+      if (std::abs(s.qd[j]) > robot.velocityLimits()[j])
+        return trip(SafetyKind::kVelocityLimit,
+                    format("%s joint %d (%s): speed %.3f beyond its limit %.3f", arm(i).c_str(), j + 1,
+                           robot.jointName(j), s.qd[j], robot.velocityLimits()[j]));
     }
     const int gripper = model.arms[i].gripperDof();
     if (gripper >= 0 && in.arms[i].q[gripper] > config_.drop_gripper_q)

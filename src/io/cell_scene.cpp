@@ -243,13 +243,37 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   }
 
   const sim::CellObject& o = cell.object;
-  const Eigen::Vector3d inertia = sim::objectInertia(o);
-  XMLElement* object = element(world, "body", {{"name", "object"}, {"pos", fmt(o.p_WO)}});
+  // The body's frame sits at the whole object's COM (the main shape's centre when it has no parts).
+  const sim::ObjectMassProperties props = sim::objectMassProperties(o);
+  const Eigen::Vector3d p_WC = o.parts.empty() ? o.p_WO : Eigen::Vector3d(o.p_WO + o.q_WO * props.com);
+  XMLElement* object = element(world, "body", {{"name", "object"}, {"pos", fmt(p_WC)}});
   if (!o.q_WO.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
     object->SetAttribute("quat", fmt(o.q_WO).c_str());
   element(object, "freejoint", {{"name", "object"}});
-  element(object, "inertial", {{"pos", "0 0 0"}, {"mass", fmt(o.mass)}, {"diaginertia", fmt(inertia)}});
+  const Eigen::Matrix3d& I = props.I_C;
+  if (o.parts.empty() || I.isDiagonal(0.0))
+    element(object, "inertial",
+            {{"pos", "0 0 0"}, {"mass", fmt(o.mass)}, {"diaginertia", fmt(Eigen::Vector3d(I.diagonal()))}});
+  else
+    element(object, "inertial",
+            {{"pos", "0 0 0"},
+             {"mass", fmt(o.mass)},
+             {"fullinertia", fmt(Eigen::Vector3d(I.diagonal())) + " " + fmt(I(0, 1)) + " " + fmt(I(0, 2)) +
+                                 " " + fmt(I(1, 2))}});
+  const auto stiff = [](XMLElement* g) {  // stiff contacts: the friction grasp needs them (docs/models.md)
+    g->SetAttribute("solref", "0.008 1");
+    g->SetAttribute("solimp", "0.99 0.999 0.001");
+  };
+  for (std::size_t k = 0; k < o.parts.size(); ++k) {
+    XMLElement* part = element(object, "geom",
+                               {{"name", "object_part" + std::to_string(k + 1)},
+                                {"type", "box"},
+                                {"pos", fmt(Eigen::Vector3d(o.parts[k].position - props.com))},
+                                {"size", fmt(Eigen::Vector3d(o.parts[k].size / 2.0))}});
+    stiff(part);
+  }
   XMLElement* geom = element(object, "geom", {{"name", "object"}});
+  if (!o.parts.empty()) geom->SetAttribute("pos", fmt(Eigen::Vector3d(-props.com)).c_str());
   if (o.shape == sim::ObjectShape::kBox) {
     geom->SetAttribute("type", "box");
     geom->SetAttribute("size", fmt(Eigen::Vector3d(o.size / 2.0)).c_str());

@@ -15,6 +15,17 @@ void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& 
   members_ = static_cast<int>(members.cols());
   member_pairs_.clear();
   for (int k = 0; k < members_; ++k) member_pairs_.push_back({members(0, k) + 1, members(1, k) + 1});
+  std::vector<int> arm_dof;
+  for (int i = 0; i < arms_; ++i) {
+    robots_[i] = &model.controller.arms[i];
+    arm_dof.push_back(robots_[i]->armDof());
+  }
+  try {
+    mobility_ = grasp::mobility(arm_dof);
+    mobility_known_ = true;
+  } catch (const grasp::GraspError&) {  // an arm of fewer than 6 joints: no count
+    mobility_known_ = false;
+  }
 }
 
 void RunSummary::add(const sim::Sample& s) {
@@ -47,6 +58,13 @@ void RunSummary::add(const sim::Sample& s) {
     slip_max_ = std::max(slip_max_, (p_OG - slip_ref_[i]).norm());
   }
   slip_ref_set_ = true;
+  for (int i = 0; i < arms_; ++i) {
+    const model::RobotModel* robot = robots_[i];
+    if (!robot) continue;
+    for (int j = 0; j < robot->armDof() && j < s.arms[i].q.size(); ++j)
+      margin_min_ = std::min({margin_min_, s.arms[i].q[j] - robot->lowerLimits()[j],
+                              robot->upperLimits()[j] - s.arms[i].q[j]});
+  }
 }
 
 RunSummary::Figures RunSummary::figures() const {
@@ -69,6 +87,7 @@ RunSummary::Figures RunSummary::figures() const {
     f.internal_moment_meas_max_Nm = moment_max_;
     f.friction_use_max = friction_max_;
     f.grasp_slip_max_m = slip_max_;
+    f.joint_limit_margin_min = margin_min_;
   }
   return f;
 }
@@ -105,6 +124,17 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["internal_moment_meas_max_Nm"] = f.internal_moment_meas_max_Nm;
   j["friction_use_max"] = f.friction_use_max;
   j["grasp_slip_max_m"] = f.grasp_slip_max_m;
+  // null when no arm joint has a range (the PUMAs' turn freely); degrees, as if every joint were a hinge.
+  if (std::isfinite(f.joint_limit_margin_min))
+    j["joint_limit_margin_min_deg"] = f.joint_limit_margin_min * 180.0 / std::numbers::pi;
+  else
+    j["joint_limit_margin_min_deg"] = nullptr;
+  if (mobility_known_)
+    j["mobility"] = {{"total", mobility_.total},
+                     {"object", mobility_.object},
+                     {"internal", mobility_.internal},
+                     {"redundant", mobility_.redundant},
+                     {"redundant_per_arm", mobility_.per_arm}};
   bool dropped = false;
   nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const control::SafetyEvent& e : events_) {

@@ -3,10 +3,13 @@
 // summary.json of a run: the figures that say whether it tracked, held the grasp and kept the internal
 // forces, accumulated cycle by cycle (no history kept).
 
+#include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "coopmanip/control/safety_monitor.hpp"
+#include "coopmanip/grasp/mobility.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 
 namespace coopmanip::io {
@@ -37,6 +40,8 @@ class RunSummary {
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
+    // The closest any arm joint with a range came to its limit (deg; m for slides); infinity: no ranges.
+    double joint_limit_margin_min = std::numeric_limits<double>::infinity();
   };
   Figures figures() const;
 
@@ -62,6 +67,10 @@ class RunSummary {
   bool slip_ref_set_ = false;
   std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref_{};  // grasp points in object axes at the window start
   std::vector<control::SafetyEvent> events_;
+  std::array<const model::RobotModel*, sim::kMaxArms> robots_{};  // the controller's arm models, for ranges
+  double margin_min_ = std::numeric_limits<double>::infinity();   // rad (m)
+  grasp::Mobility mobility_;
+  bool mobility_known_ = false;
 };
 
 }  // namespace coopmanip::io

@@ -209,6 +209,15 @@ const std::vector<ArmField>& armFields() {
           arm.torque_limits = numbers(at, n, field, static_cast<int>(n.size()), 0.001, 1e6,
                                       one + " or a list of one per joint");
         });
+    add("posture_deg",
+        "one number per arm joint (deg; m for slide joints), each from -720 to 720: a redundant arm's posture "
+        "target (default: its initial pose)",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          if (!n.IsSequence() || n.size() < 1 || n.size() > static_cast<std::size_t>(model::kMaxArmDof))
+            fail(at, n, field, "expected a list of one number per arm joint (deg), got " + describe(n));
+          x.posture_deg = numbers(at, n, field, static_cast<int>(n.size()), -720, 720,
+                                  "one number per arm joint (deg), each from -720 to 720");
+        });
     add("initial_gripper", "a number from -1 to 1 (m or rad: the gripper joint's initial position)",
         [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
           x.initial_gripper = number(at, n, field, -1, 1, "a number from -1 to 1 (m or rad)");
@@ -244,6 +253,27 @@ const std::vector<Field>& fields() {
     f.push_back(vectorField("object.inertia", 3, 1e-7, 100,
                             "[ixx, iyy, izz] (kg m^2, about the COM; default: a solid of its shape and mass)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.inertia = v; }));
+    f.push_back(
+        {{"object.parts",
+          "a list of boxes {position: [x, y, z], size: [x, y, z]} (m, object axes from its main shape's centre; "
+          "size each from 0.001 to 10), part of the object"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const std::string expected = "a list of boxes {position: [x, y, z], size: [x, y, z]} (m)";
+           if (!n.IsSequence() || n.size() > 32) fail(at, n, f, "expected " + expected + ", got " + describe(n));
+           s.cell.object.parts.clear();
+           for (std::size_t k = 0; k < n.size(); ++k) {
+             const YAML::Node& box = n[k];
+             const std::string here = f + "[" + std::to_string(k + 1) + "]";
+             if (!box.IsMap() || box.size() != 2 || !box["position"] || !box["size"])
+               fail(at, box, here, "expected {position: [x, y, z], size: [x, y, z]}, got " + describe(box));
+             sim::ObjectPart part;
+             part.position = numbers(at, box["position"], here + ".position", 3, -10, 10,
+                                     "3 numbers [x, y, z] (m), each from -10 to 10");
+             part.size = numbers(at, box["size"], here + ".size", 3, 0.001, 10,
+                                 "3 numbers [x, y, z] (m, full extents), each from 0.001 to 10");
+             s.cell.object.parts.push_back(part);
+           }
+         }});
     f.push_back(vectorField("object.position", 3, -10, 10, "[x, y, z] (m, world; its centre at the start)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.p_WO = v; }));
     f.push_back(
@@ -311,6 +341,14 @@ const std::vector<Field>& fields() {
              s.loop.members.push_back({std::min(a, b), std::max(a, b)});  // a member has no direction
            }
          }});
+    f.push_back(numberField("controller.posture_kp", 0, 1e4, "1/s^2, redundant arms' posture task",
+                            [](Scenario& s, double v) { s.loop.gains.posture_kp = v; }));
+    f.push_back(numberField("controller.posture_kv", 0, 1e3, "1/s, redundant arms' posture task",
+                            [](Scenario& s, double v) { s.loop.gains.posture_kv = v; }));
+    f.push_back(numberField("controller.limit_zone_deg", 0, 90, "deg: the posture task pushes back this close to a joint limit",
+                            [](Scenario& s, double v) { s.loop.gains.limit_zone = v * kDeg; }));
+    f.push_back(numberField("controller.limit_kp", 0, 1e5, "1/s^2 per rad inside the zone",
+                            [](Scenario& s, double v) { s.loop.gains.limit_kp = v; }));
     f.push_back(numberField("controller.velocity_filter", 0, 1, "s, time constant",
                             [](Scenario& s, double v) { s.loop.gains.velocity_filter = v; }));
     f.push_back(numberField("stabilise.damping", 0, 1000, "1/s",
@@ -490,8 +528,7 @@ void finish(Scenario& s) {
                        "expected one number or " + std::to_string(robot->dof()) + " (one per joint of " +
                            fs::path(arm.model_file).filename().string() + ", the gripper's last), got " +
                            std::to_string(arm.torque_limits.size()));
-    const int gripper = robot->gripperDof();
-    const int arm_joints = robot->dof() - (gripper >= 0 ? 1 : 0);
+    const int arm_joints = robot->armDof();
     if (x.initial_q_deg.size() != arm_joints)
       throw InputError(
           source, 0, field + ".initial_q_deg",
@@ -500,12 +537,24 @@ void finish(Scenario& s) {
               (x.initial_q_deg.size() == 0 ? std::string("none") : std::to_string(x.initial_q_deg.size())));
     arm.q0.resize(robot->dof());
     for (int j = 0, k = 0; j < robot->dof(); ++j) {
-      if (j == gripper) {
+      if (robot->isFinger(j)) {
         arm.q0[j] = x.initial_gripper;
         continue;
       }
       const bool hinge = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE;
       arm.q0[j] = hinge ? x.initial_q_deg[k++] * kDeg : x.initial_q_deg[k++];
+    }
+    if (x.posture_deg.size() != 0) {
+      if (x.posture_deg.size() != arm_joints)
+        throw InputError(source, 0, field + ".posture_deg",
+                         "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
+                             fs::path(arm.model_file).filename().string() + "), got " +
+                             std::to_string(x.posture_deg.size()));
+      if (s.loop.postures.size() < s.cell.arms.size()) s.loop.postures.resize(s.cell.arms.size());
+      model::ArmVector& posture = s.loop.postures[i];
+      posture.resize(arm_joints);
+      for (int j = 0; j < arm_joints; ++j)
+        posture[j] = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE ? x.posture_deg[j] * kDeg : x.posture_deg[j];
     }
     for (std::size_t k = 0; k < i; ++k)
       if ((s.cell.arms[k].p_WB - arm.p_WB).norm() < 0.05)
@@ -533,7 +582,7 @@ void finish(Scenario& s) {
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));
   s.loop.object.mass = o.mass;
-  s.loop.object.I_C = sim::objectInertia(o).asDiagonal();
+  s.loop.object.I_C = sim::objectMassProperties(o).I_C;
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ namespace coopmanip::io {
 struct ArmSettings {
   Eigen::VectorXd initial_q_deg;
   double initial_gripper = 0.0;  // m (rad for a hinge gripper)
+  Eigen::VectorXd posture_deg;   // the posture target of a redundant arm (deg; m for slides); empty: initial
 };
 
 struct Scenario {

@@ -1,5 +1,7 @@
 #include "coopmanip/sim/cell.hpp"
 
+#include <cmath>
+
 namespace coopmanip::sim {
 
 std::string_view objectShapeName(ObjectShape shape) {
@@ -25,6 +27,45 @@ Eigen::Vector3d objectInertia(const CellObject& object) {
   // Solid cylinder of radius r and length l along z: m (3 r^2 + l^2) / 12 about x and y, m r^2 / 2 about z.
   const double r2 = s2.x() / 4.0, l2 = s2.z();
   return Eigen::Vector3d(m * (3.0 * r2 + l2) / 12.0, m * (3.0 * r2 + l2) / 12.0, m * r2 / 2.0);
+}
+
+ObjectMassProperties objectMassProperties(const CellObject& object) {
+  ObjectMassProperties props;
+  if (object.parts.empty() || object.inertia) {
+    if (!object.parts.empty()) {  // the given inertia; the COM still from the parts
+      CellObject shape_only = object;
+      shape_only.inertia.reset();
+      props.com = objectMassProperties(shape_only).com;
+    }
+    props.I_C = objectInertia(object).asDiagonal();
+    return props;
+  }
+  // Mass by volume; each piece a solid of uniform density, moved to the common COM (parallel axes).
+  const Eigen::Vector3d& s = object.size;
+  const double main_volume =
+      object.shape == ObjectShape::kBox ? s.prod() : std::acos(-1.0) * s.x() * s.x() / 4.0 * s.z();
+  double volume = main_volume;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (const ObjectPart& part : object.parts) {
+    volume += part.size.prod();
+    moment += part.size.prod() * part.position;
+  }
+  const double density = object.mass / volume;
+  props.com = moment / volume;
+  const auto shift = [&](double m, const Eigen::Vector3d& r) {  // m (|r|^2 I - r r^T)
+    return m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  };
+  CellObject main = object;
+  main.mass = density * main_volume;
+  props.I_C = Eigen::Matrix3d(objectInertia(main).asDiagonal()) + shift(main.mass, -props.com);
+  for (const ObjectPart& part : object.parts) {
+    const double m = density * part.size.prod();
+    const Eigen::Vector3d q = part.size.cwiseAbs2();
+    props.I_C += Eigen::Matrix3d(
+        (m / 12.0 * Eigen::Vector3d(q.y() + q.z(), q.x() + q.z(), q.x() + q.y())).asDiagonal());
+    props.I_C += shift(m, part.position - props.com);
+  }
+  return props;
 }
 
 }  // namespace coopmanip::sim

@@ -21,6 +21,9 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
     const CellArm& arm = config.world.arms[i];
     c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names, arm.torque_limits);
     c.arm_names.push_back(arm.name);
+    const model::RobotModel& robot = c.arms.back();
+    const bool given = i < static_cast<int>(config.postures.size()) && config.postures[i].size() != 0;
+    c.postures.push_back(given ? config.postures[i] : model::ArmVector(arm.q0.head(robot.armDof())));
   }
   c.object = config.object;
   c.object.mass = m->body_mass[world.object_body];

@@ -118,3 +118,47 @@ TEST_F(SafetyMonitorTest, SimulatorWarningsAndModelFaultsTrip) {
 }
 
 }  // namespace
+
+// A Panda's joints carry ranges and speed limits in its model: past either, the monitor latches and names the
+// arm and the joint.
+TEST(SafetyMonitorPanda, AJointPastItsRangeOrSpeedTripsNamingArmAndJoint) {
+  control::ControllerModel<2> model;
+  for (int i = 0; i < 2; ++i)
+    model.arms.emplace_back(test::sourcePath("models/panda.xml"), Eigen::Isometry3d::Identity(),
+                            Eigen::Vector3d(0, 0, -9.8));
+  model.arm_names = {"left", "right"};
+  control::Measurement<2> in;
+  control::ControlOutput<2> out;
+  out.mode = control::Mode::kStabilising;
+  out.p_WG.setZero(3, 2);
+  for (int i = 0; i < 2; ++i) {
+    in.arms[i].q = model::ArmVector::Zero(9);
+    in.arms[i].q[3] = -1.5;  // joint 4's range is -3.0718 ... -0.0698
+    in.arms[i].q[5] = 1.5;
+    in.arms[i].q[7] = in.arms[i].q[8] = 0.015;  // holding a 5 cm object
+    in.arms[i].qd = model::ArmVector::Zero(9);
+    out.torques[i] = model::ArmVector::Zero(9);
+  }
+  EXPECT_FALSE(control::SafetyMonitor().check(model, in, out, {}).has_value());
+
+  in.arms[1].q[5] = -0.02;  // joint 6 below -0.0175
+  auto e = control::SafetyMonitor().check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kJointLimit);
+  EXPECT_NE(e->message.find("right joint 6 (joint6)"), std::string::npos) << e->message;
+  EXPECT_EQ(control::safetyKindName(e->kind), "joint_limit");
+  in.arms[1].q[5] = 1.5;
+
+  in.arms[0].qd[4] = -2.7;  // joint 5's limit is 2.61 rad/s
+  e = control::SafetyMonitor().check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kVelocityLimit);
+  EXPECT_NE(e->message.find("left joint 5 (joint5)"), std::string::npos) << e->message;
+  in.arms[0].qd[4] = 0.0;
+
+  out.torques[0][6] = 12.5;  // joint 7's limit is 12 N m, from the model's motor
+  e = control::SafetyMonitor().check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kTorqueLimit);
+  EXPECT_NE(e->message.find("left joint 7"), std::string::npos) << e->message;
+}

@@ -87,8 +87,24 @@ std::vector<Eigen::VectorXd> naiveCooperativeTorques(const control::ControllerMo
     F_i << fm.segment<3>(3 * i), fm.segment<3>(3 * arms + 3 * i);
     tau[i] = arm[i].J_G.transpose() * F_i + arm[i].J_C.transpose() * (arm[i].Lambda * F_star + arm[i].mu) +
              arm[i].g;
-    const int gripper = model.arms[i].gripperDof();
-    if (gripper >= 0) tau[i][gripper] += model.gains.gripper_force;
+    const model::RobotModel& robot = model.arms[i];
+    if (robot.armDof() > 6) {  // the posture task, N^T M a0 with N = I - Jbar J, formed densely
+      const int n = robot.dof();
+      Eigen::VectorXd a0 = Eigen::VectorXd::Zero(n);
+      const control::ControllerGains& k = model.gains;
+      for (int j = 0; j < robot.armDof(); ++j) {
+        const double q = in.arms[i].q[j], lo = robot.lowerLimits()[j] + k.limit_zone,
+                     hi = robot.upperLimits()[j] - k.limit_zone;
+        a0[j] = k.posture_kp * (data.posture[i][j] - q) - k.posture_kv * in.arms[i].qd[j] +
+                (q < lo ? k.limit_kp * (lo - q) : 0.0) - (q > hi ? k.limit_kp * (q - hi) : 0.0);
+      }
+      Eigen::VectorXd tau0 = arm[i].M * a0;
+      tau0.tail(n - robot.armDof()).setZero();
+      const Eigen::MatrixXd Nt = Eigen::MatrixXd::Identity(n, n) - arm[i].J_C.transpose() * arm[i].Jbar.transpose();
+      tau[i] += Nt * tau0;
+    }
+    if (robot.gripperDof() >= 0)
+      for (int j = robot.armDof(); j < robot.dof(); ++j) tau[i][j] += model.gains.gripper_force;
   }
   return tau;
 }

@@ -58,6 +58,13 @@ struct ControllerGains {
   int stabilise_cycles = 40;        // ...for more than this many consecutive cycles
   double velocity_filter =
       0.005;  // s, time constant of the low-pass filter on the measured object twist (0: off)
+  // Redundant arms (more than 6 arm joints): a posture task in the null space of each arm's grasp Jacobian,
+  //   Gamma_posture = N^T A (posture_kp (q_posture - q) - posture_kv qdot + limit_kp * push away from limits),
+  //   N = I - Jbar J, Jbar = A^-1 J^T Lambda: dynamically consistent, it puts no wrench on the object.
+  double posture_kp = 20.0;    // 1/s^2
+  double posture_kv = 10.0;    // 1/s
+  double limit_zone = 0.1745;  // rad (10 deg): within this of a joint's limit the push away starts
+  double limit_kp = 100.0;     // 1/s^2 per rad inside the zone
   double safe_damping = 10.0;   // 1/s, k_d of the safe controller
   double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
@@ -124,6 +131,9 @@ struct ControllerModel {
   // The virtual linkage's members, 0-based pairs of arms, in the order of the tensions; empty: the grasp
   // library's defaults (grasp::defaultMembers).
   std::vector<std::array<int, 2>> members;
+  // Per arm, the posture target of its arm joints (rad, m) for redundant arms; an arm without one (or an empty
+  // entry) holds the pose of its first measurement.
+  std::vector<model::ArmVector> postures;
 };
 
 /// The layout a linkage of `arms` grasps starts from before the first measurement: placeholder points
@@ -188,7 +198,16 @@ class ControllerData {
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
   TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
+  PerArm<model::ArmVector, N> posture;  // each arm's posture target (arm joints); empty until known
+  model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
 };
+
+/// The posture torques for arm i of a redundant arm (more arm joints than 6) at its current model state,
+/// given its share (J at the object COM, J A^-1) and factored Lambda^-1: N^T A (posture acceleration), with
+/// zero on the fingers. Exposed for tests: the grasp wrench they make is zero.
+void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
+                    const model::ArmShare& share, const Eigen::LLT<model::Matrix6>& LambdaInv,
+                    const model::ArmVector& posture, model::ArmVector& scratch, model::ArmVector& tau);
 
 /// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and
 /// moves from stabilising to cooperative when the grasp is still. Allocates nothing.

@@ -12,9 +12,19 @@
 
 namespace coopmanip::control {
 
-enum class SafetyKind { kTorqueLimit, kDropped, kNonFinite, kSimulatorWarning, kModel, kNoGrasp };
+enum class SafetyKind {
+  kTorqueLimit,
+  kJointLimit,     // an arm joint past its position range
+  kVelocityLimit,  // an arm joint faster than its speed limit
+  kDropped,
+  kNonFinite,
+  kSimulatorWarning,
+  kModel,
+  kNoGrasp
+};
 
-/// "torque_limit", "dropped", "non_finite", "simulator_warning", "model", "no_grasp".
+/// "torque_limit", "joint_limit", "velocity_limit", "dropped", "non_finite", "simulator_warning", "model",
+/// "no_grasp".
 std::string_view safetyKindName(SafetyKind kind);
 
 struct SafetyConfig {

@@ -33,7 +33,15 @@ enum class ObjectShape { kBox, kCylinder };
 std::string_view objectShapeName(ObjectShape shape);
 bool parseObjectShape(std::string_view name, ObjectShape& shape);
 
-/// The carried object: one rigid body with a free joint and one collision geom.
+/// A box rigidly part of the object (a handle, a lug, a rib), in the object's axes.
+struct ObjectPart {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // its centre, from the object's main shape's centre (m)
+  Eigen::Vector3d size{0.05, 0.05, 0.05};              // full extents (m)
+};
+
+/// The carried object: one rigid body with a free joint, its main shape and any box parts, all colliding. Its
+/// mass is spread over them by volume; its frame's origin (the position the controller and the log use) is the
+/// centre of mass of the whole, which is the main shape's centre when there are no parts.
 struct CellObject {
   ObjectShape shape = ObjectShape::kBox;
   Eigen::Vector3d size{0.35, 0.35, 0.05};  // full extents (m); cylinder: diameter, diameter, length (along z)
@@ -41,10 +49,21 @@ struct CellObject {
   std::optional<Eigen::Vector3d> inertia;  // principal moments about the COM, object axes (kg m^2)
   Eigen::Vector3d p_WO{0.0, 0.005, 0.405};                   // position of its centre, world (m)
   Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();  // orientation, world
+  std::vector<ObjectPart> parts;
 };
 
-/// The principal moments of inertia the object has: the given ones, else a solid of its shape and mass.
+/// The principal moments of inertia the object's main shape has: the given ones, else a solid of its shape
+/// and mass.
 Eigen::Vector3d objectInertia(const CellObject& object);
+
+/// The whole object's mass properties in its axes: the centre of mass from the main shape's centre (m) and the
+/// inertia about it (kg m^2). The given `inertia` (principal moments about the COM) wins; without parts, the
+/// main shape's alone.
+struct ObjectMassProperties {
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_C = Eigen::Matrix3d::Zero();
+};
+ObjectMassProperties objectMassProperties(const CellObject& object);
 
 struct Cell {
   std::vector<CellArm> arms;  // 2 to kMaxArms, names distinct

@@ -28,6 +28,8 @@ struct LoopConfig {
   // The virtual linkage's members (0-based pairs of arms, in tension order); empty: the grasp library's
   // defaults. Checked by the grasp matrix (GraspError) when the loop's data is made.
   std::vector<std::array<int, 2>> members;
+  // Per arm, the posture target of a redundant arm's joints (rad, m); missing or empty: its initial pose.
+  std::vector<model::ArmVector> postures;
 };
 
 /// Const part: the world and the controller's models.
