@@ -156,6 +156,33 @@ TEST(RunCommand, ADropIsReported) {
   EXPECT_TRUE(readJson(out + "/summary.json")["dropped"].get<bool>());
 }
 
+// A cell of redundant arms says its mobility when it starts and in summary.json, with the joints' closest
+// approach to their limits; bad posture settings are one line naming the field.
+TEST(RunCommand, RedundantArmsReportMobilityAndTheirPostureSettingsAreChecked) {
+  const std::string panda_cell = coopmanip::test::sourcePath("scenarios/three_panda_table.yaml");
+  const std::string out = freshDir("pandas");
+  const CommandResult r = coopmanip("run " + panda_cell + " --headless --duration 1.5 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("mobility: 21 DOF = 6 object + 12 internal + 3 redundant\n"), std::string::npos) << r.out;
+  const auto j = readJson(out + "/summary.json");
+  EXPECT_EQ(j["mobility"]["total"], 21);
+  EXPECT_EQ(j["mobility"]["redundant"], 3);
+  EXPECT_EQ(j["mobility"]["redundant_per_arm"], nlohmann::json::array({1, 1, 1}));
+  ASSERT_TRUE(j["joint_limit_margin_min_deg"].is_number());
+  EXPECT_GT(j["joint_limit_margin_min_deg"].get<double>(), 5.0);
+
+  for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
+           {"--set arms.left.posture_deg=[0,0,0]", "arms.left.posture_deg: expected 7 numbers"},
+           {"--set controller.posture_kp=-1", "controller.posture_kp: expected a number from 0 to 10000"},
+           {"--set controller.posture_kv=1e9", "controller.posture_kv: expected a number from 0 to 1000"},
+           {"--set controller.limit_zone_deg=120", "controller.limit_zone_deg: expected a number from 0 to 90"}}) {
+    const CommandResult bad = coopmanip("run " + panda_cell + " " + args + " --headless --out " + freshDir("bad"));
+    EXPECT_EQ(bad.exit_code, 2) << args << "\n" << bad.out << bad.err;
+    EXPECT_NE(bad.err.find(says), std::string::npos) << args << ": " << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << args << ": " << bad.err;
+  }
+}
+
 TEST(RunCommand, BadInputIsOneLineAndExit2) {
   for (const std::string& args :
        {std::string("run --set controller.kq=1"), std::string("run --set grasp.type=glue"),

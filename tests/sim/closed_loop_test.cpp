@@ -11,10 +11,12 @@
 
 #include "io/live_setting.hpp"
 #include "io/run_summary.hpp"
+#include "io/scenario.hpp"
 #include "io/signal_schema.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/gantry_cell.hpp"
 #include "support/reference_scene.hpp"
+#include "support/run_command.hpp"
 
 namespace {
 
@@ -107,6 +109,93 @@ TEST(ClosedLoop, ThreePumasCarryTheTableInBothGrasps) {
         "three PUMAs, %s grasp: %.2f mm RMS, %.2f mm max, worst member %.3f N off, moments %.3f N m\n", type,
         1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_error_max_N, f.internal_moment_meas_max_Nm);
   }
+}
+
+// What a cell of redundant or mixed arms must show over the cooperative phase after its first second.
+void expectRedundantCellFigures(const LoopRun& r, const std::string& what) {
+  const auto& f = r.figures;
+  EXPECT_TRUE(r.events.empty()) << what << ": " << r.events.front().message;
+  EXPECT_GT(f.window_steps, 8000) << what;
+  EXPECT_LE(f.tracking_rms_m, 1e-3) << what;
+  EXPECT_LE(f.tracking_max_m, 3e-3) << what;
+  EXPECT_LE(f.tension_error_max_N, 0.5) << what << ": some member's tension strayed from -5 N";
+  EXPECT_LE(f.internal_moment_meas_max_Nm, 0.2) << what;
+  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0) << what << ": a joint came within 5 deg of its limit";
+  EXPECT_TRUE(r.finite) << what;
+  std::printf("%s: %.2f mm RMS, %.2f mm max, worst member %.3f N off, moments %.3f N m, margin %.1f deg\n",
+              what.c_str(), 1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_error_max_N,
+              f.internal_moment_meas_max_Nm, f.joint_limit_margin_min * 180.0 / M_PI);
+}
+
+// Three Pandas carry the three-person table along a sine, 5 N of compression on every member.
+TEST(ClosedLoop, ThreePandasCarryTheTableInBothGrasps) {
+  for (const char* type : {"friction", "weld"}) {
+    const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"),
+                                                   {std::string("grasp.type=") + type}),
+                                  10.0);
+    expectRedundantCellFigures(r, std::string("three Pandas, ") + type);
+    EXPECT_LT(r.figures.friction_use_max, 1.0) << type;
+  }
+}
+
+// Two PUMAs and two Pandas carry the panel: N = 4, six members, twelve internal moments; sine and
+// point-to-point.
+TEST(ClosedLoop, TwoPumasAndTwoPandasCarryThePanel) {
+  const std::string file = test::sourcePath("scenarios/four_arm_panel.yaml");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+      {"four arms, sine, friction", {}},
+      {"four arms, point to point, friction",
+       {"trajectory.type=point_to_point", "trajectory.target=[0.05, 0.05, 0.66]"}},
+      {"four arms, sine, weld", {"grasp.type=weld"}}};
+  for (const auto& [what, overrides] : runs) {
+    const io::Scenario scenario = io::loadScenario(file, overrides);
+    ASSERT_EQ(scenario.cell.arms.size(), 4u);
+    ASSERT_EQ(scenario.setpoint.internal_moments.size(), 12);
+    expectRedundantCellFigures(runScenario(scenario, 10.0), what);
+  }
+}
+
+// The posture task holds a redundant arm's self-motion: carrying the table (welded, so the grasps cannot
+// move on it), the arms' joints at the same phase of the sine stay within 2 deg over 20 s; without the task
+// (posture gains zero) the self-motion, driven by the arms' own velocity coupling, drifts far or runs a joint
+// into its limit.
+TEST(ClosedLoop, ThePostureTaskHoldsTheSelfMotion) {
+  const auto selfMotion = [](const std::vector<std::string>& overrides, std::string& event) {
+    std::vector<std::string> all = {"grasp.type=weld"};
+    all.insert(all.end(), overrides.begin(), overrides.end());
+    const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"), all);
+    const sim::LoopModel model(scenario.loop);
+    sim::LoopData data(model);
+    data.setpoint = scenario.setpoint;
+    sim::reset(model, data);
+    const double period = scenario.setpoint.trajectory.period;
+    double start = -1.0, drift = 0.0;
+    int next = 1;
+    std::array<model::ArmVector, 3> reference;
+    for (long k = 0; k < 20000 && event.empty(); ++k) {
+      if (const control::SafetyEvent* e = sim::cycle(model, data)) event = e->message;
+      const sim::Sample& s = data.sample;
+      if (s.mode != control::Mode::kCooperative) continue;
+      if (start < 0.0) start = s.t;
+      if (std::abs(s.t - (start + next * period)) > 1e-6) continue;  // the same phase, period after period
+      for (int i = 0; i < 3; ++i) {
+        if (next == 1) reference[i] = s.arms[i].q.head(7);
+        else drift = std::max(drift, (s.arms[i].q.head(7) - reference[i]).cwiseAbs().maxCoeff());
+      }
+      ++next;
+    }
+    return drift * 180.0 / M_PI;
+  };
+  std::string event;
+  const double held = selfMotion({}, event);
+  EXPECT_TRUE(event.empty()) << event;
+  EXPECT_LE(held, 2.0) << "with the posture task";
+  std::string free_event;
+  const double free = selfMotion({"controller.posture_kp=0", "controller.posture_kv=0"}, free_event);
+  EXPECT_TRUE(free > 10.0 || free_event.find("past its range") != std::string::npos)
+      << "without the posture task the self-motion drifted only " << free << " deg";
+  std::printf("self-motion over 20 s: %.3f deg with the posture task, %.1f deg without%s%s\n", held, free,
+              free_event.empty() ? "" : "; then ", free_event.c_str());
 }
 
 TEST(ClosedLoop, OtherTrajectoriesAndSetpointsAreTracked) {
