@@ -1,9 +1,10 @@
 // The control step for the two-arm scene and its naive baseline (BM_ControlStep vs BM_ControlStepNaive), the
 // same step compiled for exactly two arms (BM_ControlStepFixedTwo: what a fixed-size path would gain), the
 // step for cells of N gantry arms against the naive baseline for each (BM_ControlStepArms/N,
-// BM_ControlStepArmsNaive/N), and the closed-loop cycle (sim step + control + logging) against a bare mj_step
-// of the same scene (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp. The state is
-// restored every kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
+// BM_ControlStepArmsNaive/N), the three-Panda table with its posture task (BM_ControlStepPandas, ...Naive),
+// and the closed-loop cycle (sim step + control + logging) against a bare mj_step of the same scene
+// (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp. The state is restored every
+// kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
 
 #include <benchmark/benchmark.h>
 
@@ -126,6 +127,45 @@ void BM_ControlStepArmsNaive(benchmark::State& state) {
   }
 }
 
+// The three-Panda table (7-joint arms with their posture task), one second into its cooperative phase.
+struct PandaScene {
+  PandaScene()
+      : scenario(io::loadScenario(std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/three_panda_table.yaml", {})),
+        model(scenario.loop),
+        data(model) {
+    data.setpoint = scenario.setpoint;
+    sim::reset(model, data);
+    while (data.world.mj->time < 1.2) sim::cycle(model, data);
+    sim::sense(model, data);
+  }
+  io::Scenario scenario;
+  sim::LoopModel model;
+  sim::LoopData data;
+};
+
+void BM_ControlStepPandas(benchmark::State& state) {
+  PandaScene s;
+  control::Measurement<sim::kN> in = s.data.measurement;
+  control::ControlOutput<sim::kN> out;
+  for (auto _ : state) {
+    in.t += 0.001;
+    control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
+    benchmark::DoNotOptimize(out.torques[0].data());
+  }
+}
+
+void BM_ControlStepPandasNaive(benchmark::State& state) {
+  PandaScene s;
+  control::Measurement<sim::kN> in = s.data.measurement;
+  for (auto _ : state) {
+    in.t += 0.001;
+    auto tau = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
+                                             s.data.controller.twist_filtered,
+                                             in.t - s.data.controller.cooperative_start);
+    benchmark::DoNotOptimize(tau[0].data());
+  }
+}
+
 void BM_ClosedLoopCycle(benchmark::State& state) {
   Scene s(state.range(0) == 1);
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_log.csv").string();
@@ -163,5 +203,7 @@ BENCHMARK(BM_ControlStepNaive)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepFixedTwo)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);
 BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);

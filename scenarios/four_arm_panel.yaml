@@ -1,7 +1,7 @@
 # Two PUMA 560 arms and two Franka Panda arms carry a long panel together (N = 4: six members of the virtual
 # linkage, twelve internal moments). The PUMAs hold the panel's long edges as in the reference scene (palm
 # under, finger on top), raised on 0.2 m risers so the panel is at the Pandas' working height; the Pandas pinch
-# the tabs at its ends, which stand on uprights 10 cm above the panel. Every pair of grasps holds 5 N of
+# the tabs at its ends, which stand on uprights 10 cm above the panel. Every pair of grasps holds 3 N of
 # compression and no internal moment while the panel follows y = 0.1 sin(2 pi t / 3); for a point-to-point move:
 #   coopmanip run scenarios/four_arm_panel.yaml --set trajectory.type=point_to_point \
 #     --set trajectory.target=[0.05,0.05,0.66]
@@ -9,6 +9,10 @@
 # Why the tabs: four grasps in one plane (a flat panel held at its edges) leave the virtual linkage without a
 # member for the panel's out-of-plane twist, so G is singular there (docs/theory.md, "coplanar four"); raised
 # grasps make the linkage a proper tetrahedron.
+#
+# Why 3 N: each Panda's grasp meets three members, nearly all along x, so 5 N on each asks its fingers for
+# 14 N of sideways friction out of the 15 N two pads hold at 15 N of grip and mu 0.5 (friction use 0.95). At
+# 3 N it is 0.6. (The PUMA's gripper takes at most 21.3 N, so the grip cannot go much higher.)
 #
 # The PUMAs have the reference scene's joint angles; the Pandas stand as in three_panda_table.yaml relative to
 # their grasp (0.545 m away, facing it, 0.6 m below it: on 10.5 cm plinths), so they have the same joint angles.
@@ -48,7 +52,7 @@ grasp:
   type: friction
 
 controller:
-  internal_tension: -5            # N, every member (six)
+  internal_tension: -3            # N, every member (six); see below
   internal_moments: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
 
 trajectory:

@@ -4,7 +4,8 @@
 # grasps holds 5 N of compression and no internal moment. The arms are redundant (7 joints): a posture task in
 # each arm's null space holds its self-motion at the initial pose without touching the table.
 #
-# The arms stand 0.7 m from the table's centre on three sides, each facing it. The cell is symmetric: every
+# The arms stand 0.7 m from the table's centre on three sides (the open side faces the front camera, +x),
+# each facing it. The cell is symmetric: every
 # arm has the same joint angles, solved once by damped least squares for the grasp pose (hand approach
 # horizontal toward the centre, fingers opening vertically) as the solution with the widest margin to the
 # joint limits near a relaxed reach. Panda's joint 6 range (-1 to 215 deg) leaves a horizontal approach at
@@ -21,9 +22,9 @@ arms:
     base: {position: [0, 0.7, 0], rpy_deg: [0, 0, -90]}
     initial_q_deg: [46.884, -36.013, -42.440, -127.077, -143.314, 163.904, 75.682]
     initial_gripper: 0.01
-  - name: far
+  - name: back
     model: ../models/panda.xml
-    base: {position: [0.7, 0, 0], rpy_deg: [0, 0, 180]}
+    base: {position: [-0.7, 0, 0]}
     initial_q_deg: [46.884, -36.013, -42.440, -127.077, -143.314, 163.904, 75.682]
     initial_gripper: 0.01
 

@@ -260,9 +260,13 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
              {"mass", fmt(o.mass)},
              {"fullinertia", fmt(Eigen::Vector3d(I.diagonal())) + " " + fmt(I(0, 1)) + " " + fmt(I(0, 2)) +
                                  " " + fmt(I(1, 2))}});
-  const auto stiff = [](XMLElement* g) {  // stiff contacts: the friction grasp needs them (docs/models.md)
+  const auto stiff = [&](XMLElement* g) {  // the main shape's contact: stiff (the friction grasp needs it)
     g->SetAttribute("solref", "0.008 1");
     g->SetAttribute("solimp", "0.99 0.999 0.001");
+    g->SetAttribute("friction",
+                    ((options.friction ? fmt(*options.friction) : "0.5") + " 0.005 0.0001").c_str());
+    g->SetAttribute("condim", "3");
+    g->SetAttribute("rgba", "0.85 0.55 0.2 1");
   };
   for (std::size_t k = 0; k < o.parts.size(); ++k) {
     XMLElement* part = element(object, "geom",

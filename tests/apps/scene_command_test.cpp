@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coopmanip/model/robot_model.hpp"
+#include "support/cell_yaml.hpp"
 #include "support/gantry_arm.hpp"
 #include "support/run_command.hpp"
 
@@ -48,6 +49,26 @@ TEST(SceneCommand, TheExportOpensInMujocosOwnTools) {
     const CommandResult speed = runCommand("mujoco-testspeed " + file + " 200 1");
     EXPECT_EQ(speed.exit_code, 0) << speed.out << speed.err;
     EXPECT_NE(speed.out.find("Degrees of freedom   : 20"), std::string::npos) << speed.out;
+  }
+}
+
+// The redundant and mixed cells compose into one standalone file MuJoCo's own tools open: three Pandas (7 arm
+// joints and 2 fingers each, plus the table's 6) and two PUMAs with two Pandas (7 + 7 + 9 + 9 + 6).
+TEST(SceneCommand, TheRedundantCellsExportAndOpenInMujocosOwnTools) {
+  for (const auto& [cell, dof] : {std::pair{"three_panda_table", 33}, std::pair{"four_arm_panel", 38}}) {
+    const std::string file = (fs::temp_directory_path() / (std::string("coopmanip_") + cell + ".xml")).string();
+    fs::remove(file);
+    fs::remove(file + ".mjb");
+    const CommandResult r =
+        coopmanip("scene " + coopmanip::test::sourcePath(std::string("scenarios/") + cell + ".yaml") +
+                  " --export " + file);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const CommandResult compiled = runCommand("mujoco-compile " + file + " " + file + ".mjb");
+    EXPECT_NE(compiled.out.find("Done"), std::string::npos) << cell << ": " << compiled.out << compiled.err;
+    const CommandResult speed = runCommand("mujoco-testspeed " + file + " 200 1");
+    EXPECT_EQ(speed.exit_code, 0) << speed.out << speed.err;
+    EXPECT_NE(speed.out.find("Degrees of freedom   : " + std::to_string(dof)), std::string::npos)
+        << cell << ": " << speed.out;
   }
 }
 

@@ -1,8 +1,9 @@
-# README.md shows what `coopmanip run --headless` prints for the two reference cells: check that the figures
-# line (tracking, orientation, tension, friction use; not the wall time) is still what the binary prints.
+# README.md shows what `coopmanip run --headless` prints for the reference cells: check that the figures
+# line (tracking, orientation, tension, friction use; not the wall time) is still what the binary prints, and
+# every image README.md shows is in the tree.
 # Called with -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(READ "${SOURCE_DIR}/README.md" readme)
-foreach(scenario two_puma_box three_puma_table)
+foreach(scenario two_puma_box three_puma_table three_panda_table four_arm_panel)
   execute_process(COMMAND "${BIN}" run --headless --out "${WORK_DIR}/${scenario}" scenarios/${scenario}.yaml
     WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
@@ -12,5 +13,12 @@ foreach(scenario two_puma_box three_puma_table)
   string(FIND "${readme}" "${figures}\n" at)
   if(figures STREQUAL "" OR at LESS 0)
     message(FATAL_ERROR "README.md does not show ${scenario}'s figures as coopmanip prints them now:\n${figures}")
+  endif()
+endforeach()
+string(REGEX MATCHALL "!\\[[^]]*\\]\\(([^)]+)\\)" images "${readme}")
+foreach(image ${images})
+  string(REGEX REPLACE "!\\[[^]]*\\]\\(([^)]+)\\)" "\\1" path "${image}")
+  if(NOT EXISTS "${SOURCE_DIR}/${path}")
+    message(FATAL_ERROR "README.md shows ${path}, which is not in the tree")
   endif()
 endforeach()

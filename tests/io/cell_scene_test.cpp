@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <filesystem>
 
 #include "coopmanip/sim/closed_loop.hpp"
@@ -197,6 +199,54 @@ TEST(CellScene, ACylinderObjectAndItsInertia) {
   EXPECT_EQ(m->geom_type[g], mjGEOM_CYLINDER);
   EXPECT_DOUBLE_EQ(m->geom_size[3 * g], 0.1);
   EXPECT_DOUBLE_EQ(m->geom_size[3 * g + 1], 0.3);
+}
+
+// An object with box parts: its mass spread by volume, its frame at the whole's COM. The twin: the same boxes
+// in a plain MJCF body without an <inertial>, whose mass, COM and principal inertia MuJoCo computes from them.
+TEST(CellScene, AnObjectsPartsShareItsMassAndMoveItsFrameToTheirCom) {
+  sim::Cell cell = classyCell();
+  sim::CellObject& o = cell.object;
+  o.size = Eigen::Vector3d(0.8, 0.35, 0.05);
+  o.mass = 1.0;
+  o.p_WO = Eigen::Vector3d(0.0, 0.005, 0.6);
+  o.parts = {{Eigen::Vector3d(-0.39, 0, 0.075), Eigen::Vector3d(0.02, 0.1, 0.1)},
+             {Eigen::Vector3d(0.45, 0.02, 0.1), Eigen::Vector3d(0.1, 0.1, 0.05)}};  // not symmetric
+  const sim::ObjectMassProperties props = sim::objectMassProperties(o);
+
+  std::string twin = "<mujoco><worldbody><body name='o'><freejoint/>";
+  const double density = o.mass / (o.size.prod() + 0.02 * 0.1 * 0.1 + 0.1 * 0.1 * 0.05);
+  const auto box = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& size) {
+    twin += "<geom type='box' density='" + std::to_string(density) + "' pos='" + std::to_string(p.x()) + " " +
+            std::to_string(p.y()) + " " + std::to_string(p.z()) + "' size='" + std::to_string(size.x() / 2) +
+            " " + std::to_string(size.y() / 2) + " " + std::to_string(size.z() / 2) + "'/>";
+  };
+  box(Eigen::Vector3d::Zero(), o.size);
+  for (const sim::ObjectPart& part : o.parts) box(part.position, part.size);
+  twin += "</body></worldbody></mujoco>";
+  const ModelPtr t = plainLoad(test::writeTempFile("parts_twin.xml", twin));
+  ASSERT_TRUE(t);
+  EXPECT_NEAR(t->body_mass[1], 1.0, 1e-5);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(t->body_ipos[3 + k], props.com[k], 1e-6) << k;
+  Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(props.I_C).eigenvalues();
+  Eigen::Vector3d theirs(t->body_inertia[3], t->body_inertia[4], t->body_inertia[5]);
+  std::sort(theirs.data(), theirs.data() + 3);
+  EXPECT_LT((principal - theirs).norm(), 1e-6 * theirs.norm()) << principal.transpose() << " vs "
+                                                              << theirs.transpose();
+
+  // The composed world: the object's frame at the COM, the main box and the parts around it.
+  const ModelPtr m = plainLoad(test::writeTempFile("parts_cell.xml", io::composeScene(cell, "parts")));
+  ASSERT_TRUE(m);
+  const int body = mj_name2id(m.get(), mjOBJ_BODY, "object");
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(m->body_pos[3 * body + k], o.p_WO[k] + props.com[k], 1e-12) << k;
+    EXPECT_NEAR(m->body_ipos[3 * body + k], 0.0, 1e-12) << k;
+  }
+  EXPECT_DOUBLE_EQ(m->body_mass[body], 1.0);
+  EXPECT_EQ(m->body_geomnum[body], 3);
+  const int part = mj_name2id(m.get(), mjOBJ_GEOM, "object_part2");
+  ASSERT_GE(part, 0);
+  EXPECT_NEAR(m->geom_pos[3 * part], 0.45 - props.com.x(), 1e-12);
+  EXPECT_DOUBLE_EQ(m->geom_friction[3 * part], m->geom_friction[3 * mj_name2id(m.get(), mjOBJ_GEOM, "object")]);
 }
 
 TEST(CellScene, BadArmFilesAreOneLineNamingTheArm) {

@@ -235,6 +235,30 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   EXPECT_NE(integer.find("stabilise.cycles: expected an integer"), std::string::npos) << integer;
 }
 
+TEST(Scenario, BadObjectPartsNameThePartAndTheField) {
+  const std::string notList = errorOf([] { test::referenceScenario({"object.parts=3"}); });
+  EXPECT_NE(notList.find("object.parts: expected a list of boxes"), std::string::npos) << notList;
+  const std::string missing = errorOf([] { test::referenceScenario({"object.parts=[{position: [0, 0, 0]}]"}); });
+  EXPECT_NE(missing.find("object.parts[1]: expected {position: [x, y, z], size: [x, y, z]}"), std::string::npos)
+      << missing;
+  const std::string size = errorOf(
+      [] { test::referenceScenario({"object.parts=[{position: [0, 0, 0.1], size: [0.1, 0, 0.1]}]"}); });
+  EXPECT_NE(size.find("object.parts[1].size: expected 3 numbers [x, y, z] (m, full extents), each from 0.001"),
+            std::string::npos)
+      << size;
+  // Good ones: the controller's inertia is the whole's about its COM; a given inertia (the reference file's)
+  // wins, but the parts still move the COM.
+  const io::Scenario given =
+      test::referenceScenario({"object.parts=[{position: [0, 0, 0.1], size: [0.1, 0.1, 0.05]}]"});
+  ASSERT_EQ(given.cell.object.parts.size(), 1u);
+  EXPECT_EQ(given.loop.object.I_C, Eigen::Matrix3d(Eigen::Vector3d(0.0012, 0.0012, 0.0022).asDiagonal()));
+  EXPECT_GT(sim::objectMassProperties(given.cell.object).com.z(), 0.0);
+  const io::Scenario solid =  // the three-PUMA table gives no inertia: a solid of its boxes
+      io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"),
+                       {"object.parts=[{position: [0, 0, 0.1], size: [0.1, 0.1, 0.05]}]"});
+  EXPECT_EQ(solid.loop.object.I_C, sim::objectMassProperties(solid.cell.object).I_C);
+}
+
 TEST(Scenario, BadFilesPointAtTheLine) {
   const std::string arms = test::twoPumaArms();
   const std::string unknown = test::writeTempFile("unknown.yaml", "controller:\n  kp: 30\n  kd: 4\n" + arms);

@@ -118,7 +118,7 @@ void expectRedundantCellFigures(const LoopRun& r, const std::string& what) {
   EXPECT_GT(f.window_steps, 8000) << what;
   EXPECT_LE(f.tracking_rms_m, 1e-3) << what;
   EXPECT_LE(f.tracking_max_m, 3e-3) << what;
-  EXPECT_LE(f.tension_error_max_N, 0.5) << what << ": some member's tension strayed from -5 N";
+  EXPECT_LE(f.tension_error_max_N, 0.5) << what << ": some member's tension strayed from its command";
   EXPECT_LE(f.internal_moment_meas_max_Nm, 0.2) << what;
   EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0) << what << ": a joint came within 5 deg of its limit";
   EXPECT_TRUE(r.finite) << what;
@@ -138,8 +138,8 @@ TEST(ClosedLoop, ThreePandasCarryTheTableInBothGrasps) {
   }
 }
 
-// Two PUMAs and two Pandas carry the panel: N = 4, six members, twelve internal moments; sine and
-// point-to-point.
+// Two PUMAs and two Pandas carry the panel: N = 4, six members at 3 N of compression, twelve internal
+// moments; sine and point-to-point.
 TEST(ClosedLoop, TwoPumasAndTwoPandasCarryThePanel) {
   const std::string file = test::sourcePath("scenarios/four_arm_panel.yaml");
   const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
