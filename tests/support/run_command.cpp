@@ -36,8 +36,12 @@ CommandResult runCommand(const std::string& command) {
 }
 
 std::string writeTempFile(const std::string& name, const std::string& text) {
+  // Whole or not at all: tests running in parallel processes may write and read the same file, so it is
+  // written aside and renamed into place (atomic), never seen half-written.
   const fs::path p = fs::path(testing::TempDir()) / name;
-  std::ofstream(p) << text;
+  const fs::path aside = p.string() + ".part" + std::to_string(getpid());
+  std::ofstream(aside) << text;
+  fs::rename(aside, p);
   return p.string();
 }
 
