@@ -63,6 +63,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/grasp_report.cpp
     src/io/input_error.cpp
     src/io/live_channel.cpp
+    src/io/live_command.cpp
     src/io/live_setting.cpp
     src/io/plots.cpp
     src/io/run_log.cpp
@@ -102,7 +103,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
 endif()
 
 # The Redis bridge (hiredis): a front end like the others.
-if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
+if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
   add_library(coopmanip_redis STATIC

@@ -3,22 +3,28 @@ include(GoogleTest)
 
 # One test binary per source folder; tests mirror src/.
 # SERIAL: tests (a gtest filter) that measure real-time behaviour and run alone, not beside another test.
+# CORE: the binary tests the core and its io layer only; the sanitizer build (below) builds and runs these.
 function(coopmanip_add_test_binary name)
-  cmake_parse_arguments(ARG "" "SERIAL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "CORE" "SERIAL" "SOURCES;LIBS" ${ARGN})
+  set(labels "")
+  if(ARG_CORE)
+    set(labels core)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   target_compile_definitions(${name} PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(ARG_SERIAL)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}" PROPERTIES RUN_SERIAL TRUE)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}" PROPERTIES LABELS "${labels}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}"
+                         PROPERTIES RUN_SERIAL TRUE LABELS "${labels}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
   endif()
 endfunction()
 
-coopmanip_add_test_binary(coopmanip_grasp_tests
+coopmanip_add_test_binary(coopmanip_grasp_tests CORE
   SOURCES
     grasp/grasp_layout_test.cpp
     grasp/grasp_matrix_test.cpp
@@ -26,7 +32,7 @@ coopmanip_add_test_binary(coopmanip_grasp_tests
     support/alloc_counter.cpp
   LIBS coopmanip::coopmanip)
 
-coopmanip_add_test_binary(coopmanip_io_tests
+coopmanip_add_test_binary(coopmanip_io_tests CORE
   SOURCES
     io/cell_scene_test.cpp
     io/grasp_problem_test.cpp
@@ -39,7 +45,7 @@ coopmanip_add_test_binary(coopmanip_io_tests
   LIBS coopmanip_io)
 
 # model/, control/ and sim/ run the real MuJoCo scene (loaded through the default scenario file).
-coopmanip_add_test_binary(coopmanip_model_tests
+coopmanip_add_test_binary(coopmanip_model_tests CORE
   SOURCES
     model/robot_model_test.cpp
     model/panda_model_test.cpp
@@ -47,7 +53,7 @@ coopmanip_add_test_binary(coopmanip_model_tests
     support/run_command.cpp
   LIBS coopmanip_io)
 
-coopmanip_add_test_binary(coopmanip_control_tests
+coopmanip_add_test_binary(coopmanip_control_tests CORE
   SOURCES
     control/trajectory_test.cpp
     control/cooperative_controller_test.cpp
@@ -57,7 +63,7 @@ coopmanip_add_test_binary(coopmanip_control_tests
     support/run_command.cpp
   LIBS coopmanip_io)
 
-coopmanip_add_test_binary(coopmanip_sim_tests
+coopmanip_add_test_binary(coopmanip_sim_tests CORE
   SOURCES
     sim/world_test.cpp
     sim/closed_loop_test.cpp
@@ -65,7 +71,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests
     support/run_command.cpp
   LIBS coopmanip_io)
 
-coopmanip_add_test_binary(coopmanip_run_tests
+coopmanip_add_test_binary(coopmanip_run_tests CORE
   SOURCES
     run/run_test.cpp
     support/alloc_counter.cpp
@@ -101,6 +107,16 @@ if(TARGET coopmanip_app)
   set_tests_properties(web_page PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+# A shorter soak (scripts/soak.sh --short): the live page's client reconnecting, Redis restarted, memory flat,
+# first and last stretch alike. The hour-long one is run by hand (docs/reliability.md).
+if(TARGET coopmanip_app)
+  find_program(COOPMANIP_REDIS_SERVER redis-server)
+  if(COOPMANIP_REDIS_SERVER)
+    add_test(NAME soak_short COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh --short ${PROJECT_BINARY_DIR})
+    set_tests_properties(soak_short PROPERTIES LABELS soak TIMEOUT 600 RUN_SERIAL TRUE)
+  endif()
+endif()
+
 # Packaging is tested too: install, then find_package(coopmanip) from a separate project.
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}
@@ -119,6 +135,13 @@ if(TARGET coopmanip_app)
       -DWORK_DIR=${PROJECT_BINARY_DIR}/readme_figures -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.cmake)
 endif()
 
+# The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own
+# (sanitize/run_sanitized.cmake). Alone: the build takes both cores for a few minutes.
+add_test(NAME sanitized_core_tests
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/sanitized
+    -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.cmake)
+set_tests_properties(sanitized_core_tests PROPERTIES LABELS sanitize TIMEOUT 2400 RUN_SERIAL TRUE)
+
 # Fuzz targets (tests/fuzz): built with clang, ASan and UBSan in a build folder of their own, then each run for
 # 20 s on its committed seed corpus. Alone (RUN_SERIAL): the build takes both cores for a few minutes.
 find_program(COOPMANIP_CLANGXX NAMES clang++-14 clang++)
@@ -127,7 +150,7 @@ if(COOPMANIP_CLANGXX)
       -DCLANGXX=${COOPMANIP_CLANGXX})
   add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} ${fuzz_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
   set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets LABELS fuzz TIMEOUT 1500 RUN_SERIAL TRUE)
-  foreach(target grasp_problem scenario setting)
+  foreach(target grasp_problem scenario setting page_command redis_input sensor_message)
     add_test(NAME fuzz_${target} COMMAND ${CMAKE_COMMAND} ${fuzz_args} -DTARGET=${target} -DSECONDS=20
              -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
     set_tests_properties(fuzz_${target} PROPERTIES FIXTURES_REQUIRED fuzz_targets LABELS fuzz TIMEOUT 120

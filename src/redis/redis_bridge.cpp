@@ -141,6 +141,28 @@ std::string assignmentFor(std::size_t input, const std::string& value) {
 
 }  // namespace
 
+io::LiveCommand inputCommand(std::size_t input, const std::string& value, io::Scenario& scenario,
+                             const std::string& key) {
+  io::LiveCommand cmd;
+  if (input == 4) {  // pause
+    if (value == "1" || value == "true")
+      cmd.kind = io::LiveCommand::Kind::kPause;
+    else if (value == "0" || value == "false")
+      cmd.kind = io::LiveCommand::Kind::kResume;
+    else
+      throw RedisError("expected 1 or true (pause), 0 or false (resume)");
+    return cmd;
+  }
+  if (input > 4) throw RedisError("no input key " + std::to_string(input));
+  const std::string assignment = assignmentFor(input, value);
+  if (assignment.size() >= cmd.assignment.size()) throw RedisError("too long");
+  io::checkLiveSetting(scenario, assignment, key);
+  cmd.kind = io::LiveCommand::Kind::kSet;
+  std::copy(assignment.begin(), assignment.end(), cmd.assignment.begin());
+  cmd.assignment[assignment.size()] = '\0';
+  return cmd;
+}
+
 void RedisBridge::pollInputs() {
   if (!client_.get(keys_.inputs, inputs_)) return lost();
   for (std::size_t i = 0; i < keys_.inputs.size(); ++i) {
@@ -149,21 +171,7 @@ void RedisBridge::pollInputs() {
     const std::string& value = *inputs_[i];
     io::LiveCommand cmd;
     try {
-      if (i == 4) {  // pause
-        if (value == "1" || value == "true")
-          cmd.kind = io::LiveCommand::Kind::kPause;
-        else if (value == "0" || value == "false")
-          cmd.kind = io::LiveCommand::Kind::kResume;
-        else
-          throw RedisError("expected 1 or true (pause), 0 or false (resume)");
-      } else {
-        const std::string assignment = assignmentFor(i, value);
-        io::checkLiveSetting(scenario_, assignment, keys_.inputs[i]);
-        if (assignment.size() >= cmd.assignment.size()) throw RedisError("too long");
-        cmd.kind = io::LiveCommand::Kind::kSet;
-        std::copy(assignment.begin(), assignment.end(), cmd.assignment.begin());
-        cmd.assignment[assignment.size()] = '\0';
-      }
+      cmd = inputCommand(i, value, scenario_, keys_.inputs[i]);
     } catch (const std::exception& e) {  // RedisError or io::InputError (which names the key and the field)
       ++rejected_;
       const std::string why = e.what();

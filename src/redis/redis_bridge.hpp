@@ -41,6 +41,12 @@ struct BridgeOptions {
   std::string who = "coopmanip run";  // starts every line the bridge prints
 };
 
+/// What the value of input key `input` (Keys::inputs' order: internal tension, trajectory type, amplitude,
+/// period, pause) asks the loop for, checked against `scenario` as a live setting (which it then holds).
+/// Throws RedisError (a value of the wrong kind) or io::InputError (out of range; it names `key` and the field).
+io::LiveCommand inputCommand(std::size_t input, const std::string& value, io::Scenario& scenario,
+                             const std::string& key);
+
 class RedisBridge {
  public:
   /// Connects (a warning if the server is not there: the run goes on locally and the bridge keeps trying) and

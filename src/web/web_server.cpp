@@ -1,5 +1,7 @@
 #include "web/web_server.hpp"
 
+#include "io/live_command.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
@@ -503,56 +505,21 @@ http::message_generator WebServer::Impl::respond(http::request<http::string_body
 }
 
 json WebServer::Impl::command(const std::string& message) {
-  json in = json::parse(message, nullptr, false);
+  io::PageCommand read = io::readPageCommand(message, scenario);
   json reply = {{"type", "reply"}, {"ok", false}};
-  if (in.is_object() && in.contains("id") && (in["id"].is_number() || in["id"].is_string()))
-    reply["id"] = in["id"];
-  const auto fail = [&](const std::string& why) {
-    reply["error"] = why;
-    return reply;
-  };
-  if (in.is_discarded()) return fail("not JSON: expected an object such as {\"type\": \"pause\"}");
-  if (!in.is_object() || !in.contains("type") || !in["type"].is_string())
-    return fail("expected an object with a \"type\": set, pause, resume or reset");
-  const std::string type = in["type"];
-  io::LiveCommand cmd;
-  if (type == "pause" || type == "resume" || type == "reset") {
-    cmd.kind = type == "pause"    ? io::LiveCommand::Kind::kPause
-               : type == "resume" ? io::LiveCommand::Kind::kResume
-                                  : io::LiveCommand::Kind::kReset;
-    if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
-    reply["ok"] = true;
+  if (!read.id.is_null()) reply["id"] = read.id;
+  if (!read.error.empty()) {
+    reply["error"] = read.error;
     return reply;
   }
-  if (type != "set") return fail("unknown type '" + type + "': expected set, pause, resume or reset");
-  if (!in.contains("path") || !in["path"].is_string()) return fail("set: expected a \"path\" string");
-  if (!in.contains("value")) return fail("set: expected a \"value\"");
-  const std::string path = in["path"];
-  const json& value = in["value"];
-  if (path == "run.slowdown") {
-    if (!value.is_number() || !(value.get<double>() >= 0.01 && value.get<double>() <= 1000.0))
-      return fail("run.slowdown: expected a number from 0.01 to 1000, got " + value.dump());
-    cmd.kind = io::LiveCommand::Kind::kSlowdown;
-    cmd.number = value.get<double>();
-    if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
-    reply["ok"] = true;
-  } else {
-    // The value as --set would read it: strings as they are, numbers and arrays in JSON (which is YAML).
-    const std::string assignment = path + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
-    if (assignment.size() >= cmd.assignment.size()) return fail(path + ": value too long");
-    io::Scenario next = scenario;
-    try {
-      io::checkLiveSetting(next, assignment, "web");
-    } catch (const io::InputError& e) {
-      return fail(e.what());
-    }
-    cmd.kind = io::LiveCommand::Kind::kSet;
-    std::copy(assignment.begin(), assignment.end(), cmd.assignment.begin());
-    cmd.assignment[assignment.size()] = '\0';
-    if (!channel.send(cmd)) return fail("the simulation has not taken the last commands yet; try again");
-    scenario = std::move(next);
-    reply["ok"] = true;
+  const io::LiveCommand& cmd = read.command;
+  if (!channel.send(cmd)) {
+    reply["error"] = "the simulation has not taken the last commands yet; try again";
+    return reply;
   }
+  reply["ok"] = true;
+  if (cmd.kind != io::LiveCommand::Kind::kSet && cmd.kind != io::LiveCommand::Kind::kSlowdown) return reply;
+  if (read.next) scenario = std::move(*read.next);
   // Every page shows the new settings, not only the one that changed them.
   const double slowdown = cmd.kind == io::LiveCommand::Kind::kSlowdown ? cmd.number : channel.slowdown.load();
   broadcast({text({{"type", "settings"}, {"settings", settingsOf(scenario, slowdown)}}), false, false});

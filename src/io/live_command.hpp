@@ -1,0 +1,30 @@
+#pragma once
+
+// The live page's command messages (docs/live_page.md): one JSON object per WebSocket message, read and
+// checked here, away from the server, so the checks can be tested and fuzzed on their own.
+//
+//   {"type": "pause" | "resume" | "reset", "id": ...}
+//   {"type": "set", "path": "controller.internal_tension", "value": -20, "id": ...}   (any live path)
+//   {"type": "set", "path": "run.slowdown", "value": 2}
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "io/live_channel.hpp"
+#include "io/scenario.hpp"
+
+namespace coopmanip::io {
+
+struct PageCommand {
+  nlohmann::json id;            // the message's "id" (number or string) to answer with; null when none
+  std::string error;            // empty when the command is good: then `command` is what to send
+  LiveCommand command;
+  std::optional<Scenario> next;  // a good "set": the scenario as it will be once the loop has applied it
+};
+
+/// Reads one message against the run's current `scenario` (for a "set": the same checks as --set and the
+/// live paths only). Never throws for bad input: the problem is in `error`, one line.
+PageCommand readPageCommand(const std::string& message, const Scenario& scenario);
+
+}  // namespace coopmanip::io
