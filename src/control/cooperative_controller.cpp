@@ -105,14 +105,15 @@ template <int N>
 ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     : grasp(initialLayout<N>(checkedArmCount(model), model.members)) {
   const int n = static_cast<int>(model.arms.size());
+  // Every slot, used or not: an Eigen decomposition before compute() holds an indeterminate status, and
+  // copying it (the loop's reset copies its data) would read it (UBSan: an invalid ComputationInfo).
+  for (auto& llt : LambdaInv) llt.compute(model::Matrix6::Identity());
   arms.reserve(n);
   for (int i = 0; i < n; ++i) {
     arms.emplace_back(model.arms[i]);
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
-    LambdaInv[i].compute(
-        model::Matrix6::Identity());  // an Eigen decomposition is not copyable before compute()
     const int na = model.arms[i].armDof();
     if (i < static_cast<int>(model.postures.size()) && model.postures[i].size() != 0) {
       if (model.postures[i].size() != na)

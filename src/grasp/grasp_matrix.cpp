@@ -46,6 +46,10 @@ GraspMatrix<N>::GraspMatrix(const GraspLayout<N>& layout) : n_(static_cast<int>(
 
   members_ = layout.members ? *layout.members : defaultMembers<N>(layout.p_W);
   validateMembers();
+  // Factors a layout may never use (N = 2 needs neither) still get a status: an Eigen decomposition before
+  // compute() holds an indeterminate one, which copying the matrix would read.
+  WfWfT_.compute(Matrix6::Identity());
+  EtE_.compute(MemberMatrix::Identity(memberCount(), memberCount()));
 
   p_W_.resize(3, n_);
   r_W_.resize(3, n_);

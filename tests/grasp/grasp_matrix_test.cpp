@@ -277,8 +277,9 @@ TEST(GraspMatrix, BoundedSizesAllocateNothingAndAgreeWithDynamic) {
     Bounded::Wrench F_back;
     Bounded::Tensions t_back;
     Bounded::InternalMoments tau_back;
+    // The cycles run in every build; sanitizer builds cannot count their allocations.
     std::size_t allocations = 0;
-    if (test::allocationCountingAvailable()) {
+    {
       test::AllocationCounter counter;
       for (int k = 0; k < 20; ++k) {
         p(0, 0) += 1e-5;
@@ -288,7 +289,7 @@ TEST(GraspMatrix, BoundedSizesAllocateNothingAndAgreeWithDynamic) {
       }
       allocations = counter.count();
     }
-    EXPECT_EQ(allocations, 0u) << "n = " << n;
+    if (test::allocationCountingAvailable()) EXPECT_EQ(allocations, 0u) << "n = " << n;
     EXPECT_TRUE(F_back.isApprox(F, 1e-8)) << "n = " << n;
     EXPECT_TRUE(t_back.isApprox(t, 1e-8)) << "n = " << n;
     EXPECT_TRUE(tau_back.isApprox(tau, 1e-8)) << "n = " << n;

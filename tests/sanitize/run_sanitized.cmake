@@ -1,0 +1,32 @@
+# Builds the core tests (the test binaries labelled core: grasp, io, model, control, sim, run) with
+# AddressSanitizer and UndefinedBehaviorSanitizer in WORK_DIR and runs them there. Any sanitizer report fails
+# the test that made it (UBSan aborts: -fno-sanitize-recover). Left out, with the reason: the command line, the
+# page, Redis, video and the benchmarks (front ends above the core, tested unsanitized in the main build).
+# Called by the test suite: -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=...
+set(flags "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g")
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR} -DCMAKE_BUILD_TYPE=Debug
+                  -DCMAKE_CXX_COMPILER=${CXX} "-DCMAKE_CXX_FLAGS=${flags}"
+                  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+                  -DCOOPMANIP_BUILD_APPS=OFF -DCOOPMANIP_BUILD_BENCH=OFF -DCOOPMANIP_BUILD_EXAMPLES=OFF
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "configuring the sanitized build failed:\n${out}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR} -j 2 --target coopmanip_grasp_tests
+                  coopmanip_io_tests coopmanip_model_tests coopmanip_control_tests coopmanip_sim_tests
+                  coopmanip_run_tests
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "building the sanitized core tests failed:\n${out}")
+endif()
+# Leaks are reported too (LeakSanitizer, part of ASan); halt_on_error makes the first report fail its test.
+set(ENV{ASAN_OPTIONS} "halt_on_error=1:detect_leaks=1:strict_string_checks=1")
+set(ENV{UBSAN_OPTIONS} "print_stacktrace=1:halt_on_error=1")
+execute_process(COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${WORK_DIR} -L core -j 2 --output-on-failure
+                  --timeout 600
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+string(REGEX MATCH "[0-9]+% tests passed[^\n]*" summary "${out}")
+message(STATUS "sanitized core tests: ${summary}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "sanitized core tests failed:\n${out}")
+endif()
