@@ -36,7 +36,7 @@ if (( short )); then
 else
   paced=(friction 3600 600) headless=(weld 3600 600) restarts=10 churn_s=660
 fi
-settle=30
+settle=$(( short ? 30 : 60 ))
 if [[ -n "$duration_set" ]]; then
   paced[1]=$duration_set headless[1]=$duration_set
   paced[2]=$(python3 -c "print(min(${paced[2]}, max(($duration_set - 2) / 3, 1)))") headless[2]=${paced[2]}

@@ -28,7 +28,7 @@ def stretch_stats(log, lo, hi):
     out = subprocess.run(["awk", "-F,", prog, log], check=True, capture_output=True, text=True).stdout.split()
     n, e, s, ss = int(out[0]), float(out[1]), float(out[2]), float(out[3])
     if n == 0:
-        raise SystemExit(f"soak: no cooperative rows between {lo} and {hi} s")
+        return None
     mean = s / n
     return math.sqrt(e / n), mean, math.sqrt(max(ss / n - mean * mean, 0.0)), n
 
@@ -61,18 +61,25 @@ def main():
     start = summary["cooperative_start_s"] + 1.0
     first = stretch_stats(f"{o.run}/log.csv", start, start + o.window)
     last = stretch_stats(f"{o.run}/log.csv", o.duration - o.window, o.duration)
-    if abs(first[0] - last[0]) > 0.1 * first[0] + 5e-5:
-        problems.append(f"tracking RMS {1e3 * first[0]:.3f} mm first, {1e3 * last[0]:.3f} mm last")
-    if abs(first[1] - last[1]) > 0.05:
-        problems.append(f"tension mean {first[1]:.3f} N first, {last[1]:.3f} N last")
-    if abs(first[2] - last[2]) > 0.25 * first[2] + 0.02:
-        problems.append(f"tension std {first[2]:.3f} N first, {last[2]:.3f} N last")
-    print(f"soak {o.name} ({summary['grasp_type']}): {rows} rows = cycles, {len(summary['safety_events'])} safety events, RSS "
-          f"{after[0] / 1024 if after else float('nan'):.1f} MB after {settle:.0f} s of wall, grew "
-          f"{rss_growth:.2f} MB to the end ({samples[-1][0]:.0f} s); first {o.window:.0f} s: "
-          f"{1e3 * first[0]:.3f} mm RMS, tension {first[1]:.3f} +- {first[2]:.3f} N; last {o.window:.0f} s: "
-          f"{1e3 * last[0]:.3f} mm RMS, tension {last[1]:.3f} +- {last[2]:.3f} N; "
-          f"{summary['realtime_factor']:.1f}x real time")
+    if first is None or last is None:
+        problems.append(f"no cooperative cycles in the {'first' if first is None else 'last'} {o.window:.0f} s")
+    else:
+        if abs(first[0] - last[0]) > 0.1 * first[0] + 5e-5:
+            problems.append(f"tracking RMS {1e3 * first[0]:.3f} mm first, {1e3 * last[0]:.3f} mm last")
+        if abs(first[1] - last[1]) > 0.05:
+            problems.append(f"tension mean {first[1]:.3f} N first, {last[1]:.3f} N last")
+        if abs(first[2] - last[2]) > 0.25 * first[2] + 0.02:
+            problems.append(f"tension std {first[2]:.3f} N first, {last[2]:.3f} N last")
+
+    def stretch(name, st):
+        if st is None:
+            return f"{name} {o.window:.0f} s: not cooperative"
+        return f"{name} {o.window:.0f} s: {1e3 * st[0]:.3f} mm RMS, tension {st[1]:.3f} +- {st[2]:.3f} N"
+
+    print(f"soak {o.name} ({summary['grasp_type']}): {rows} rows = cycles, {len(summary['safety_events'])} "
+          f"safety events, RSS {after[0] / 1024 if after else float('nan'):.1f} MB after {settle:.0f} s of wall, "
+          f"grew {rss_growth:.2f} MB to the end ({samples[-1][0]:.0f} s); {stretch('first', first)}; "
+          f"{stretch('last', last)}; {summary['realtime_factor']:.1f}x real time")
     if problems:
         print("soak: " + "; ".join(problems), file=sys.stderr)
         sys.exit(1)
