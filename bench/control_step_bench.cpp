@@ -104,27 +104,36 @@ struct GantryScene {
   sim::LoopData data;
 };
 
-void BM_ControlStepArms(benchmark::State& state) {
-  GantryScene s(static_cast<int>(state.range(0)));
-  control::Measurement<sim::kN> in = s.data.measurement;
+// The control step, and its naive twin, from a loop's last measurement.
+void controlSteps(benchmark::State& state, const sim::LoopModel& model, sim::LoopData& data) {
+  control::Measurement<sim::kN> in = data.measurement;
   control::ControlOutput<sim::kN> out;
   for (auto _ : state) {
     in.t += 0.001;
-    control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
+    control::step(model.controller, data.controller, in, data.setpoint, out);
     benchmark::DoNotOptimize(out.torques[0].data());
   }
 }
 
-void BM_ControlStepArmsNaive(benchmark::State& state) {
-  GantryScene s(static_cast<int>(state.range(0)));
-  control::Measurement<sim::kN> in = s.data.measurement;
+void naiveSteps(benchmark::State& state, const sim::LoopModel& model, sim::LoopData& data) {
+  control::Measurement<sim::kN> in = data.measurement;
   for (auto _ : state) {
     in.t += 0.001;
-    auto tau = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
-                                             s.data.controller.twist_filtered,
-                                             in.t - s.data.controller.cooperative_start);
+    auto tau = test::naiveCooperativeTorques(model.controller, data.controller, in, data.setpoint,
+                                             data.controller.twist_filtered,
+                                             in.t - data.controller.cooperative_start);
     benchmark::DoNotOptimize(tau[0].data());
   }
+}
+
+void BM_ControlStepArms(benchmark::State& state) {
+  GantryScene s(static_cast<int>(state.range(0)));
+  controlSteps(state, s.model, s.data);
+}
+
+void BM_ControlStepArmsNaive(benchmark::State& state) {
+  GantryScene s(static_cast<int>(state.range(0)));
+  naiveSteps(state, s.model, s.data);
 }
 
 // The three-Panda table (7-joint arms with their posture task), one second into its cooperative phase.
@@ -145,25 +154,12 @@ struct PandaScene {
 
 void BM_ControlStepPandas(benchmark::State& state) {
   PandaScene s;
-  control::Measurement<sim::kN> in = s.data.measurement;
-  control::ControlOutput<sim::kN> out;
-  for (auto _ : state) {
-    in.t += 0.001;
-    control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
-    benchmark::DoNotOptimize(out.torques[0].data());
-  }
+  controlSteps(state, s.model, s.data);
 }
 
 void BM_ControlStepPandasNaive(benchmark::State& state) {
   PandaScene s;
-  control::Measurement<sim::kN> in = s.data.measurement;
-  for (auto _ : state) {
-    in.t += 0.001;
-    auto tau = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in, s.data.setpoint,
-                                             s.data.controller.twist_filtered,
-                                             in.t - s.data.controller.cooperative_start);
-    benchmark::DoNotOptimize(tau[0].data());
-  }
+  naiveSteps(state, s.model, s.data);
 }
 
 void BM_ClosedLoopCycle(benchmark::State& state) {

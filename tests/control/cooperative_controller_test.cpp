@@ -78,13 +78,10 @@ TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
     in.t = s.data.world.mj->time;
     control::ControlOutput<sim::kN> out;
     control::step(s.model.controller, s.data.controller, in, s.data.setpoint, out);
-    const auto naive = test::naiveCooperativeTorques(s.model.controller, s.data.controller, in,
-                                                     s.data.setpoint, s.data.controller.twist_filtered,
-                                                     in.t - s.data.controller.cooperative_start);
+    const std::vector<double> mismatch =
+        test::twinMismatch(s.model.controller, s.data.controller, in, s.data.setpoint, out);
     for (int i = 0; i < 2; ++i) {
-      const double scale = 1.0 + Eigen::VectorXd(out.torques[i]).cwiseAbs().maxCoeff();
-      EXPECT_LT((Eigen::VectorXd(out.torques[i]) - naive[i]).cwiseAbs().maxCoeff(), 1e-8 * scale)
-          << "arm " << i + 1 << " at t = " << t;
+      EXPECT_LT(mismatch[i], 1e-8) << "arm " << i + 1 << " at t = " << t;
       ++compared;
     }
     // The grasp wrenches carry the asked internal forces and the object's own dynamics, nothing of the arms'.

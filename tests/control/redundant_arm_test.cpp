@@ -45,14 +45,10 @@ TEST(RedundantArms, TorquesMatchTheDenseTwinWhileCarrying) {
     const control::Measurement<sim::kN> in = cell.measure();
     control::ControlOutput<sim::kN> out;
     control::step(cell.model.controller, cell.data.controller, in, cell.data.setpoint, out);
-    const auto naive = test::naiveCooperativeTorques(cell.model.controller, cell.data.controller, in,
-                                                     cell.data.setpoint, cell.data.controller.twist_filtered,
-                                                     in.t - cell.data.controller.cooperative_start);
-    for (int i = 0; i < 3; ++i) {
-      const double scale = 1.0 + Eigen::VectorXd(out.torques[i]).cwiseAbs().maxCoeff();
-      EXPECT_LT((Eigen::VectorXd(out.torques[i]) - naive[i]).cwiseAbs().maxCoeff(), 1e-8 * scale)
-          << "arm " << i + 1 << " at t = " << t;
-    }
+    const std::vector<double> mismatch =
+        test::twinMismatch(cell.model.controller, cell.data.controller, in, cell.data.setpoint, out);
+    ASSERT_EQ(mismatch.size(), 3u);
+    for (int i = 0; i < 3; ++i) EXPECT_LT(mismatch[i], 1e-8) << "arm " << i + 1 << " at t = " << t;
   }
 }
 

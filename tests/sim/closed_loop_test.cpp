@@ -88,31 +88,9 @@ TEST(ClosedLoop, WeldGraspCarriesTheBoxAsAsked) {
   EXPECT_EQ(r.figures.friction_use_max, 0.0);
 }
 
-// The second reference cell: three PUMAs clamp three edges of a square table top and carry it along a sine,
-// each pair of grasps at 5 N of compression (the homework's Problem 1 figure).
-TEST(ClosedLoop, ThreePumasCarryTheTableInBothGrasps) {
-  for (const char* type : {"friction", "weld"}) {
-    const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"),
-                                                   {std::string("grasp.type=") + type}),
-                                  10.0);
-    const auto& f = r.figures;
-    EXPECT_TRUE(r.events.empty()) << type << ": " << r.events.front().message;
-    EXPECT_GT(f.window_steps, 8000) << type;
-    EXPECT_LE(f.tracking_rms_m, 1e-3) << type;
-    EXPECT_LE(f.tracking_max_m, 3e-3) << type;
-    EXPECT_LE(f.tension_error_max_N, 0.5) << type << ": some member's tension strayed from -5 N";
-    EXPECT_NEAR(f.tension_meas_mean_N, -5.0, 0.1) << type;
-    EXPECT_LE(f.internal_moment_meas_max_Nm, 0.2) << type;
-    EXPECT_LT(f.friction_use_max, 1.0) << type;
-    EXPECT_TRUE(r.finite) << type;
-    std::printf(
-        "three PUMAs, %s grasp: %.2f mm RMS, %.2f mm max, worst member %.3f N off, moments %.3f N m\n", type,
-        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_error_max_N, f.internal_moment_meas_max_Nm);
-  }
-}
-
-// What a cell of redundant or mixed arms must show over the cooperative phase after its first second.
-void expectRedundantCellFigures(const LoopRun& r, const std::string& what) {
+// What a cell of 3 or more arms must show over the cooperative phase after its first second (a joint margin
+// of infinity where no joint has a range).
+void expectCellFigures(const LoopRun& r, const std::string& what) {
   const auto& f = r.figures;
   EXPECT_TRUE(r.events.empty()) << what << ": " << r.events.front().message;
   EXPECT_GT(f.window_steps, 8000) << what;
@@ -127,13 +105,26 @@ void expectRedundantCellFigures(const LoopRun& r, const std::string& what) {
               f.internal_moment_meas_max_Nm, f.joint_limit_margin_min * 180.0 / M_PI);
 }
 
+// The second reference cell: three PUMAs clamp three edges of a square table top and carry it along a sine,
+// each pair of grasps at 5 N of compression (the homework's Problem 1 figure).
+TEST(ClosedLoop, ThreePumasCarryTheTableInBothGrasps) {
+  for (const char* type : {"friction", "weld"}) {
+    const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_puma_table.yaml"),
+                                                   {std::string("grasp.type=") + type}),
+                                  10.0);
+    expectCellFigures(r, std::string("three PUMAs, ") + type);
+    EXPECT_NEAR(r.figures.tension_meas_mean_N, -5.0, 0.1) << type;
+    EXPECT_LT(r.figures.friction_use_max, 1.0) << type;
+  }
+}
+
 // Three Pandas carry the three-person table along a sine, 5 N of compression on every member.
 TEST(ClosedLoop, ThreePandasCarryTheTableInBothGrasps) {
   for (const char* type : {"friction", "weld"}) {
     const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"),
                                                    {std::string("grasp.type=") + type}),
                                   10.0);
-    expectRedundantCellFigures(r, std::string("three Pandas, ") + type);
+    expectCellFigures(r, std::string("three Pandas, ") + type);
     EXPECT_LT(r.figures.friction_use_max, 1.0) << type;
   }
 }
@@ -151,7 +142,7 @@ TEST(ClosedLoop, TwoPumasAndTwoPandasCarryThePanel) {
     const io::Scenario scenario = io::loadScenario(file, overrides);
     ASSERT_EQ(scenario.cell.arms.size(), 4u);
     ASSERT_EQ(scenario.setpoint.internal_moments.size(), 12);
-    expectRedundantCellFigures(runScenario(scenario, 10.0), what);
+    expectCellFigures(runScenario(scenario, 10.0), what);
   }
 }
 

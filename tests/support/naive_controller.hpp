@@ -109,4 +109,20 @@ std::vector<Eigen::VectorXd> naiveCooperativeTorques(const control::ControllerMo
   return tau;
 }
 
+/// Per arm, how far the controller's torques `out` for `in` are from the twin's, relative to the largest of
+/// them (plus 1 N m): what a test compares with 1e-8.
+template <int N>
+std::vector<double> twinMismatch(const control::ControllerModel<N>& model, control::ControllerData<N>& data,
+                                 const control::Measurement<N>& in, const control::Setpoint<N>& setpoint,
+                                 const control::ControlOutput<N>& out) {
+  const auto naive = naiveCooperativeTorques(model, data, in, setpoint, data.twist_filtered,
+                                             in.t - data.cooperative_start);
+  std::vector<double> mismatch;
+  for (std::size_t i = 0; i < naive.size(); ++i) {
+    const Eigen::VectorXd tau = out.torques[i];
+    mismatch.push_back((tau - naive[i]).cwiseAbs().maxCoeff() / (1.0 + tau.cwiseAbs().maxCoeff()));
+  }
+  return mismatch;
+}
+
 }  // namespace coopmanip::test
