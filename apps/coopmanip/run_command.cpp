@@ -12,7 +12,6 @@
 #include <thread>
 #include <vector>
 
-#include "coopmanip/grasp/mobility.hpp"
 #include "coopmanip/model/robot_model.hpp"
 #include "coopmanip/run/run.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
@@ -242,17 +241,11 @@ int runScenario(const RunOptions& options) {
   std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
               std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
               options.headless ? ", headless" : "");
-  {
-    std::vector<int> arm_dof;
-    for (const model::RobotModel& robot : model->controller.arms) arm_dof.push_back(robot.armDof());
-    try {
-      const grasp::Mobility mob = grasp::mobility(arm_dof);
-      std::printf("mobility: %d DOF = %d object + %d internal + %d redundant\n", mob.total, mob.object,
-                  mob.internal, mob.redundant);
-    } catch (const grasp::GraspError&) {
-      std::printf("mobility: an arm of fewer than 6 joints cannot hold a rigid grasp\n");
-    }
-  }
+  if (const auto& mob = record->summary().mobility())
+    std::printf("mobility: %d DOF = %d object + %d internal + %d redundant\n", mob->total, mob->object,
+                mob->internal, mob->redundant);
+  else
+    std::printf("mobility: an arm of fewer than 6 joints cannot hold a rigid grasp\n");
   if (server) std::printf("Serving on %s\n", page_url.c_str());
   std::fflush(stdout);
 

@@ -22,9 +22,8 @@ void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& 
   }
   try {
     mobility_ = grasp::mobility(arm_dof);
-    mobility_known_ = true;
   } catch (const grasp::GraspError&) {  // an arm of fewer than 6 joints: no count
-    mobility_known_ = false;
+    mobility_.reset();
   }
 }
 
@@ -129,12 +128,12 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
     j["joint_limit_margin_min_deg"] = f.joint_limit_margin_min * 180.0 / std::numbers::pi;
   else
     j["joint_limit_margin_min_deg"] = nullptr;
-  if (mobility_known_)
-    j["mobility"] = {{"total", mobility_.total},
-                     {"object", mobility_.object},
-                     {"internal", mobility_.internal},
-                     {"redundant", mobility_.redundant},
-                     {"redundant_per_arm", mobility_.per_arm}};
+  if (mobility_)
+    j["mobility"] = {{"total", mobility_->total},
+                     {"object", mobility_->object},
+                     {"internal", mobility_->internal},
+                     {"redundant", mobility_->redundant},
+                     {"redundant_per_arm", mobility_->per_arm}};
   bool dropped = false;
   nlohmann::ordered_json events = nlohmann::ordered_json::array();
   for (const control::SafetyEvent& e : events_) {

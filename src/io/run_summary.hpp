@@ -5,6 +5,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ class RunSummary {
 
   const std::vector<control::SafetyEvent>& events() const { return events_; }
 
+  /// The cell's DOF count (from describeCell); none when an arm has fewer than 6 joints.
+  const std::optional<grasp::Mobility>& mobility() const { return mobility_; }
+
   /// The JSON text of summary.json; `extra` fields (wall time, scenario, ...) are added by the caller.
   std::string json(double wall_s, const std::string& scenario, const std::string& grasp_type) const;
 
@@ -69,8 +73,7 @@ class RunSummary {
   std::vector<control::SafetyEvent> events_;
   std::array<const model::RobotModel*, sim::kMaxArms> robots_{};  // the controller's arm models, for ranges
   double margin_min_ = std::numeric_limits<double>::infinity();   // rad (m)
-  grasp::Mobility mobility_;
-  bool mobility_known_ = false;
+  std::optional<grasp::Mobility> mobility_;  // none when an arm has fewer than 6 joints
 };
 
 }  // namespace coopmanip::io
