@@ -35,6 +35,7 @@ add_library(coopmanip
   src/model/augmented_object.cpp
   src/control/trajectory.cpp
   src/control/cooperative_controller.cpp
+  src/control/internal_forces.cpp
   src/control/safety_monitor.cpp
   src/sim/cell.cpp
   src/sim/world.cpp

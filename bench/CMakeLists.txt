@@ -1,6 +1,7 @@
 find_package(benchmark REQUIRED)
 
-add_executable(coopmanip_bench grasp_solve_bench.cpp control_step_bench.cpp live_page_bench.cpp)
+add_executable(coopmanip_bench grasp_solve_bench.cpp control_step_bench.cpp internal_forces_bench.cpp
+  live_page_bench.cpp)
 target_include_directories(coopmanip_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the naive baseline lives there
 target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip coopmanip_io coopmanip_web benchmark::benchmark_main)

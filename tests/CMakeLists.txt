@@ -59,6 +59,7 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
     control/cooperative_controller_test.cpp
     control/safety_monitor_test.cpp
     control/redundant_arm_test.cpp
+    control/internal_forces_test.cpp
     support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)

@@ -23,6 +23,20 @@ std::string_view modeName(Mode mode) {
   return "?";
 }
 
+std::string_view internalForceModeName(InternalForceMode mode) {
+  return mode == InternalForceMode::kOptimal ? "optimal" : "fixed";
+}
+
+bool parseInternalForceMode(std::string_view name, InternalForceMode& mode) {
+  if (name == "fixed")
+    mode = InternalForceMode::kFixed;
+  else if (name == "optimal")
+    mode = InternalForceMode::kOptimal;
+  else
+    return false;
+  return true;
+}
+
 namespace {
 
 bool finite(const ArmState& s) { return s.q.allFinite() && s.qd.allFinite(); }
@@ -58,9 +72,21 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
 }
 
 // The grip force on every finger joint (a hand with mirrored fingers squeezes with each).
-void addGripperForce(const ControllerGains& gains, const model::RobotModel& robot, ArmVector& tau) {
+void addGripperForce(double grip, const model::RobotModel& robot, ArmVector& tau) {
   if (robot.gripperDof() < 0) return;
-  for (int j = robot.armDof(); j < robot.dof(); ++j) tau[j] += gains.gripper_force;
+  for (int j = robot.armDof(); j < robot.dof(); ++j) tau[j] += grip;
+}
+
+template <int N>
+void buildInternalProblem(const ControllerModel<N>& model, ControllerData<N>& data, const Vector6& F_object,
+                          ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  std::array<Eigen::Vector3d, grasp::kMaxGrasps> n_W;
+  for (int i = 0; i < n; ++i)
+    n_W[i] = model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
+             data.contacts[i].n_E;
+  internalForceProblem(data.grasp, F_object, data.contacts.data(), n_W.data(), data.internal_problem, out.f_cmd,
+                       out.m_cmd);
 }
 
 }  // namespace
@@ -111,6 +137,8 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
   arms.reserve(n);
   for (int i = 0; i < n; ++i) {
     arms.emplace_back(model.arms[i]);
+    contacts[i] = graspContact(model.arms[i]);
+    grip[i] = model.gains.gripper_force;
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
@@ -166,7 +194,8 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
       model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, data.J_G);
       model::multiplyMass(robot, arm, arm.qd, tau);
       tau = data.J_G.transpose() * (object.p / n) - model.gains.stabilise_damping * tau + arm.g;
-      addGripperForce(model.gains, robot, tau);
+      out.grip[i] = data.grip[i] = model.gains.gripper_force;
+      addGripperForce(out.grip[i], robot, tau);
       if (robot.gripperDof() >= 0 && std::abs(arm.qd[robot.gripperDof()]) >= model.gains.stabilise_speed)
         all_still = false;
     }
@@ -233,11 +262,33 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
     out.F_plus += data.F_arm[i];
   }
 
+  out.internal_feasible = true;
   try {
     data.grasp.update(out.p_WG, obj.p_WC, out.z_WG);
-    const typename grasp::GraspTypes<N>::Tensions t = memberTensions(setpoint, data.grasp.memberCount());
-    if (t.size() != data.grasp.memberCount()) throw grasp::GraspError("a tension setpoint of the wrong size");
-    data.grasp.solve(F_object, t, setpoint.internal_moments, out.f_cmd, out.m_cmd);
+    const int members = data.grasp.memberCount();
+    if (model.gains.internal_forces == InternalForceMode::kOptimal) {
+      buildInternalProblem(model, data, F_object, out);
+      solveInternalForces(model.gains.optimiser, data.internal_problem, data.internal_solution);
+      const InternalVector& y = data.internal_solution.y;
+      out.tensions = y.head(members);
+      out.moments = y.segment(members, data.grasp.internalMomentCount());
+      out.internal_feasible = data.internal_solution.feasible;
+      // A grip rises at once and falls at the release rate: the grasp never holds less than it needs.
+      const double fall = model.gains.grip_release_rate * dt;
+      for (int i = 0; i < n; ++i) {
+        out.grip[i] = std::max(data.internal_solution.grip[i], data.grip[i] - fall);
+        out.planned_friction_use[i] = data.internal_solution.friction_use[i];
+      }
+    } else {
+      out.tensions = memberTensions(setpoint, members);
+      if (out.tensions.size() != members) throw grasp::GraspError("a tension setpoint of the wrong size");
+      out.moments = setpoint.internal_moments;
+      for (int i = 0; i < n; ++i) {
+        out.grip[i] = model.gains.gripper_force;
+        out.planned_friction_use[i] = 0.0;
+      }
+    }
+    data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
   } catch (const grasp::GraspError&) {
     out.model_ok = false;
   }
@@ -263,7 +314,8 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
                      data.posture_scratch, data.posture_tau);
       tau += data.posture_tau;
     }
-    addGripperForce(model.gains, robot, tau);
+    data.grip[i] = out.grip[i];
+    addGripperForce(out.grip[i], robot, tau);
   }
 }
 
@@ -278,7 +330,9 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
     const ArmState& s = finite(in.arms[i]) ? in.arms[i] : data.last_good[i];
     model::update(robot, arm, s.q, s.qd);
     safeTorques(model.gains, robot, arm, out.torques[i]);
-    addGripperForce(model.gains, robot, out.torques[i]);
+    // The safe controller holds on: the larger of the constant grip and the last commanded one.
+    out.grip[i] = std::max(model.gains.gripper_force, data.grip[i]);
+    addGripperForce(out.grip[i], robot, out.torques[i]);
   }
 }
 

@@ -341,6 +341,18 @@ const std::vector<Field>& fields() {
              s.loop.members.push_back({std::min(a, b), std::max(a, b)});  // a member has no direction
            }
          }});
+    f.push_back(choiceField("controller.internal_forces", {"fixed", "optimal"},
+                            [](Scenario& s, const std::string& v) {
+                              control::parseInternalForceMode(v, s.loop.gains.internal_forces);
+                            }));
+    f.push_back(numberField("controller.friction_margin", 0.05, 1,
+                            "the largest friction use the optimal internal forces allow",
+                            [](Scenario& s, double v) { s.loop.gains.optimiser.margin = v; }));
+    f.push_back(numberField("controller.grip_force_min", 0, 200, "N, the least grip the optimiser commands",
+                            [](Scenario& s, double v) { s.loop.gains.optimiser.grip_min = v; }));
+    f.push_back(numberField("controller.grip_release_rate", 0.1, 1e5,
+                            "N/s: an optimal grip force falls no faster than this",
+                            [](Scenario& s, double v) { s.loop.gains.grip_release_rate = v; }));
     f.push_back(numberField("controller.posture_kp", 0, 1e4, "1/s^2, redundant arms' posture task",
                             [](Scenario& s, double v) { s.loop.gains.posture_kp = v; }));
     f.push_back(numberField("controller.posture_kv", 0, 1e3, "1/s, redundant arms' posture task",

@@ -55,6 +55,7 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
     add("arm.position", "rad or m", Scope::kArm, i, numbered("q" + std::to_string(i + 1), arm_joints_[i]));
   for (int i = 0; i < n; ++i)
     add("grasp.friction_use", "", Scope::kGrasp, i, {"friction_use_" + std::to_string(i + 1)});
+  for (int i = 0; i < n; ++i) add("grasp.grip_force", "N", Scope::kGrasp, i, {"grip_" + std::to_string(i + 1)});
 }
 
 SignalSchema SignalSchema::of(const sim::LoopModel& model) {
@@ -142,6 +143,7 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < arm_joints_[i]; ++j) *v++ = at(s.arms[i].q, j);
   for (int i = 0; i < n; ++i) *v++ = s.grasp[i].friction_use;
+  for (int i = 0; i < n; ++i) *v++ = s.grip[i];
 }
 
 }  // namespace coopmanip::io

@@ -101,6 +101,29 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
                 std::max(std::abs(ctrl[0]), std::abs(ctrl[1]));
       torque_limits_[dof] = std::min(torque_limits_[dof], limit);
     }
+    // The hand's pads: geoms that collide with the object (contype or conaffinity bit 0) on the end effector
+    // or below it, placed at the model's reference pose (fingers open) in end-effector axes.
+    const int ee = mj_name2id(full.get(), mjOBJ_BODY, names.end_effector_body.c_str());
+    if (ee >= 0) {
+      MjDataPtr d(mj_makeData(full.get()));
+      mj_kinematics(full.get(), d.get());
+      const Eigen::Matrix3d R_WE = rotationOfXmat(d->xmat + 9 * ee);
+      const Eigen::Vector3d p_WE = vec3(d->xpos + 3 * ee);
+      for (int g = 0; g < full->ngeom; ++g) {
+        if (!((full->geom_contype[g] | full->geom_conaffinity[g]) & 1)) continue;
+        bool below_ee = false;
+        for (int b = full->geom_bodyid[g]; b > 0 && !below_ee; b = full->body_parentid[b]) below_ee = b == ee;
+        if (!below_ee) continue;
+        Pad pad;
+        pad.body = full->geom_bodyid[g];
+        pad.on_hand = pad.body == ee;
+        pad.p_E = R_WE.transpose() * (vec3(d->geom_xpos + 3 * g) - p_WE);
+        pad.R_E = R_WE.transpose() * rotationOfXmat(d->geom_xmat + 9 * g);
+        pad.box = full->geom_type[g] == mjGEOM_BOX;
+        pad.size = vec3(full->geom_size + 3 * g);
+        pads_.push_back(pad);
+      }
+    }
   }
   const mjModel* m = model_.get();
   if (m->nv < 1 || m->nv > kMaxArmDof)

@@ -30,6 +30,8 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   c.gains = config.gains;
   c.gains.torque_limit = config.safety.torque_limit;
   if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze
+  // The friction coefficient the controller believes: the scenario's.
+  if (config.world.friction) c.gains.optimiser.friction = *config.world.friction;
   c.g_W = g_W;
   c.members = config.members;
   return c;
@@ -132,9 +134,14 @@ void actuate(const LoopModel& model, LoopData& data) {
   s.mode = out.mode;
   s.object = in.object;
   s.desired = out.desired;
-  s.tension_cmd = control::memberTensions(data.setpoint, data.sensing.memberCount());
-  s.moments_cmd = data.setpoint.internal_moments;
+  // Commanded internal forces: what the cooperative controller chose; before and after, the setpoint's.
+  const bool chosen = out.mode == control::Mode::kCooperative && out.model_ok &&
+                      out.tensions.size() == data.sensing.memberCount();
+  s.tension_cmd = chosen ? out.tensions : control::memberTensions(data.setpoint, data.sensing.memberCount());
+  s.moments_cmd = chosen ? out.moments : data.setpoint.internal_moments;
+  s.internal_feasible = !chosen || out.internal_feasible;
   for (int i = 0; i < n; ++i) {
+    s.grip[i] = out.grip[i];
     s.torques[i] = out.torques[i];
     s.arms[i] = in.arms[i];
   }

@@ -35,6 +35,7 @@ TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
     for (int i = 1; i <= 2; ++i)
       for (int j = 1; j <= 7; ++j) expected.push_back(col(what, i, col("_", j)));
   for (int i = 1; i <= 2; ++i) expected.push_back(col("friction_use_", i));
+  for (int i = 1; i <= 2; ++i) expected.push_back(col("grip_", i));
   const io::SignalSchema schema({"robot1", "robot2"}, {7, 7}, {{0, 1}}, 5);
   EXPECT_EQ(schema.columns(), expected);
 }

@@ -129,6 +129,42 @@ TEST(ClosedLoop, ThreePandasCarryTheTableInBothGrasps) {
   }
 }
 
+// The optimal internal forces on the reference box: where −15 N of fixed compression keeps the pads at the edge
+// of sliding for the whole phase, the optimiser takes the least squeeze that keeps every grasp within the
+// margin, and the measured internal forces follow what it chose.
+TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
+  const LoopRun fixed = runLoop({}, 10.0);
+  const LoopRun optimal = runLoop({"controller.internal_forces=optimal"}, 10.0);
+  const auto& f = optimal.figures;
+  const auto& w = f.whole;
+  EXPECT_TRUE(optimal.events.empty()) << optimal.events.front().message;
+  EXPECT_TRUE(optimal.finite);
+  EXPECT_LE(f.friction_use_max, 0.7) << "after the first second";
+  // Single steps in the first 0.3 s where the box-box collider changes a pad's contact points read as sliding
+  // (also with the fixed forces, where they hide under the sliding of the whole phase): a few, no more.
+  EXPECT_LE(w.friction_over_margin_steps, 20) << "of " << w.steps << " cycles";
+  EXPECT_GT(fixed.figures.whole.friction_over_margin_steps, w.steps * 9 / 10)
+      << "the fixed -15 N runs at the edge the whole phase";
+  EXPECT_LE(f.grasp_slip_max_m, 1e-3) << "slip over the last 9 s";
+  EXPECT_LT(w.grasp_slip_max_m, fixed.figures.whole.grasp_slip_max_m / 3) << "slip over the whole phase";
+  EXPECT_LE(w.tension_error_rms_N, 0.3) << "measured tension against the chosen one, whole phase";
+  EXPECT_LE(f.tracking_rms_m, 1e-3);
+  std::printf("optimal: friction use %.2f max after 1 s, %ld of %ld cycles over the margin; slip %.2f mm "
+              "(fixed %.2f mm); tension error %.2f N RMS\n",
+              f.friction_use_max, w.friction_over_margin_steps, w.steps, 1e3 * w.grasp_slip_max_m,
+              1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
+}
+
+TEST(ClosedLoop, OptimalInternalForcesHoldThreePandasTable) {
+  const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"),
+                                                 {"controller.internal_forces=optimal"}),
+                                5.0);
+  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
+  EXPECT_LE(r.figures.whole.friction_use_max, 0.7) << "from the first cooperative cycle";
+  EXPECT_LE(r.figures.whole.tension_error_rms_N, 0.3);
+  EXPECT_LE(r.figures.tracking_rms_m, 1e-3);
+}
+
 // Two PUMAs and two Pandas carry the panel: N = 4, six members at 3 N of compression, twelve internal
 // moments; sine and point-to-point.
 TEST(ClosedLoop, TwoPumasAndTwoPandasCarryThePanel) {

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "coopmanip/control/internal_forces.hpp"
 #include "coopmanip/control/trajectory.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/augmented_object.hpp"
@@ -44,6 +45,16 @@ template <class T, int N>
 using PerArm = std::array<T, N == kAnyArms ? kMaxArms : N>;
 
 enum class Mode { kStabilising, kCooperative, kSafe };
+
+/// How the cooperative phase chooses the internal forces and the grip forces.
+enum class InternalForceMode {
+  kFixed,    // the setpoint's tensions and internal moments, the constant gripper force
+  kOptimal,  // every cycle, the least squeeze that keeps each grasp's friction use within the margin
+};
+
+/// "fixed", "optimal"; parse returns false for anything else.
+std::string_view internalForceModeName(InternalForceMode mode);
+bool parseInternalForceMode(std::string_view name, InternalForceMode& mode);
 
 /// "stabilising", "cooperative", "safe".
 std::string_view modeName(Mode mode);
@@ -65,6 +76,9 @@ struct ControllerGains {
   double posture_kv = 10.0;    // 1/s
   double limit_zone = 0.1745;  // rad (10 deg): within this of a joint's limit the push away starts
   double limit_kp = 100.0;     // 1/s^2 per rad inside the zone
+  InternalForceMode internal_forces = InternalForceMode::kFixed;
+  InternalForceSettings optimiser;  // kOptimal: believed mu, friction margin, least grip, weights
+  double grip_release_rate = 50.0;  // N/s (kOptimal): a grip force falls no faster than this, rises at once
   double safe_damping = 10.0;   // 1/s, k_d of the safe controller
   double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
@@ -169,6 +183,11 @@ struct ControlOutput {
   typename Types::Stacked f_cmd, m_cmd;            // commanded grasp wrenches, world
   typename Types::Points p_WG;                     // grasp points from the arms' kinematics, world
   typename Types::Points z_WG;                     // grasp frame z axes, world
+  typename Types::Tensions tensions;                // N, the member tensions commanded this cycle
+  typename Types::InternalMoments moments;          // N m, the internal moments commanded this cycle
+  PerArm<double, N> grip{};                         // N, each gripper's commanded force
+  PerArm<double, N> planned_friction_use{};         // kOptimal: what the optimiser expects (0 otherwise)
+  bool internal_feasible = true;  // false: some grasp needs more grip than its gripper has (held at its most)
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
@@ -199,6 +218,10 @@ class ControllerData {
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
   TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
   PerArm<model::ArmVector, N> posture;  // each arm's posture target (arm joints); empty until known
+  PerArm<GraspContact, N> contacts;     // each gripper's contact model (from its arm model's pads)
+  InternalForceProblem internal_problem;    // kOptimal: this cycle's problem...
+  InternalForceSolution internal_solution;  // ...and its solution, the next cycle's warm start
+  PerArm<double, N> grip{};                 // N, the grip force commanded last cycle
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
 };
 

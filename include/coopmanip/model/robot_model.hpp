@@ -13,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace coopmanip::model {
 
@@ -50,6 +51,16 @@ struct ArmNames {
   std::string gripper_joint = "gripper";  // empty: the arm has no gripper joint
 };
 
+/// A pad of the hand: a geom of the end effector (or of a finger below it) that touches the object.
+struct Pad {
+  int body = -1;         // its body in the arm model
+  bool on_hand = false;  // on the end-effector body itself (a palm), not on a finger
+  Eigen::Vector3d p_E = Eigen::Vector3d::Zero();      // centre, end-effector frame, fingers open (m)
+  Eigen::Matrix3d R_E = Eigen::Matrix3d::Identity();  // axes, end-effector frame
+  bool box = false;                                   // a box (else its first size is a radius)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();     // MuJoCo's geom size (half-sides of a box, m)
+};
+
 /// Const part: the arm's MuJoCo model, its base pose and the indices the controller uses.
 class RobotModel {
  public:
@@ -83,6 +94,9 @@ class RobotModel {
   /// actuator on the joint with a force range, or a motor with a control range, times its gear), else
   /// infinity.
   const ArmVector& torqueLimits() const { return torque_limits_; }
+  /// The hand's pads (the controller's model itself keeps no geoms): the geoms of the arm file that collide
+  /// with the object (contype or conaffinity bit 0) on the end-effector body or below it.
+  const std::vector<Pad>& pads() const { return pads_; }
   bool jointPassiveOnly() const {
     return joint_passive_only_;
   }  // passive forces are joint damping and springs
@@ -98,6 +112,7 @@ class RobotModel {
   Eigen::Matrix3d R_EG_;
   bool joint_passive_only_ = true;
   ArmVector torque_limits_;
+  std::vector<Pad> pads_;
 };
 
 /// Per-thread part: MuJoCo data and what update() computed from the last measured state.

@@ -56,6 +56,8 @@ struct Sample {
   Types::Tensions tension_cmd = Types::Tensions::Zero(1), tension_meas = Types::Tensions::Zero(1);
   Types::InternalMoments moments_cmd = Types::InternalMoments::Zero(5), moments_meas = moments_cmd;
   control::PerArm<model::ArmVector, kN> torques;  // sent this cycle
+  control::PerArm<double, kN> grip{};             // N, each gripper's commanded force this cycle
+  bool internal_feasible = true;  // false: the optimal internal forces wanted more grip than a gripper has
   control::PerArm<control::ArmState, kN> arms;    // measured
 };
 
