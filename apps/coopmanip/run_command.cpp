@@ -110,11 +110,23 @@ bool finishRecord(io::RunRecord& record) {
 void printFigures(const io::RunRecord& record, const fs::path& out) {
   const io::RunSummary::Figures f = record.summary().figures();
   const double wall = record.wallSeconds();
-  std::printf(
-      "tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- %.2f N (asked %.1f); "
-      "friction use %.2f max\n",
-      1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
-      f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
+  const io::RunSummary::PhaseFigures& w = f.whole;
+  if (w.steps == 0)
+    std::printf("the run ended before the cooperative phase: no tracking or force figures\n");
+  else
+    std::printf(
+        "whole cooperative phase (from t = %.3f s): tracking %.2f mm max; tension error %.2f N RMS; "
+        "friction use %.2f max, over %.2f in %ld cycles; slip %.2f mm\n",
+        w.start_s, 1e3 * w.tracking_max_m, w.tension_error_rms_N, w.friction_use_max, f.friction_margin,
+        w.friction_over_margin_steps, 1e3 * w.grasp_slip_max_m);
+  if (f.window_steps == 0 && w.steps > 0)
+    std::printf("the run ended before the window after the cooperative phase's first second: no window figures\n");
+  else if (f.window_steps > 0)
+    std::printf(
+        "after its first second: tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- "
+        "%.2f N (asked %.1f); friction use %.2f max\n",
+        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
+        f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
   std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
@@ -269,6 +281,7 @@ int runScenario(const RunOptions& options) {
   int last_percent = -1;
   bool write_failed = false;
   bool latched = false;  // in any segment: exit status 3 even after a reset
+  bool told_infeasible = false;  // the optimal internal forces ran out of grip: said once
   // After a pause, a slowdown change or a reset: pacing and the real-time factor start from now.
   const auto rebase = [&] {
     base_wall = Clock::now();
@@ -375,6 +388,13 @@ int runScenario(const RunOptions& options) {
       std::fflush(stdout);
       if (channel)
         channel->setSafety(std::string(control::safetyKindName(event->kind)) + ": " + event->message);
+    }
+    if (!s.internal_feasible && !told_infeasible) {
+      told_infeasible = true;
+      if (tty && options.headless) std::fputc('\n', stderr);
+      std::printf("t = %.3f s: internal forces: a grasp needs more grip than its gripper has; it gets all it has\n",
+                  s.t);
+      std::fflush(stdout);
     }
     if (s.mode != mode) {
       mode = s.mode;

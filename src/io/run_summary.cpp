@@ -9,6 +9,9 @@ namespace coopmanip::io {
 
 void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& data) {
   arms_ = static_cast<int>(model.world.arms.size());
+  const control::ControllerGains& gains = model.controller.gains;
+  internal_forces_ = std::string(control::internalForceModeName(gains.internal_forces));
+  margin_ = gains.optimiser.margin;
   arm_names_.clear();
   for (const sim::ArmIndex& arm : model.world.arms) arm_names_.push_back(arm.prefix);
   const auto& members = data.sensing.members();
@@ -27,6 +30,56 @@ void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& 
   }
 }
 
+void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double margin) {
+  if (n == 0) start = s.t;
+  ++n;
+  const double err = (s.desired.p - s.object.p_WC).norm();
+  sq_sum += err * err;
+  max_err = std::max(max_err, err);
+  const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
+  max_angle = std::max(max_angle, angle);
+  for (int k = 0; k < members && k < s.tension_meas.size(); ++k) {
+    const double delta = s.tension_meas[k] - t_mean[k];  // Welford
+    t_mean[k] += delta / static_cast<double>(n);
+    t_m2[k] += delta * (s.tension_meas[k] - t_mean[k]);
+    if (k < s.tension_cmd.size()) {
+      const double e = s.tension_meas[k] - s.tension_cmd[k];
+      t_error_max[k] = std::max(t_error_max[k], std::abs(e));
+      t_err_sq += e * e;
+    }
+  }
+  if (s.moments_meas.size() > 0) moment_max = std::max(moment_max, s.moments_meas.cwiseAbs().maxCoeff());
+  const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
+  double friction = 0.0;
+  for (int i = 0; i < arms; ++i) {
+    friction = std::max(friction, s.grasp[i].friction_use);
+    const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
+    if (n == 1) slip_ref[i] = p_OG;
+    slip_max = std::max(slip_max, (p_OG - slip_ref[i]).norm());
+  }
+  friction_max = std::max(friction_max, friction);
+  if (friction > margin) ++over_margin;
+}
+
+RunSummary::PhaseFigures RunSummary::Phase::figures(int members) const {
+  PhaseFigures f;
+  f.steps = n;
+  f.start_s = start;
+  if (n == 0) return f;
+  for (int k = 0; k < members; ++k) f.tension_error_max_N = std::max(f.tension_error_max_N, t_error_max[k]);
+  f.tension_error_rms_N = std::sqrt(t_err_sq / static_cast<double>(n * std::max(members, 1)));
+  f.tracking_rms_m = std::sqrt(sq_sum / static_cast<double>(n));
+  f.tracking_max_m = max_err;
+  f.orientation_max_deg = max_angle;
+  f.tension_meas_mean_N = t_mean[0];
+  f.tension_meas_std_N = n > 1 ? std::sqrt(t_m2[0] / static_cast<double>(n - 1)) : 0.0;
+  f.internal_moment_meas_max_Nm = moment_max;
+  f.friction_use_max = friction_max;
+  f.friction_over_margin_steps = over_margin;
+  f.grasp_slip_max_m = slip_max;
+  return f;
+}
+
 void RunSummary::add(const sim::Sample& s) {
   ++steps_;
   dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
@@ -34,29 +87,9 @@ void RunSummary::add(const sim::Sample& s) {
   for (int k = 0; k < members_ && k < s.tension_cmd.size(); ++k) tension_cmd_[k] = s.tension_cmd[k];
   if (s.mode != control::Mode::kCooperative) return;
   if (coop_start_ < 0.0) coop_start_ = s.t;
+  whole_.add(s, arms_, members_, margin_);
   if (s.t < coop_start_ + settle_s_) return;
-  ++n_;
-  const double err = (s.desired.p - s.object.p_WC).norm();
-  sq_sum_ += err * err;
-  max_err_ = std::max(max_err_, err);
-  const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
-  max_angle_ = std::max(max_angle_, angle);
-  for (int k = 0; k < members_ && k < s.tension_meas.size(); ++k) {
-    const double delta = s.tension_meas[k] - t_mean_[k];  // Welford
-    t_mean_[k] += delta / static_cast<double>(n_);
-    t_m2_[k] += delta * (s.tension_meas[k] - t_mean_[k]);
-    if (k < s.tension_cmd.size())
-      t_error_max_[k] = std::max(t_error_max_[k], std::abs(s.tension_meas[k] - s.tension_cmd[k]));
-  }
-  if (s.moments_meas.size() > 0) moment_max_ = std::max(moment_max_, s.moments_meas.cwiseAbs().maxCoeff());
-  const Eigen::Matrix3d R_WO = s.object.q_WO.normalized().toRotationMatrix();
-  for (int i = 0; i < arms_; ++i) {
-    friction_max_ = std::max(friction_max_, s.grasp[i].friction_use);
-    const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
-    if (!slip_ref_set_) slip_ref_[i] = p_OG;
-    slip_max_ = std::max(slip_max_, (p_OG - slip_ref_[i]).norm());
-  }
-  slip_ref_set_ = true;
+  window_.add(s, arms_, members_, margin_);
   for (int i = 0; i < arms_; ++i) {
     const model::RobotModel* robot = robots_[i];
     if (!robot) continue;
@@ -73,19 +106,21 @@ RunSummary::Figures RunSummary::figures() const {
   // not 9.999999999999897.
   f.duration_s = steps_ > 0 ? std::round((last_t_ + dt_) * 1e9) / 1e9 : 0.0;
   f.cooperative_start_s = coop_start_;
-  f.window_steps = n_;
   f.tension_cmd_N = tension_cmd_[0];
-  if (n_ > 0) {
-    for (int k = 0; k < members_; ++k)
-      f.tension_error_max_N = std::max(f.tension_error_max_N, t_error_max_[k]);
-    f.tracking_rms_m = std::sqrt(sq_sum_ / static_cast<double>(n_));
-    f.tracking_max_m = max_err_;
-    f.orientation_max_deg = max_angle_;
-    f.tension_meas_mean_N = t_mean_[0];
-    f.tension_meas_std_N = n_ > 1 ? std::sqrt(t_m2_[0] / static_cast<double>(n_ - 1)) : 0.0;
-    f.internal_moment_meas_max_Nm = moment_max_;
-    f.friction_use_max = friction_max_;
-    f.grasp_slip_max_m = slip_max_;
+  f.friction_margin = margin_;
+  f.whole = whole_.figures(members_);
+  const PhaseFigures w = window_.figures(members_);
+  f.window_steps = w.steps;
+  if (w.steps > 0) {
+    f.tension_error_max_N = w.tension_error_max_N;
+    f.tracking_rms_m = w.tracking_rms_m;
+    f.tracking_max_m = w.tracking_max_m;
+    f.orientation_max_deg = w.orientation_max_deg;
+    f.tension_meas_mean_N = w.tension_meas_mean_N;
+    f.tension_meas_std_N = w.tension_meas_std_N;
+    f.internal_moment_meas_max_Nm = w.internal_moment_meas_max_Nm;
+    f.friction_use_max = w.friction_use_max;
+    f.grasp_slip_max_m = w.grasp_slip_max_m;
     f.joint_limit_margin_min = margin_min_;
   }
   return f;
@@ -104,27 +139,53 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["wall_s"] = wall_s;
   j["realtime_factor"] = wall_s > 0.0 ? f.duration_s / wall_s : 0.0;
   j["cooperative_start_s"] = f.cooperative_start_s;
+  j["internal_forces"] = internal_forces_;
+  j["friction_margin"] = margin_;
+  // The window: the cooperative phase after its first settle_s (the transient of the grasp taking the load
+  // left out). Its figures are null when the run ends before the window starts.
+  j["window_start_s"] = f.window_steps > 0 ? nlohmann::ordered_json(window_.start) : nullptr;
   j["window_steps"] = f.window_steps;
-  j["tracking_rms_m"] = f.tracking_rms_m;
-  j["tracking_max_m"] = f.tracking_max_m;
-  j["orientation_max_deg"] = f.orientation_max_deg;
+  const bool window = f.window_steps > 0;
+  auto orNull = [](bool ok, double v) { return ok ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  j["tracking_rms_m"] = orNull(window, f.tracking_rms_m);
+  j["tracking_max_m"] = orNull(window, f.tracking_max_m);
+  j["orientation_max_deg"] = orNull(window, f.orientation_max_deg);
   j["tension_cmd_N"] = f.tension_cmd_N;
-  j["tension_meas_mean_N"] = f.tension_meas_mean_N;
-  j["tension_meas_std_N"] = f.tension_meas_std_N;
-  j["tension_error_max_N"] = f.tension_error_max_N;
+  j["tension_meas_mean_N"] = orNull(window, f.tension_meas_mean_N);
+  j["tension_meas_std_N"] = orNull(window, f.tension_meas_std_N);
+  j["tension_error_max_N"] = orNull(window, f.tension_error_max_N);
+  j["tension_error_rms_N"] = orNull(window, window_.figures(members_).tension_error_rms_N);
   nlohmann::ordered_json members = nlohmann::ordered_json::array();
   for (int k = 0; k < members_; ++k)
     members.push_back({{"member", member_pairs_[k]},
                        {"cmd_N", tension_cmd_[k]},
-                       {"meas_mean_N", n_ > 0 ? t_mean_[k] : 0.0},
-                       {"meas_std_N", n_ > 1 ? std::sqrt(t_m2_[k] / static_cast<double>(n_ - 1)) : 0.0},
-                       {"error_max_N", t_error_max_[k]}});
+                       {"meas_mean_N", orNull(window, window_.t_mean[k])},
+                       {"meas_std_N", orNull(window && window_.n > 1,
+                                             std::sqrt(window_.t_m2[k] / static_cast<double>(window_.n - 1)))},
+                       {"error_max_N", orNull(window, window_.t_error_max[k])}});
   j["member_tensions"] = members;
-  j["internal_moment_meas_max_Nm"] = f.internal_moment_meas_max_Nm;
-  j["friction_use_max"] = f.friction_use_max;
-  j["grasp_slip_max_m"] = f.grasp_slip_max_m;
+  j["internal_moment_meas_max_Nm"] = orNull(window, f.internal_moment_meas_max_Nm);
+  j["friction_use_max"] = orNull(window, f.friction_use_max);
+  j["friction_over_margin_steps"] = orNull(window, static_cast<double>(window_.over_margin));
+  j["grasp_slip_max_m"] = orNull(window, f.grasp_slip_max_m);
+  // The whole cooperative phase, from its first cycle: where a grasp that slips while taking the load shows.
+  const PhaseFigures& w = f.whole;
+  const bool any = w.steps > 0;
+  j["cooperative_phase"] = {{"start_s", orNull(any, w.start_s)},
+                            {"steps", w.steps},
+                            {"tracking_rms_m", orNull(any, w.tracking_rms_m)},
+                            {"tracking_max_m", orNull(any, w.tracking_max_m)},
+                            {"orientation_max_deg", orNull(any, w.orientation_max_deg)},
+                            {"tension_meas_mean_N", orNull(any, w.tension_meas_mean_N)},
+                            {"tension_meas_std_N", orNull(any, w.tension_meas_std_N)},
+                            {"tension_error_max_N", orNull(any, w.tension_error_max_N)},
+                            {"tension_error_rms_N", orNull(any, w.tension_error_rms_N)},
+                            {"internal_moment_meas_max_Nm", orNull(any, w.internal_moment_meas_max_Nm)},
+                            {"friction_use_max", orNull(any, w.friction_use_max)},
+                            {"friction_over_margin_steps", w.friction_over_margin_steps},
+                            {"grasp_slip_max_m", orNull(any, w.grasp_slip_max_m)}};
   // null when no arm joint has a range (the PUMAs' turn freely); degrees, as if every joint were a hinge.
-  if (std::isfinite(f.joint_limit_margin_min))
+  if (window && std::isfinite(f.joint_limit_margin_min))
     j["joint_limit_margin_min_deg"] = f.joint_limit_margin_min * 180.0 / std::numbers::pi;
   else
     j["joint_limit_margin_min_deg"] = nullptr;

@@ -30,6 +30,20 @@ class RunSummary {
   /// Records a latched safety event.
   void addEvent(const control::SafetyEvent& event) { events_.push_back(event); }
 
+  /// Figures over a stretch of the cooperative phase.
+  struct PhaseFigures {
+    long steps = 0;          // cycles they are over (0: none, and every figure below is 0)
+    double start_s = -1.0;   // its first cycle (-1: none)
+    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
+    double tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
+    double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
+    double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
+    double internal_moment_meas_max_Nm = 0.0;
+    double friction_use_max = 0.0;
+    long friction_over_margin_steps = 0;  // cycles in which some grasp's friction use passed the margin
+    double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
+  };
+
   struct Figures {
     double duration_s = 0.0;
     long control_steps = 0;
@@ -43,6 +57,10 @@ class RunSummary {
     double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
     // The closest any arm joint with a range came to its limit (deg; m for slides); infinity: no ranges.
     double joint_limit_margin_min = std::numeric_limits<double>::infinity();
+    // The same figures over the whole cooperative phase, from its first cycle (the ones above are over the
+    // window after its first settle_s).
+    PhaseFigures whole;
+    double friction_margin = 0.7;  // what friction_over_margin_steps counts against
   };
   Figures figures() const;
 
@@ -55,21 +73,33 @@ class RunSummary {
   std::string json(double wall_s, const std::string& scenario, const std::string& grasp_type) const;
 
  private:
+  static constexpr int kMaxMembers = grasp::memberCount(sim::kMaxArms);
+
+  /// One stretch's running figures (no history kept).
+  struct Phase {
+    long n = 0;
+    double start = -1.0;
+    double sq_sum = 0.0, max_err = 0.0, max_angle = 0.0, t_err_sq = 0.0;
+    std::array<double, kMaxMembers> t_mean{}, t_m2{};  // per member (Welford)
+    std::array<double, kMaxMembers> t_error_max{};     // per member, |meas - cmd|
+    double moment_max = 0.0, friction_max = 0.0, slip_max = 0.0;
+    long over_margin = 0;
+    std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref{};  // grasp points in object axes at its start
+    void add(const sim::Sample& s, int arms, int members, double margin);
+    PhaseFigures figures(int members) const;
+  };
+
   double settle_s_;
   long steps_ = 0;
   double last_t_ = 0.0, dt_ = 0.0;
   double coop_start_ = -1.0;
-  long n_ = 0;
-  double sq_sum_ = 0.0, max_err_ = 0.0, max_angle_ = 0.0;
-  static constexpr int kMaxMembers = grasp::memberCount(sim::kMaxArms);
   int arms_ = 2, members_ = 1;
+  double margin_ = 0.7;
   std::vector<std::string> arm_names_{"robot1", "robot2"};
-  std::vector<std::array<int, 2>> member_pairs_{{1, 2}};               // 1-based
-  std::array<double, kMaxMembers> tension_cmd_{}, t_mean_{}, t_m2_{};  // per member (Welford)
-  std::array<double, kMaxMembers> t_error_max_{};                      // per member, |meas - cmd|
-  double moment_max_ = 0.0, friction_max_ = 0.0, slip_max_ = 0.0;
-  bool slip_ref_set_ = false;
-  std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref_{};  // grasp points in object axes at the window start
+  std::vector<std::array<int, 2>> member_pairs_{{1, 2}};  // 1-based
+  std::array<double, kMaxMembers> tension_cmd_{};
+  Phase window_, whole_;
+  std::string internal_forces_ = "fixed";
   std::vector<control::SafetyEvent> events_;
   std::array<const model::RobotModel*, sim::kMaxArms> robots_{};  // the controller's arm models, for ranges
   double margin_min_ = std::numeric_limits<double>::infinity();   // rad (m)

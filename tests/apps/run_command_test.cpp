@@ -69,6 +69,20 @@ TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
   EXPECT_TRUE(j["safety_events"].empty());
 }
 
+// A run shorter than the window: the terminal says there are no window figures (never "0.00 mm RMS"), and
+// the whole phase's figures are there.
+TEST(RunCommand, ARunTooShortForTheWindowSaysSo) {
+  const std::string out = freshDir("short");
+  const CommandResult r = coopmanip("run --headless --duration 0.5 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("no window figures"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("mm RMS"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("whole cooperative phase (from t = 0.091 s)"), std::string::npos) << r.out;
+  const auto j = readJson(out + "/summary.json");
+  EXPECT_TRUE(j["tracking_rms_m"].is_null());
+  EXPECT_GT(j["cooperative_phase"]["steps"].get<int>(), 400);
+}
+
 // Video and the live page together, on an address other than loopback (which warns); headless with --port
 // serves for the run and ends with it.
 TEST(RunCommand, ServesThePageWhileRecordingAndWarnsOffLoopback) {

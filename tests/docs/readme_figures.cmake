@@ -1,5 +1,5 @@
 # README.md shows what `coopmanip run --headless` prints for the reference cells: check that the figures
-# line (tracking, orientation, tension, friction use; not the wall time) is still what the binary prints, and
+# lines (the whole cooperative phase's and the window's; not the wall time) are still what the binary prints, and
 # every image README.md shows is in the tree.
 # Called with -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(READ "${SOURCE_DIR}/README.md" readme)
@@ -9,11 +9,13 @@ foreach(scenario two_puma_box three_puma_table three_panda_table four_arm_panel)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "coopmanip run ${scenario} failed with ${rc}: ${err}")
   endif()
-  string(REGEX MATCH "tracking [^\n]*" figures "${out}")
-  string(FIND "${readme}" "${figures}\n" at)
-  if(figures STREQUAL "" OR at LESS 0)
-    message(FATAL_ERROR "README.md does not show ${scenario}'s figures as coopmanip prints them now:\n${figures}")
-  endif()
+  foreach(line "whole cooperative phase [^\n]*" "after its first second: [^\n]*")
+    string(REGEX MATCH "${line}" figures "${out}")
+    string(FIND "${readme}" "${figures}\n" at)
+    if(figures STREQUAL "" OR at LESS 0)
+      message(FATAL_ERROR "README.md does not show ${scenario}'s figures as coopmanip prints them now:\n${figures}")
+    endif()
+  endforeach()
 endforeach()
 string(REGEX MATCHALL "!\\[[^]]*\\]\\(([^)]+)\\)" images "${readme}")
 foreach(image ${images})

@@ -66,6 +66,49 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_GT(f.tension_error_max_N, std::abs(mean + 15.0) + 0.1);
   EXPECT_NEAR(f.friction_use_max, 0.9, 1e-12);
   EXPECT_DOUBLE_EQ(f.tension_cmd_N, -15.0);
+  EXPECT_EQ(f.whole.friction_over_margin_steps, 1000 + 1) << "the settling second, and the one window spike";
+
+  // The whole phase, from its first cycle, sees the settling second the window leaves out.
+  const auto& w = f.whole;
+  EXPECT_EQ(w.steps, 3000);
+  EXPECT_NEAR(w.start_s, 0.1, 1e-12);
+  EXPECT_NEAR(w.tracking_max_m, 0.05, 1e-12);
+  EXPECT_NEAR(w.tracking_rms_m, std::sqrt((1000 * 0.05 * 0.05 + sq) / 3000), 1e-12);
+  EXPECT_NEAR(w.orientation_max_deg, 3.0, 1e-9);
+  EXPECT_NEAR(w.tension_error_max_N, 5.0, 1e-9);
+  EXPECT_DOUBLE_EQ(w.friction_use_max, 1.0);
+}
+
+TEST(RunSummary, ARunThatEndsBeforeTheWindowSaysSoWithNulls) {
+  io::RunSummary summary(1.0);
+  for (int k = 0; k < 100; ++k) summary.add(sampleAt(0.001 * k, control::Mode::kStabilising));
+  for (int k = 100; k < 500; ++k) {
+    sim::Sample s = sampleAt(0.001 * k, control::Mode::kCooperative);
+    s.object.p_WC.y() += 0.002;
+    s.tension_meas[0] = -14.0;
+    summary.add(s);
+  }
+  const auto f = summary.figures();
+  EXPECT_EQ(f.window_steps, 0);
+  EXPECT_EQ(f.whole.steps, 400);
+  const auto j = nlohmann::json::parse(summary.json(0.1, "two_puma_box", "friction"));
+  for (const char* key : {"window_start_s", "tracking_rms_m", "tracking_max_m", "orientation_max_deg",
+                          "tension_meas_mean_N", "tension_meas_std_N", "tension_error_max_N",
+                          "tension_error_rms_N", "internal_moment_meas_max_Nm", "friction_use_max",
+                          "grasp_slip_max_m", "joint_limit_margin_min_deg"})
+    EXPECT_TRUE(j[key].is_null()) << key << " is " << j[key] << ", not null, with no window";
+  EXPECT_EQ(j["window_steps"], 0);
+  const auto& phase = j["cooperative_phase"];
+  EXPECT_EQ(phase["steps"], 400);
+  EXPECT_NEAR(phase["tracking_rms_m"].get<double>(), 0.002, 1e-12);
+  EXPECT_NEAR(phase["tension_error_rms_N"].get<double>(), 1.0, 1e-12);
+
+  // Never cooperative: the phase's figures are null too.
+  io::RunSummary never(1.0);
+  for (int k = 0; k < 50; ++k) never.add(sampleAt(0.001 * k, control::Mode::kStabilising));
+  const auto n = nlohmann::json::parse(never.json(0.1, "two_puma_box", "friction"));
+  EXPECT_EQ(n["cooperative_phase"]["steps"], 0);
+  EXPECT_TRUE(n["cooperative_phase"]["tracking_rms_m"].is_null());
 }
 
 TEST(RunSummary, JsonHasEveryFigureAndTheEvents) {
