@@ -286,6 +286,35 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.world.friction = v; }));
     f.push_back(numberField("contact.impratio", 0.1, 100, "friction-to-normal impedance ratio of the solver",
                             [](Scenario& s, double v) { s.loop.world.impratio = v; }));
+    // Model errors: the simulation departs from the scenario, the controller keeps the scenario's values.
+    f.push_back(numberField("errors.object_mass", 0.1, 10, "factor on the simulated object's mass",
+                            [](Scenario& s, double v) { s.loop.world.errors.object_mass = v; }));
+    f.push_back(vectorField("errors.object_com", 3, -0.5, 0.5, "[x, y, z] (m, object axes: the simulated COM's offset)",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.loop.world.errors.object_com = v; }));
+    f.push_back(numberField("errors.friction", 0.05, 10, "factor on the simulated sliding friction",
+                            [](Scenario& s, double v) { s.loop.world.errors.friction = v; }));
+    f.push_back(
+        {{"errors.arm_mass",
+          "a factor from 0.1 to 10 on every simulated arm's link masses, or a list of one per arm"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const std::string one = "a factor from 0.1 to 10";
+           if (!n.IsSequence()) {
+             s.loop.world.errors.arm_mass = {number(at, n, f, 0.1, 10, one)};
+             return;
+           }
+           const int count = static_cast<int>(s.cell.arms.size());
+           const Eigen::VectorXd v = numbers(at, n, f, count, 0.1, 10,
+                                             one + " or a list of " + std::to_string(count) + " of them, one per arm");
+           s.loop.world.errors.arm_mass.assign(v.data(), v.data() + v.size());
+         }});
+    f.push_back(numberField("errors.joint_friction", 0, 100, "N m of Coulomb friction on every simulated arm joint",
+                            [](Scenario& s, double v) { s.loop.world.errors.joint_friction = v; }));
+    f.push_back(vectorField("disturbance.push.force", 3, -1000, 1000, "[x, y, z] (N, world, at the object's COM)",
+                            [](Scenario& s, const Eigen::VectorXd& v) { s.loop.world.push.force = v; }));
+    f.push_back(numberField("disturbance.push.at", 0, 86400, "s of sim time",
+                            [](Scenario& s, double v) { s.loop.world.push.at = v; }));
+    f.push_back(numberField("disturbance.push.duration", 0, 86400, "s",
+                            [](Scenario& s, double v) { s.loop.world.push.duration = v; }));
     f.push_back(numberField("gripper.force", 0, 200, "N",
                             [](Scenario& s, double v) { s.loop.gains.gripper_force = v; }));
     f.push_back(numberField("sim.timestep", 1e-5, 0.01, "s",

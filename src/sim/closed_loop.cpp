@@ -26,7 +26,7 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
     c.postures.push_back(given ? config.postures[i] : model::ArmVector(arm.q0.head(robot.armDof())));
   }
   c.object = config.object;
-  c.object.mass = m->body_mass[world.object_body];
+  c.object.mass = world.believed_object_mass;  // what the scenario says, not the simulated (model errors)
   c.gains = config.gains;
   c.gains.torque_limit = config.safety.torque_limit;
   if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze

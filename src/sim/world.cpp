@@ -133,6 +133,38 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   }
   if (config.timestep) m->opt.timestep = *config.timestep;
   if (config.impratio) m->opt.impratio = *config.impratio;
+  believed_object_mass = m->body_mass[object_body];
+  push = config.push;
+  // The model errors: the simulated world departs from the scenario here, after every override.
+  const ModelErrors& e = config.errors;
+  if (!e.arm_mass.empty() && e.arm_mass.size() != 1 && e.arm_mass.size() != arms.size())
+    throw SimError(file + ": errors.arm_mass has " + std::to_string(e.arm_mass.size()) + " factors for " +
+                   std::to_string(arms.size()) + " arms (one, or one per arm)");
+  if (e.object_mass != 1.0) {
+    m->body_mass[object_body] *= e.object_mass;
+    for (int k = 0; k < 3; ++k) m->body_inertia[3 * object_body + k] *= e.object_mass;
+  }
+  for (int k = 0; k < 3; ++k) m->body_ipos[3 * object_body + k] += e.object_com[k];
+  if (e.friction != 1.0) {
+    std::vector<int> geoms;
+    for (const ArmIndex& arm : arms) geoms.insert(geoms.end(), arm.pad_geoms.begin(), arm.pad_geoms.end());
+    for (int g = 0; g < m->body_geomnum[object_body]; ++g) geoms.push_back(m->body_geomadr[object_body] + g);
+    for (int g : geoms) m->geom_friction[3 * g] *= e.friction;
+  }
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    const double factor = e.arm_mass.empty() ? 1.0 : e.arm_mass[e.arm_mass.size() == 1 ? 0 : i];
+    if (factor != 1.0)
+      for (int b = 1; b < m->nbody; ++b)
+        if (inSubtree(m, b, arms[i].mount_body)) {
+          m->body_mass[b] *= factor;
+          for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= factor;
+        }
+    if (e.joint_friction != 0.0)
+      for (std::size_t j = 0; j < arms[i].dof.size(); ++j)
+        if (const int body = m->jnt_bodyid[m->dof_jntid[arms[i].dof[j]]];
+            body == arms[i].ee_body || !inSubtree(m, body, arms[i].ee_body))  // the fingers are below it
+          m->dof_frictionloss[arms[i].dof[j]] += e.joint_friction;
+  }
   // Derived constants (subtree masses, ...) after the overrides.
   model::MjDataPtr scratch(mj_makeData(m));
   mj_setConst(m, scratch.get());
@@ -175,6 +207,11 @@ void setTorques(const WorldModel& model, WorldData& data, int arm, const model::
 
 std::string_view step(const WorldModel& model, WorldData& data) {
   mjData* d = data.mj.get();
+  const Push& push = model.push;
+  if (push.duration > 0.0) {
+    const bool on = d->time >= push.at - 1e-12 && d->time < push.at + push.duration - 1e-12;
+    for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * model.object_body + k] = on ? push.force[k] : 0.0;
+  }
   mj_step(model.mj.get(), d);
   std::string_view warning;
   for (int k = 0; k < mjNWARNING; ++k) {

@@ -233,6 +233,17 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   EXPECT_NE(nan.find("controller.kv: expected a number"), std::string::npos) << nan;
   const std::string integer = errorOf([] { test::referenceScenario({"stabilise.cycles=2.5"}); });
   EXPECT_NE(integer.find("stabilise.cycles: expected an integer"), std::string::npos) << integer;
+  const std::string mode = errorOf([] { test::referenceScenario({"controller.internal_forces=best"}); });
+  EXPECT_EQ(mode, "--set: controller.internal_forces: expected one of: fixed, optimal, got 'best'");
+  const std::string margin = errorOf([] { test::referenceScenario({"controller.friction_margin=1.5"}); });
+  EXPECT_NE(margin.find("controller.friction_margin: expected a number from 0.05 to 1"), std::string::npos)
+      << margin;
+  const std::string arms = errorOf([] { test::referenceScenario({"errors.arm_mass=[0.9, 1, 1]"}); });
+  EXPECT_NE(arms.find("errors.arm_mass: expected a factor from 0.1 to 10 or a list of 2 of them, one per arm"),
+            std::string::npos)
+      << arms;
+  const std::string push = errorOf([] { test::referenceScenario({"disturbance.push.force=[1, 2]"}); });
+  EXPECT_NE(push.find("disturbance.push.force: expected 3 numbers"), std::string::npos) << push;
 }
 
 TEST(Scenario, BadObjectPartsNameThePartAndTheField) {

@@ -3,6 +3,8 @@
 
 #include "coopmanip/sim/world.hpp"
 
+#include "coopmanip/sim/closed_loop.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -164,6 +166,51 @@ TEST(World, OverridesReachTheModel) {
   EXPECT_DOUBLE_EQ(world.mj->body_mass[world.object_body], 1.0);
   EXPECT_NEAR(world.mj->body_inertia[3 * world.object_body], 0.0024, 1e-12);  // scaled with the mass
   EXPECT_DOUBLE_EQ(world.mj->geom_friction[3 * world.arms[0].pad_geoms[0]], 0.8);
+}
+
+// Model errors change the simulated world only; the controller keeps the scenario's object mass.
+TEST(World, ModelErrorsReachTheSimulationNotTheController) {
+  const io::Scenario plain = test::referenceScenario();
+  const io::Scenario wrong = test::referenceScenario(
+      {"errors.object_mass=1.3", "errors.object_com=[0, 0.02, 0]", "errors.friction=0.6",
+       "errors.arm_mass=[0.85, 1]", "errors.joint_friction=1"});
+  const sim::LoopModel a(plain.loop), b(wrong.loop);
+  const mjModel* ma = a.world.mj.get();
+  const mjModel* mb = b.world.mj.get();
+  const int o = a.world.object_body;
+  EXPECT_NEAR(mb->body_mass[o], 1.3 * ma->body_mass[o], 1e-12);
+  EXPECT_NEAR(mb->body_inertia[3 * o + 2], 1.3 * ma->body_inertia[3 * o + 2], 1e-12);
+  EXPECT_NEAR(mb->body_ipos[3 * o + 1] - ma->body_ipos[3 * o + 1], 0.02, 1e-12);
+  const int pad = a.world.arms[0].pad_geoms[0];
+  EXPECT_NEAR(mb->geom_friction[3 * pad], 0.6 * ma->geom_friction[3 * pad], 1e-12);
+  const int ee1 = a.world.arms[0].ee_body, ee2 = a.world.arms[1].ee_body;
+  EXPECT_NEAR(mb->body_mass[ee1], 0.85 * ma->body_mass[ee1], 1e-12) << "robot1's links";
+  EXPECT_DOUBLE_EQ(mb->body_mass[ee2], ma->body_mass[ee2]) << "robot2's links";
+  const sim::ArmIndex& arm = b.world.arms[0];
+  for (std::size_t j = 0; j < arm.dof.size(); ++j)
+    EXPECT_DOUBLE_EQ(mb->dof_frictionloss[arm.dof[j]] - ma->dof_frictionloss[arm.dof[j]],
+                     static_cast<int>(j) == arm.gripper ? 0.0 : 1.0)
+        << "joint " << j + 1 << " (the gripper keeps its own)";
+  EXPECT_DOUBLE_EQ(b.controller.object.mass, a.controller.object.mass) << "the controller believes the scenario";
+  EXPECT_DOUBLE_EQ(b.controller.gains.optimiser.friction, 0.5);
+}
+
+// The push acts on the object in its window and not outside it.
+TEST(World, ThePushActsOnTheObjectInItsWindow) {
+  const io::Scenario scenario = test::referenceScenario(
+      {"disturbance.push.force=[0, 5, 0]", "disturbance.push.at=0.01", "disturbance.push.duration=0.005"});
+  const sim::WorldModel world(scenario.loop.world);
+  sim::WorldData data(world);
+  sim::reset(world, data);
+  std::vector<double> applied;
+  for (int k = 0; k < 20; ++k) {
+    const double t = data.mj->time;
+    sim::step(world, data);
+    applied.push_back(t);
+    const double fy = data.mj->xfrc_applied[6 * world.object_body + 1];
+    const bool on = t >= 0.01 - 1e-9 && t < 0.015 - 1e-9;
+    EXPECT_DOUBLE_EQ(fy, on ? 5.0 : 0.0) << "at t = " << t;
+  }
 }
 
 TEST(World, ABadNumberSurfacesAsAWarningInsteadOfASilentReset) {

@@ -8,6 +8,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <stdexcept>
@@ -39,6 +40,27 @@ class SimError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Where the simulated world differs from what the scenario (and so the controller) believes: the controller
+/// keeps the scenario's values, the simulation uses these. All neutral by default.
+struct ModelErrors {
+  double object_mass = 1.0;                            // factor on the object's mass (and inertia)
+  Eigen::Vector3d object_com = Eigen::Vector3d::Zero();  // m: offset of the object's COM, object axes
+  double friction = 1.0;                               // factor on the pads' and the object's sliding friction
+  std::vector<double> arm_mass;                        // factor on each arm's link masses (and inertias); one
+                                                       // for every arm, one per arm, or none
+  double joint_friction = 0.0;                         // N m (N): Coulomb friction on every arm joint
+  bool any() const {
+    return object_mass != 1.0 || !object_com.isZero() || friction != 1.0 || joint_friction != 0.0 ||
+           std::any_of(arm_mass.begin(), arm_mass.end(), [](double f) { return f != 1.0; });
+  }
+};
+
+/// A push on the object: a force at its COM (world, N) from `at` for `duration` seconds of sim time.
+struct Push {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double at = 0.0, duration = 0.0;  // s
+};
+
 struct WorldConfig {
   std::string scene_xml;                // the world's MJCF text (io::composeScene)
   std::string scene_name = "cell.xml";  // its name in errors and in MuJoCo's virtual file system
@@ -49,6 +71,8 @@ struct WorldConfig {
   std::optional<double> object_mass;  // override (kg); the inertia scales with it
   std::optional<double> timestep;     // override (s)
   std::optional<double> impratio;     // override: frictional-to-normal constraint impedance ratio
+  ModelErrors errors;                 // applied after the overrides
+  Push push;
 };
 
 /// Indices of one arm in the world model.
@@ -77,6 +101,8 @@ struct WorldModel {
   int object_qpos = -1;  // free joint: position (3), quaternion w x y z (4)
   int object_dof = -1;   // free joint: linear (world, 3), angular (body axes, 3)
   GraspType grasp = GraspType::kFriction;
+  double believed_object_mass = 0.0;  // kg, the object's mass before the model errors (the controller's)
+  Push push;
 };
 
 /// Per-run part: MuJoCo data and the warning counters seen so far.
