@@ -26,6 +26,7 @@ packages=(
   libhiredis-dev                 # the Redis bridge (run --redis, sim, control)
   redis-server                   # its tests start a real server on a free port
   clang-14                       # the fuzz targets (libFuzzer, ASan, UBSan come with it)
+  python3                        # scripts/robustness.py and scripts/soak.sh, and the tests that run them
 )
 
 missing=()
