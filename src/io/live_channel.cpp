@@ -16,7 +16,8 @@ const std::vector<std::string>& liveSignalNames() {
                                                  "internal_moments.commanded",
                                                  "internal_moments.measured",
                                                  "arm.torque",
-                                                 "grasp.friction_use"};
+                                                 "grasp.friction_use",
+                                                 "grasp.grip_force"};
   return names;
 }
 

@@ -24,10 +24,10 @@ namespace coopmanip::io {
 /// measured), every arm's torques, every grasp's friction use.
 const std::vector<std::string>& liveSignalNames();
 
-/// The widest live sample: eight arms of model::kMaxArmDof joints.
+/// The widest live sample: eight arms of model::kMaxArmDof joints (torques), friction use and grip force each.
 inline constexpr int kMaxLiveColumns = 8 + 2 * grasp::memberCount(control::kMaxArms) +
                                        2 * grasp::internalMomentCount(control::kMaxArms) +
-                                       control::kMaxArms * (model::kMaxArmDof + 1);
+                                       control::kMaxArms * (model::kMaxArmDof + 2);
 inline constexpr int kMaxBodies = 64;
 
 /// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.

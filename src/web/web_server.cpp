@@ -648,6 +648,9 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                       {"signals", signals},
                       {"arms", schema.armNames()},
                       {"members", members},
+                      {"internal_forces",
+                       std::string(control::internalForceModeName(scenario.loop.gains.internal_forces))},
+                      {"friction_margin", scenario.loop.gains.optimiser.margin},
                       {"modes", {"stabilising", "cooperative", "safe"}},  // the mode column's 0, 1, 2
                       {"scene", scene},
                       {"settings", settingsOf(scenario, channel.slowdown.load())},

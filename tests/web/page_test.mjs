@@ -354,6 +354,31 @@ try {
     }
   });
 
+  // The optimal internal forces: the page plots the grip force the optimiser chose and the friction margin.
+  await check('with optimal internal forces the page shows the chosen grip and the friction margin', async () => {
+    const optimal = startRun(['--duration', '300', '--set', 'controller.internal_forces=optimal',
+      '--set', 'controller.friction_margin=0.6'], path.join(artifacts, 'web-run-optimal'));
+    try {
+      await page.goto(await optimal.url);
+      await page.waitForFunction(() => window.coopmanip.hello && window.coopmanip.hello.internal_forces === 'optimal'
+        && window.coopmanip.plots.columns[0].length > 100, null, { timeout: 20000 });
+      const titles = await page.$$eval('.plot h3', (hs) => hs.map((h) => h.firstChild.textContent));
+      assert.ok(titles.includes('Friction use, margin 0.60 (|f_t| / (mu f_n))'), titles.join(' | '));
+      assert.ok(titles.includes('Grip force (optimal internal forces) (N)'), titles.join(' | '));
+      await waitSimTime(page, 1.5);
+      const [t, ...grip] = await plotData(page, 'grip');
+      const last = t.length - 1;
+      for (const g of grip)
+        assert.ok(g[last] >= 5 && g[last] < 15, `grip ${g[last]} N: the optimiser's, not the constant 15 N`);
+      const [, measured, commanded] = await plotData(page, 'tension');
+      assert.ok(Math.abs(commanded[last]) < 0.5, `commanded tension ${commanded[last]} N, chosen by the optimiser`);
+      assert.ok(Math.abs(measured[last]) < 1.0, `measured tension ${measured[last]} N`);
+    } finally {
+      optimal.child.kill('SIGINT');
+      await optimal.child.exited;
+    }
+  });
+
   // A cell of three arms: the page draws what the hello's signals say, a torque plot per arm and a series per
   // member and per grasp.
   await check('a three-arm cell gets a torque plot per arm and every member and grasp plotted', async () => {

@@ -307,6 +307,9 @@ TEST(WebServerCells, AThreeArmCellIsDescribedAndFramedByName) {
   };
   ASSERT_LT(column("tension_meas_3"), columns.size());
   ASSERT_LT(column("friction_use_3"), columns.size());
+  ASSERT_LT(column("grip_3"), columns.size());
+  EXPECT_EQ(hello["internal_forces"], "fixed");
+  EXPECT_DOUBLE_EQ(hello["friction_margin"].get<double>(), 0.7);
 
   auto frame = std::make_unique<io::LiveFrame>();
   for (int k = 0; k < 300; ++k) sim::cycle(model, data);
@@ -322,6 +325,7 @@ TEST(WebServerCells, AThreeArmCellIsDescribedAndFramedByName) {
   EXPECT_EQ(row[column("tension_meas_3")], data.sample.tension_meas[2]);
   EXPECT_EQ(row[column("tau3_2")], data.sample.torques[2][1]);
   EXPECT_EQ(row[column("friction_use_2")], data.sample.grasp[1].friction_use);
+  EXPECT_EQ(row[column("grip_3")], data.sample.grip[2]);
   const std::size_t grasps = 2 + columns.size() + 1 + 7 * static_cast<std::size_t>(f[2 + columns.size()]);
   ASSERT_EQ(f[grasps], 3);
   ASSERT_EQ(f.size(), grasps + 1 + 18 * 3);

@@ -45,8 +45,11 @@ export function layoutFor(hello) {
     layout.push([`torques_${arm}`, `Joint torques, ${arm}`, 'N m (N)',
       torque.columns.map((c, j) => [c, `joint ${j + 1}`])]);
   });
-  layout.push(['friction', 'Friction use', '|f_t| / (mu f_n)',
+  // The friction margin (the optimal internal forces keep every grasp under it) as a dashed line.
+  layout.push(['friction', `Friction use, margin ${hello.friction_margin.toFixed(2)}`, '|f_t| / (mu f_n)',
     arms.map((arm, i) => [signal('grasp.friction_use', i).columns[0], arm])]);
+  layout.push(['grip', `Grip force (${hello.internal_forces} internal forces)`, 'N',
+    arms.map((arm, i) => [signal('grasp.grip_force', i).columns[0], arm])]);
   return layout;
 }
 
@@ -95,6 +98,7 @@ export class Plots {
           dash: dashed ? [6, 4] : undefined,
           value: (u, v) => (v == null ? '–' : v.toFixed(4)) }))],
         legend: { live: true },
+        hooks: name === 'friction' ? { draw: [(u) => this.drawMargin(u, hello.friction_margin)] } : {},
       };
       const u = new uPlot(opts, [[], ...series.map(() => [])], card);
       u.columns = series.map(([col]) => this.index[col]);
@@ -102,6 +106,22 @@ export class Plots {
       seen.observe(card);
     }
     new ResizeObserver(() => this.resize()).observe(container);
+  }
+
+  // A dashed horizontal line at the friction margin, across the plot area.
+  drawMargin(u, margin) {
+    const y = u.valToPos(margin, 'y', true);
+    if (!Number.isFinite(y) || y < u.bbox.top || y > u.bbox.top + u.bbox.height) return;
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.strokeStyle = '#c53030';
+    ctx.setLineDash([4, 4]);
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    ctx.moveTo(u.bbox.left, y);
+    ctx.lineTo(u.bbox.left + u.bbox.width, y);
+    ctx.stroke();
+    ctx.restore();
   }
 
   resize() {
