@@ -210,13 +210,19 @@ int simulate(const RemoteOptions& o) {
   }
   const long k = run.cycles();
   const io::RunSummary::Figures f = record->summary().figures();
+  if (f.window_steps > 0)
+    std::printf("after the cooperative phase's first second: tracking %.2f mm RMS, %.2f mm max; tension %.2f +- "
+                "%.2f N (asked %.1f)\n",
+                1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_meas_mean_N, f.tension_meas_std_N,
+                f.tension_cmd_N);
+  else
+    std::printf("the run ended before the window after the cooperative phase's first second: no window figures\n");
   std::printf(
-      "tracking %.2f mm RMS, %.2f mm max; tension %.2f +- %.2f N (asked %.1f); %.1f s in %.2f s\n"
+      "%.1f s in %.2f s\n"
       "%ld cycles, %llu on an older command than their own (or none), %llu commands rejected\n"
       "results: %s (log.csv, summary.json)\n",
-      1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_meas_mean_N, f.tension_meas_std_N,
-      f.tension_cmd_N, f.duration_s, wall, k, static_cast<unsigned long long>(late),
-      static_cast<unsigned long long>(rejected), out.string().c_str());
+      f.duration_s, wall, k, static_cast<unsigned long long>(late), static_cast<unsigned long long>(rejected),
+      out.string().c_str());
   return 0;
 }
 
