@@ -51,13 +51,15 @@ struct Ring {
   control::InternalForceSettings settings;
 };
 
-void BM_InternalForces(benchmark::State& state) {
+/// Solves a hundred slowly changing problems in turn, from the last solution (warm) or from zero.
+void solveInTurn(benchmark::State& state, bool warm) {
   Ring ring(static_cast<int>(state.range(0)));
   std::array<control::InternalForceProblem, 100> problems;
   for (long k = 0; k < 100; ++k) ring.problem(k, problems[k]);
   control::InternalForceSolution sol;
   long k = 0, iterations = 0;
   for (auto _ : state) {
+    if (!warm) sol.y.setZero();
     control::solveInternalForces(ring.settings, problems[k++ % 100], sol);
     iterations += sol.iterations;
     benchmark::DoNotOptimize(sol.grip);
@@ -65,20 +67,8 @@ void BM_InternalForces(benchmark::State& state) {
   state.counters["newton_iterations"] = static_cast<double>(iterations) / static_cast<double>(state.iterations());
 }
 
-void BM_InternalForcesCold(benchmark::State& state) {
-  Ring ring(static_cast<int>(state.range(0)));
-  std::array<control::InternalForceProblem, 100> problems;
-  for (long k = 0; k < 100; ++k) ring.problem(k, problems[k]);
-  control::InternalForceSolution sol;
-  long k = 0, iterations = 0;
-  for (auto _ : state) {
-    sol.y.setZero();
-    control::solveInternalForces(ring.settings, problems[k++ % 100], sol);
-    iterations += sol.iterations;
-    benchmark::DoNotOptimize(sol.grip);
-  }
-  state.counters["newton_iterations"] = static_cast<double>(iterations) / static_cast<double>(state.iterations());
-}
+void BM_InternalForces(benchmark::State& state) { solveInTurn(state, true); }
+void BM_InternalForcesCold(benchmark::State& state) { solveInTurn(state, false); }
 
 void BM_InternalForceProblem(benchmark::State& state) {
   Ring ring(static_cast<int>(state.range(0)));

@@ -275,18 +275,12 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
       out.internal_feasible = data.internal_solution.feasible;
       // A grip rises at once and falls at the release rate: the grasp never holds less than it needs.
       const double fall = model.gains.grip_release_rate * dt;
-      for (int i = 0; i < n; ++i) {
-        out.grip[i] = std::max(data.internal_solution.grip[i], data.grip[i] - fall);
-        out.planned_friction_use[i] = data.internal_solution.friction_use[i];
-      }
+      for (int i = 0; i < n; ++i) out.grip[i] = std::max(data.internal_solution.grip[i], data.grip[i] - fall);
     } else {
       out.tensions = memberTensions(setpoint, members);
       if (out.tensions.size() != members) throw grasp::GraspError("a tension setpoint of the wrong size");
       out.moments = setpoint.internal_moments;
-      for (int i = 0; i < n; ++i) {
-        out.grip[i] = model.gains.gripper_force;
-        out.planned_friction_use[i] = 0.0;
-      }
+      for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
     }
     data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
   } catch (const grasp::GraspError&) {

@@ -24,14 +24,6 @@ struct SmoothMax {
   }
 };
 
-/// A grasp's smoothed least grip force g(z), z = [f; m] (world, about the grasp point), with its gradient and
-/// Hessian in z.
-struct GripNeed {
-  double value;
-  Vector6 grad;
-  Matrix6 hess;
-};
-
 /// One term of the max: a value with its derivatives.
 struct Term {
   double value;
@@ -60,8 +52,9 @@ Term norm(const Matrix6& D, const Vector6& z, double beta) {
   return t;
 }
 
-GripNeed gripNeed(const InternalForceSettings& s, const GraspContact& c, const Eigen::Vector3d& n,
-                  const Vector6& z, bool derivatives) {
+/// A grasp's smoothed least grip force g(z), z = [f; m] (world, about the grasp point), with its gradient and
+/// Hessian in z.
+Term gripNeed(const InternalForceSettings& s, const GraspContact& c, const Eigen::Vector3d& n, const Vector6& z) {
   const double beta = s.smoothing;
   const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();  // across the closing axis
   const double palm = c.palm ? 1.0 : 0.0;
@@ -97,8 +90,7 @@ GripNeed gripNeed(const InternalForceSettings& s, const GraspContact& c, const E
   const Term least{s.grip_min, Vector6::Zero(), Matrix6::Zero()};
   Term g = smax(smax(least, cone, beta), pressed, beta);
   if (tilts) g = smax(g, tilt, beta);
-  (void)derivatives;
-  return {g.value, g.grad, g.hess};
+  return g;
 }
 
 bool finiteProblem(const InternalForceProblem& p) {
@@ -113,7 +105,7 @@ double objective(const InternalForceSettings& s, const InternalForceProblem& p, 
   for (int i = 0; i < p.grasps; ++i) {
     if (!p.contact[i].has_pads) continue;
     const Vector6 z = p.a[i] + p.B[i].leftCols(p.unknowns) * y;
-    phi += gripNeed(s, p.contact[i], p.n_W[i], z, false).value;
+    phi += gripNeed(s, p.contact[i], p.n_W[i], z).value;
   }
   return phi;
 }
@@ -227,7 +219,7 @@ void solveInternalForces(const InternalForceSettings& s, const InternalForceProb
       if (!p.contact[i].has_pads) continue;
       const auto B = p.B[i].leftCols(m);
       const Vector6 z = p.a[i] + B * y;
-      const GripNeed g = gripNeed(s, p.contact[i], p.n_W[i], z, true);
+      const Term g = gripNeed(s, p.contact[i], p.n_W[i], z);
       grad.noalias() += B.transpose() * g.grad;
       HB.noalias() = g.hess * B;
       H.noalias() += B.transpose() * HB;
@@ -268,7 +260,7 @@ void solveInternalForces(const InternalForceSettings& s, const InternalForceProb
       continue;
     }
     const Vector6 z = p.a[i] + p.B[i].leftCols(m) * y;
-    double g = gripNeed(s, c, p.n_W[i], z, false).value;
+    double g = gripNeed(s, c, p.n_W[i], z).value;
     if (g > c.grip_max) {
       out.feasible = false;
       g = c.grip_max;

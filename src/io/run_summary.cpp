@@ -113,6 +113,8 @@ RunSummary::Figures RunSummary::figures() const {
   f.window_steps = w.steps;
   if (w.steps > 0) {
     f.tension_error_max_N = w.tension_error_max_N;
+    f.tension_error_rms_N = w.tension_error_rms_N;
+    f.friction_over_margin_steps = w.friction_over_margin_steps;
     f.tracking_rms_m = w.tracking_rms_m;
     f.tracking_max_m = w.tracking_max_m;
     f.orientation_max_deg = w.orientation_max_deg;
@@ -154,7 +156,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["tension_meas_mean_N"] = orNull(window, f.tension_meas_mean_N);
   j["tension_meas_std_N"] = orNull(window, f.tension_meas_std_N);
   j["tension_error_max_N"] = orNull(window, f.tension_error_max_N);
-  j["tension_error_rms_N"] = orNull(window, window_.figures(members_).tension_error_rms_N);
+  j["tension_error_rms_N"] = orNull(window, f.tension_error_rms_N);
   nlohmann::ordered_json members = nlohmann::ordered_json::array();
   for (int k = 0; k < members_; ++k)
     members.push_back({{"member", member_pairs_[k]},
@@ -166,7 +168,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["member_tensions"] = members;
   j["internal_moment_meas_max_Nm"] = orNull(window, f.internal_moment_meas_max_Nm);
   j["friction_use_max"] = orNull(window, f.friction_use_max);
-  j["friction_over_margin_steps"] = orNull(window, static_cast<double>(window_.over_margin));
+  j["friction_over_margin_steps"] = window ? nlohmann::ordered_json(f.friction_over_margin_steps) : nullptr;
   j["grasp_slip_max_m"] = orNull(window, f.grasp_slip_max_m);
   // The whole cooperative phase, from its first cycle: where a grasp that slips while taking the load shows.
   const PhaseFigures& w = f.whole;

@@ -52,8 +52,10 @@ class RunSummary {
     double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
     double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
+    double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
+    long friction_over_margin_steps = 0;
     double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
     // The closest any arm joint with a range came to its limit (deg; m for slides); infinity: no ranges.
     double joint_limit_margin_min = std::numeric_limits<double>::infinity();

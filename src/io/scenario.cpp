@@ -81,6 +81,15 @@ struct Field {
   Setter set;
 };
 
+// One number for every item, or a list of one per item (`count` of them): `one` says what a number must be,
+// `item` names what the list has one per ("member", "arm").
+Eigen::VectorXd oneOrEach(const Origin& at, const YAML::Node& n, const std::string& f, int count, double lo,
+                          double hi, const std::string& one, const std::string& item) {
+  if (!n.IsSequence()) return Eigen::VectorXd::Constant(1, number(at, n, f, lo, hi, one));
+  return numbers(at, n, f, count, lo, hi,
+                 one + " or a list of " + std::to_string(count) + " of them, one per " + item);
+}
+
 Field numberField(std::string path, double lo, double hi, std::string unit,
                   std::function<void(Scenario&, double)> apply) {
   std::string expected =
@@ -297,14 +306,8 @@ const std::vector<Field>& fields() {
         {{"errors.arm_mass",
           "a factor from 0.1 to 10 on every simulated arm's link masses, or a list of one per arm"},
          [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
-           const std::string one = "a factor from 0.1 to 10";
-           if (!n.IsSequence()) {
-             s.loop.world.errors.arm_mass = {number(at, n, f, 0.1, 10, one)};
-             return;
-           }
-           const int count = static_cast<int>(s.cell.arms.size());
-           const Eigen::VectorXd v = numbers(at, n, f, count, 0.1, 10,
-                                             one + " or a list of " + std::to_string(count) + " of them, one per arm");
+           const Eigen::VectorXd v = oneOrEach(at, n, f, static_cast<int>(s.cell.arms.size()), 0.1, 10,
+                                               "a factor from 0.1 to 10", "arm");
            s.loop.world.errors.arm_mass.assign(v.data(), v.data() + v.size());
          }});
     f.push_back(numberField("errors.joint_friction", 0, 100, "N m of Coulomb friction on every simulated arm joint",
@@ -332,15 +335,9 @@ const std::vector<Field>& fields() {
           "a number from -1000 to 1000 (N, negative is compression) for every member, or a list of one such "
           "number per member (1 for two arms, 3N - 6 for N arms; in summary.json's members order)"},
          [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
-           const std::string one = "a number from -1000 to 1000 (N, negative is compression)";
-           if (!n.IsSequence()) {
-             s.setpoint.internal_tensions.setConstant(1, number(at, n, f, -1000, 1000, one));
-             return;
-           }
-           const int count = memberCount(s);
-           s.setpoint.internal_tensions =
-               numbers(at, n, f, count, -1000, 1000,
-                       one + " or a list of " + std::to_string(count) + " of them, one per member");
+           s.setpoint.internal_tensions = oneOrEach(at, n, f, memberCount(s), -1000, 1000,
+                                                    "a number from -1000 to 1000 (N, negative is compression)",
+                                                    "member");
          }});
     f.push_back(
         {{"controller.internal_moments",

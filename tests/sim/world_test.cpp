@@ -202,11 +202,9 @@ TEST(World, ThePushActsOnTheObjectInItsWindow) {
   const sim::WorldModel world(scenario.loop.world);
   sim::WorldData data(world);
   sim::reset(world, data);
-  std::vector<double> applied;
   for (int k = 0; k < 20; ++k) {
     const double t = data.mj->time;
     sim::step(world, data);
-    applied.push_back(t);
     const double fy = data.mj->xfrc_applied[6 * world.object_body + 1];
     const bool on = t >= 0.01 - 1e-9 && t < 0.015 - 1e-9;
     EXPECT_DOUBLE_EQ(fy, on ? 5.0 : 0.0) << "at t = " << t;

@@ -186,7 +186,6 @@ struct ControlOutput {
   typename Types::Tensions tensions;                // N, the member tensions commanded this cycle
   typename Types::InternalMoments moments;          // N m, the internal moments commanded this cycle
   PerArm<double, N> grip{};                         // N, each gripper's commanded force
-  PerArm<double, N> planned_friction_use{};         // kOptimal: what the optimiser expects (0 otherwise)
   bool internal_feasible = true;  // false: some grasp needs more grip than its gripper has (held at its most)
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };

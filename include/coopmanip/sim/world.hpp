@@ -8,7 +8,6 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <array>
 #include <optional>
 #include <stdexcept>
@@ -49,10 +48,6 @@ struct ModelErrors {
   std::vector<double> arm_mass;                        // factor on each arm's link masses (and inertias); one
                                                        // for every arm, one per arm, or none
   double joint_friction = 0.0;                         // N m (N): Coulomb friction on every arm joint
-  bool any() const {
-    return object_mass != 1.0 || !object_com.isZero() || friction != 1.0 || joint_friction != 0.0 ||
-           std::any_of(arm_mass.begin(), arm_mass.end(), [](double f) { return f != 1.0; });
-  }
 };
 
 /// A push on the object: a force at its COM (world, N) from `at` for `duration` seconds of sim time.
