@@ -153,12 +153,20 @@ try {
     assert.ok(stats.std > 20, `blank canvas (pixel std ${stats.std})`);
     assert.ok(stats.box > 0.002, `the box is not in view (${stats.box})`);
     assert.ok(stats.meshes >= 10, `${stats.meshes} geoms drawn`);
-    const r0 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
-    await page.waitForTimeout(2000);
-    const r1 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
-    const hz = (r1[0] - r0[0]) / ((r1[1] - r0[1]) / 1000);
+    // The rate of the settled view: once the resolution has not changed for 1.5 s (it adapts once a second from
+    // full resolution), the median of three one-second counts, so that one stall of a shared machine is not it.
+    await page.waitForFunction(() => performance.now() - window.coopmanip.scene.resolutionChangedAt > 1500,
+                               null, { timeout: 10000 });
+    const rates = [];
+    for (let k = 0; k < 3; ++k) {
+      const r0 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
+      await page.waitForTimeout(1000);
+      const r1 = await page.evaluate(() => [window.coopmanip.scene.renders, performance.now()]);
+      rates.push((r1[0] - r0[0]) / ((r1[1] - r0[1]) / 1000));
+    }
+    const hz = rates.sort((a, b) => a - b)[1];
     const ratio = await page.evaluate(() => window.coopmanip.scene.pixelRatio / window.devicePixelRatio);
-    console.log(`     3D view: ${hz.toFixed(1)} frames/s of wall time at ${ratio} of full resolution`);
+    console.log(`     3D view: ${hz.toFixed(1)} frames/s of wall time (median of ${rates.map((r) => r.toFixed(1)).join(', ')}) at ${ratio} of full resolution`);
     assert.ok(ratio >= 0.5, `resolution ${ratio}`);
     assert.ok(hz >= 30, `the 3D view draws at ${hz.toFixed(1)} Hz`);
   });

@@ -67,6 +67,7 @@ export class Scene3D {
     // CPU) gets fewer pixels, down to half, rather than a jerky view; back up after 5 s at the display's rate.
     this.pixelRatio = window.devicePixelRatio;
     this.rateWindow = { start: performance.now(), frames: 0, fast: 0 };
+    this.resolutionChangedAt = performance.now();
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -148,6 +149,7 @@ export class Scene3D {
     else if (w.fast >= 5 && ratio < full) { ratio = Math.min(full, ratio + full / 4); w.fast = 0; }
     if (ratio !== this.pixelRatio) {
       this.pixelRatio = ratio;
+      this.resolutionChangedAt = now;
       this.renderer.setPixelRatio(ratio);
       this.resize();
     }
