@@ -36,6 +36,7 @@ add_library(coopmanip
   src/control/trajectory.cpp
   src/control/cooperative_controller.cpp
   src/control/internal_forces.cpp
+  src/control/wrist_sensing.cpp
   src/control/safety_monitor.cpp
   src/sim/cell.cpp
   src/sim/world.cpp

@@ -46,6 +46,8 @@
                 <inertial pos="0 0 0.032" mass="0.09" diaginertia="1.5e-4 1.5e-4 4e-5"/>
                 <!-- The grasp frame: end-effector axes, origin midway between the pads when they squeeze a 5 cm object. -->
                 <site name="grasp" pos="-0.025 0 -0.005" size="0.01" group="3"/>
+                <!-- Wrist force/torque sensing: the wrench the wrist applies to the hand, at the last joint. -->
+                <site name="wrist_ft" pos="0 0 0" size="0.01" group="3"/>
                 <geom name="palm_pad" type="box" pos="-0.025 0 0.025" size="0.035 0.035 0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
                 <geom name="palm_stem" type="box" pos="0 0 -0.0125" size="0.005 0.02 0.0425" contype="0" conaffinity="0" group="1" rgba="0.3 0.3 0.32 1"/>
                 <body name="gripper_finger" pos="0 0 0">
@@ -69,4 +71,8 @@
     <motor name="wrist_roll2_motor" joint="wrist_roll2" forcerange="-21.3 21.3"/>
     <motor name="gripper_motor" joint="gripper" forcerange="-21.3 21.3"/>
   </actuator>
+  <sensor>
+    <force name="wrist_force" site="wrist_ft"/>
+    <torque name="wrist_torque" site="wrist_ft"/>
+  </sensor>
 </mujoco>

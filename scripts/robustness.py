@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The robustness table of docs/robustness.md: the reference friction grasp under each model error, with the
-fixed and the optimal internal forces. Runs `coopmanip run --headless` per case (10 s each) and prints the
+fixed and the optimal internal forces, and the optimal ones with the sensed internal force feedback. Runs `coopmanip run --headless` per case (10 s each) and prints the
 Markdown table. Usage: scripts/robustness.py [--bin build/bin/coopmanip] [--out DIR]"""
 
 import argparse
@@ -20,7 +20,12 @@ CASES = [
                                    "disturbance.push.duration=0.2"]),
 ]
 MODES = [("fixed −15 N", ["controller.internal_forces=fixed"]),
-         ("optimal", ["controller.internal_forces=optimal"])]
+         ("optimal", ["controller.internal_forces=optimal"]),
+         ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"])]
+
+
+def num(v):
+    return "–" if v is None else f"{v:.2f}"
 
 
 def mm(v):
@@ -31,19 +36,23 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--bin", default="build/bin/coopmanip")
     parser.add_argument("--out", default=None, help="where the runs' results go (default: a temporary folder)")
+    parser.add_argument("--only", default=None, help="run only the internal forces of this name (e.g. optimal)")
+    parser.add_argument("--set", action="append", default=[], help="one more setting for every run (key=value)")
     args = parser.parse_args()
     out = pathlib.Path(args.out or tempfile.mkdtemp(prefix="coopmanip-robustness-"))
     out.mkdir(parents=True, exist_ok=True)
     number = 0
-    print("| case | internal forces | tracking RMS / max, mm (after 1 s) | tension error RMS, N | "
+    print("| case | internal forces | tracking RMS / max, mm (after 1 s) | tension error RMS, N (whole / after 1 s) | "
           "friction use max (after 1 s) | cycles over 0.7 | slip, mm | dropped |")
     print("|---|---|---|---|---|---|---|---|")
     for case, settings in CASES:
         for mode, mode_settings in MODES:
             number += 1
+            if args.only and mode != args.only:
+                continue
             folder = out / f"case-{number:02d}"
             command = [args.bin, "run", "--headless", "--out", str(folder)]
-            for s in settings + mode_settings:
+            for s in settings + mode_settings + args.set:
                 command += ["--set", s]
             run = subprocess.run(command, capture_output=True, text=True)
             if run.returncode not in (0, 3):  # 3: the safety monitor latched, which the table shows
@@ -53,7 +62,7 @@ def main():
             drop = next((e["t"] for e in j["safety_events"] if e["kind"] == "dropped"), None)
             use = j["friction_use_max"]
             print(f"| {case} | {mode} | {mm(j['tracking_rms_m'])} / {mm(j['tracking_max_m'])} | "
-                  f"{phase['tension_error_rms_N']:.2f} | {'–' if use is None else f'{use:.2f}'} | "
+                  f"{phase['tension_error_rms_N']:.2f} / {num(j['tension_error_rms_N'])} | {'–' if use is None else f'{use:.2f}'} | "
                   f"{phase['friction_over_margin_steps']} of {phase['steps']} | "
                   f"{mm(phase['grasp_slip_max_m'])} | {'no' if drop is None else f'at {drop:.2f} s'} |")
             sys.stdout.flush()

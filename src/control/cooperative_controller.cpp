@@ -89,6 +89,40 @@ void buildInternalProblem(const ControllerModel<N>& model, ControllerData<N>& da
                        out.m_cmd);
 }
 
+// Every wrist reading finite.
+template <int N>
+bool wristsFinite(const Measurement<N>& in, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!in.wrist[i].force.allFinite() || !in.wrist[i].torque.allFinite()) return false;
+  return true;
+}
+
+// The PI on the sensed internal force error: the correction kp e + ki integral(e) of the chosen internal forces
+// (out.tensions, out.moments), each entry within its bound; the integral stops where its own term reaches the
+// bound (anti-windup).
+template <int N>
+void internalFeedback(const ControllerGains& gains, ControllerData<N>& data, ControlOutput<N>& out, int members,
+                      double dt) {
+  const int moments = static_cast<int>(out.moments.size());
+  const int m = members + moments;
+  if (data.feedback_integral.size() != m) data.feedback_integral.setZero(m);
+  out.tension_correction.setZero(members);
+  out.moment_correction.setZero(moments);
+  for (int k = 0; k < m; ++k) {
+    const bool tension = k < members;
+    const double bound = tension ? gains.feedback_force_limit : gains.feedback_moment_limit;
+    const double e = tension ? out.tensions[k] - out.tensions_sensed[k]
+                             : out.moments[k - members] - out.moments_sensed[k - members];
+    double& integral = data.feedback_integral[k];
+    if (gains.feedback_ki > 0.0) {
+      const double most = bound / gains.feedback_ki;
+      integral = std::clamp(integral + e * dt, -most, most);
+    }
+    const double c = std::clamp(gains.feedback_kp * e + gains.feedback_ki * integral, -bound, bound);
+    (tension ? out.tension_correction[k] : out.moment_correction[k - members]) = c;
+  }
+}
+
 }  // namespace
 
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
@@ -282,7 +316,46 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
       out.moments = setpoint.internal_moments;
       for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
     }
-    data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
+    // The wrist sensors: each hand's grasp wrench (the hand moving with the object at the commanded
+    // acceleration), the internal forces they make, each grasp's friction use at its last grip.
+    out.sensed = in.wrist_sensed && in_finite && wristsFinite(in, n);
+    for (int i = 0; i < n && out.sensed; ++i) out.sensed = model.arms[i].wristSite() >= 0;
+    if (out.sensed) {
+      const HandMotion motion{obj.p_WC, F_star, w_WO};
+      out.f_sensed.resize(3 * n);
+      out.m_sensed.resize(3 * n);
+      for (int i = 0; i < n; ++i) {
+        const Vector6 w =
+            sensedGraspWrench(model.arms[i], data.arms[i], in.wrist[i], model.g_W, motion, out.p_WG.col(i));
+        out.f_sensed.template segment<3>(3 * i) = w.head<3>();
+        out.m_sensed.template segment<3>(3 * i) = w.tail<3>();
+        const Eigen::Vector3d n_W =
+            model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
+            data.contacts[i].n_E;
+        out.friction_use_sensed[i] =
+            data.contacts[i].has_pads ? frictionUse(model.gains.optimiser, data.contacts[i], n_W, w, data.grip[i]) : 0.0;
+        // The slip reflex: past the margin, the grip that brings this wrench back to it.
+        if (model.gains.internal_feedback && data.contacts[i].has_pads &&
+            out.friction_use_sensed[i] > model.gains.optimiser.margin)
+          out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
+      }
+      out.tensions_sensed = data.grasp.tensions(out.f_sensed);
+      out.moments_sensed = data.grasp.internalMoments(out.m_sensed);
+    }
+    if (model.gains.internal_feedback) {
+      const double fall = model.gains.grip_release_rate * dt;
+      for (int i = 0; i < n; ++i)
+        out.grip[i] = std::min(std::max(out.grip[i], data.grip[i] - fall), data.contacts[i].grip_max);
+    }
+    if (model.gains.internal_feedback && out.sensed) {
+      internalFeedback(model.gains, data, out, members, dt);
+      data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
+                       out.f_cmd, out.m_cmd);
+    } else {
+      out.tension_correction.setZero(members);
+      out.moment_correction.setZero(out.moments.size());
+      data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
+    }
   } catch (const grasp::GraspError&) {
     out.model_ok = false;
   }

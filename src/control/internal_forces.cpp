@@ -158,21 +158,22 @@ struct PadLoads {
   double tangential, tilt, fn;
 };
 
-PadLoads padLoads(const InternalForceProblem& p, int i, const InternalVector& y) {
-  const Vector6 z = p.a[i] + p.B[i].leftCols(p.unknowns) * y;
-  const GraspContact& c = p.contact[i];
-  const Eigen::Vector3d& n = p.n_W[i];
+PadLoads padLoads(const GraspContact& c, const Eigen::Vector3d& n, const Vector6& z) {
   const Eigen::Vector3d f = z.head<3>(), m = z.tail<3>();
   const double fn = n.dot(f), mn = n.dot(m);
   const double torsion = c.torsion_radius > 0.0 ? mn / c.torsion_radius : 0.0;
   return {std::sqrt((f - fn * n).squaredNorm() + torsion * torsion), (m - mn * n).norm(), fn};
 }
 
+Vector6 padLoad(const InternalForceProblem& p, int i, const InternalVector& y) {
+  return p.a[i] + p.B[i].leftCols(p.unknowns) * y;
+}
+
 }  // namespace
 
-double neededGrip(const InternalForceSettings& s, const InternalForceProblem& p, int i, const InternalVector& y) {
-  const GraspContact& c = p.contact[i];
-  const PadLoads l = padLoads(p, i, y);
+double neededGrip(const InternalForceSettings& s, const GraspContact& c, const Eigen::Vector3d& n_W,
+                  const Vector6& w) {
+  const PadLoads l = padLoads(c, n_W, w);
   const double palm = c.palm ? l.fn : 0.0;
   double need = std::max({s.grip_min, 0.5 * (l.tangential / (s.margin * s.friction) - palm),
                           c.palm ? -l.fn : 0.5 * std::abs(l.fn)});
@@ -180,11 +181,20 @@ double neededGrip(const InternalForceSettings& s, const InternalForceProblem& p,
   return need;
 }
 
+double frictionUse(const InternalForceSettings& s, const GraspContact& c, const Eigen::Vector3d& n_W,
+                   const Vector6& w, double grip) {
+  const PadLoads l = padLoads(c, n_W, w);
+  const double normal = 2.0 * grip + (c.palm ? l.fn : 0.0);
+  return normal > 0.0 ? l.tangential / (s.friction * normal) : std::numeric_limits<double>::infinity();
+}
+
+double neededGrip(const InternalForceSettings& s, const InternalForceProblem& p, int i, const InternalVector& y) {
+  return neededGrip(s, p.contact[i], p.n_W[i], padLoad(p, i, y));
+}
+
 double frictionUse(const InternalForceSettings& s, const InternalForceProblem& p, int i, const InternalVector& y,
                    double grip) {
-  const PadLoads l = padLoads(p, i, y);
-  const double normal = 2.0 * grip + (p.contact[i].palm ? l.fn : 0.0);
-  return normal > 0.0 ? l.tangential / (s.friction * normal) : std::numeric_limits<double>::infinity();
+  return frictionUse(s, p.contact[i], p.n_W[i], padLoad(p, i, y), grip);
 }
 
 void solveInternalForces(const InternalForceSettings& s, const InternalForceProblem& p,

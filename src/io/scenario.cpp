@@ -243,6 +243,11 @@ const std::vector<ArmField>& armFields() {
         [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
           arm.names.gripper_joint = nameValue(at, n, field, true);
         });
+    add("wrist_site",
+        "the name of the wrist force/torque sensor's site, or none (default wrist_ft; none: no wrist sensing)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.names.wrist_site = nameValue(at, n, field, true);
+        });
     return f;
   }();
   return table;
@@ -377,8 +382,30 @@ const std::vector<Field>& fields() {
     f.push_back(numberField("controller.grip_force_min", 0, 200, "N, the least grip the optimiser commands",
                             [](Scenario& s, double v) { s.loop.gains.optimiser.grip_min = v; }));
     f.push_back(numberField("controller.grip_release_rate", 0.1, 1e5,
-                            "N/s: an optimal grip force falls no faster than this",
+                            "N/s: a raised grip force falls no faster than this",
                             [](Scenario& s, double v) { s.loop.gains.grip_release_rate = v; }));
+    f.push_back(choiceField("controller.internal_feedback", {"true", "false"},
+                            [](Scenario& s, const std::string& v) { s.loop.gains.internal_feedback = v == "true"; }));
+    f.push_back(numberField("controller.feedback_kp", 0, 10, "N per N: the proportional gain on the sensed internal force error",
+                            [](Scenario& s, double v) { s.loop.gains.feedback_kp = v; }));
+    f.push_back(numberField("controller.feedback_ki", 0, 1e4, "1/s: the integral gain on the sensed internal force error",
+                            [](Scenario& s, double v) { s.loop.gains.feedback_ki = v; }));
+    f.push_back(numberField("controller.feedback_force_limit", 0, 1000, "N: the most the feedback changes a tension",
+                            [](Scenario& s, double v) { s.loop.gains.feedback_force_limit = v; }));
+    f.push_back(numberField("controller.feedback_moment_limit", 0, 100,
+                            "N m: the most the feedback changes an internal moment",
+                            [](Scenario& s, double v) { s.loop.gains.feedback_moment_limit = v; }));
+    f.push_back(
+        {{"sensors.ft_noise",
+          "a number from 0 to 100 (N and N m), or [force, torque] (N, N m): white noise on the wrist force/torque "
+          "readings"},
+         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+           const Eigen::VectorXd v = oneOrEach(at, n, f, 2, 0, 100, "a number from 0 to 100", "reading (force, torque)");
+           s.loop.sensor_noise.force = v[0];
+           s.loop.sensor_noise.torque = v.size() > 1 ? v[1] : v[0];
+         }});
+    f.push_back(integerField("sensors.seed", 0, 2147483647,
+                             [](Scenario& s, long v) { s.loop.sensor_noise.seed = static_cast<std::uint64_t>(v); }));
     f.push_back(numberField("controller.posture_kp", 0, 1e4, "1/s^2, redundant arms' posture task",
                             [](Scenario& s, double v) { s.loop.gains.posture_kp = v; }));
     f.push_back(numberField("controller.posture_kv", 0, 1e3, "1/s, redundant arms' posture task",

@@ -56,6 +56,11 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
   for (int i = 0; i < n; ++i)
     add("grasp.friction_use", "", Scope::kGrasp, i, {"friction_use_" + std::to_string(i + 1)});
   for (int i = 0; i < n; ++i) add("grasp.grip_force", "N", Scope::kGrasp, i, {"grip_" + std::to_string(i + 1)});
+  // What the controller's wrist sensors make of the tensions (0 before the cooperative phase, or unsensed).
+  for (int k = 0; k < m; ++k)
+    add("member.tension_sensed", "N", Scope::kMember, k,
+        {one ? "tension_sensed" : "tension_sensed_" + std::to_string(k + 1)});
+  add("internal_moments.sensed", "N m", Scope::kRun, -1, numbered("moment_sensed", moments_));
 }
 
 SignalSchema SignalSchema::of(const sim::LoopModel& model) {
@@ -144,6 +149,8 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
     for (int j = 0; j < arm_joints_[i]; ++j) *v++ = at(s.arms[i].q, j);
   for (int i = 0; i < n; ++i) *v++ = s.grasp[i].friction_use;
   for (int i = 0; i < n; ++i) *v++ = s.grip[i];
+  for (int k = 0; k < m; ++k) *v++ = at(s.tension_sensed, k);
+  for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_sensed, k);
 }
 
 }  // namespace coopmanip::io

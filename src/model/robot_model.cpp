@@ -139,6 +139,15 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     throw ModelError(mjcf_path + ": site '" + names.grasp_site + "' must sit on body '" +
                      names.end_effector_body + "'");
   p_EG_ = vec3(m->site_pos + 3 * site);
+  if (!names.wrist_site.empty()) wrist_site_ = mj_name2id(m, mjOBJ_SITE, names.wrist_site.c_str());
+  if (wrist_site_ >= 0) {
+    const int hand = m->site_bodyid[wrist_site_];
+    for (int b = 1; b < m->nbody; ++b) {
+      bool below = false;
+      for (int a = b; a > 0 && !below; a = m->body_parentid[a]) below = a == hand;
+      if (below) hand_bodies_.push_back(b);
+    }
+  }
   joint_passive_only_ = m->ntendon == 0 && m->opt.density == 0.0 && m->opt.viscosity == 0.0;
   R_EG_ = rotationOfQuat(m->site_quat + 4 * site);
   if (!names.gripper_joint.empty()) {

@@ -40,7 +40,10 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
 }  // namespace
 
 LoopModel::LoopModel(const LoopConfig& config)
-    : world(config.world), controller(controllerModel(config, world)), safety(config.safety) {
+    : world(config.world),
+      controller(controllerModel(config, world)),
+      safety(config.safety),
+      sensor_noise(config.sensor_noise) {
   // A welded object cannot drop; the free fingers must not be taken for a drop.
   if (world.grasp == GraspType::kWeld) safety.drop_gripper_q = std::numeric_limits<double>::infinity();
   const double dt = world.mj->opt.timestep;
@@ -57,7 +60,8 @@ LoopData::LoopData(const LoopModel& model)
       controller(model.controller),
       safety(model.safety),
       wrenches(model.world.arms.size()),
-      sensing(control::initialLayout(model.controller)) {
+      sensing(control::initialLayout(model.controller)),
+      noise(model.sensor_noise.seed) {
   setpoint.internal_moments.setZero(sensing.internalMomentCount());  // no internal moments until asked
   events.reserve(8);
 }
@@ -68,6 +72,7 @@ void reset(const LoopModel& model, LoopData& data) {
   data.safety = control::SafetyMonitor(model.safety);
   data.events.clear();
   data.pending_warning = {};
+  data.noise.seed(model.sensor_noise.seed);
 }
 
 void sense(const LoopModel& model, LoopData& data) {
@@ -75,7 +80,20 @@ void sense(const LoopModel& model, LoopData& data) {
   control::Measurement<kN>& in = data.measurement;
   in.t = data.world.mj->time;
   for (int i = 0; i < static_cast<int>(world.arms.size()); ++i) armState(world, data.world, i, in.arms[i]);
+
   objectState(world, data.world, in.object);
+  const int n = static_cast<int>(world.arms.size());
+  in.wrist_sensed = true;
+  for (int i = 0; i < n; ++i) in.wrist_sensed = wristReading(world, data.world, i, in.wrist[i]) && in.wrist_sensed;
+  const SensorNoise& noise = model.sensor_noise;
+  if (in.wrist_sensed && (noise.force > 0.0 || noise.torque > 0.0)) {
+    std::normal_distribution<double> unit(0.0, 1.0);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        in.wrist[i].force[k] += noise.force * unit(data.noise);
+        in.wrist[i].torque[k] += noise.torque * unit(data.noise);
+      }
+  }
   if (data.measurement_hook) data.measurement_hook(in);
 }
 
@@ -140,6 +158,13 @@ void actuate(const LoopModel& model, LoopData& data) {
   s.tension_cmd = chosen ? out.tensions : control::memberTensions(data.setpoint, data.sensing.memberCount());
   s.moments_cmd = chosen ? out.moments : data.setpoint.internal_moments;
   s.internal_feasible = !chosen || out.internal_feasible;
+  if (chosen && out.sensed) {
+    s.tension_sensed = out.tensions_sensed;
+    s.moments_sensed = out.moments_sensed;
+  } else {
+    s.tension_sensed.resize(0);
+    s.moments_sensed.resize(0);
+  }
   for (int i = 0; i < n; ++i) {
     s.grip[i] = out.grip[i];
     s.torques[i] = out.torques[i];

@@ -88,6 +88,18 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
     arm.mount_body = requireId(m, mjOBJ_BODY, prefix, file, "mount body");
     arm.ee_body = need(mjOBJ_BODY, names.end_effector_body, "body");
     arm.grasp_site = need(mjOBJ_SITE, names.grasp_site, "site");
+    // Wrist sensing: a force and a torque sensor on the wrist site (both, or the arm has none).
+    if (!names.wrist_site.empty()) {
+      const int site = mj_name2id(m, mjOBJ_SITE, (prefix + "_" + names.wrist_site).c_str());
+      for (int k = 0; site >= 0 && k < m->nsensor; ++k) {
+        if (m->sensor_objtype[k] != mjOBJ_SITE || m->sensor_objid[k] != site) continue;
+        if (m->sensor_type[k] == mjSENS_FORCE) arm.wrist_force = m->sensor_adr[k];
+        if (m->sensor_type[k] == mjSENS_TORQUE) arm.wrist_torque = m->sensor_adr[k];
+      }
+      if ((arm.wrist_force < 0) != (arm.wrist_torque < 0))
+        throw SimError(file + ": arm '" + prefix + "': its wrist site '" + names.wrist_site +
+                       "' has a force or a torque sensor but not both");
+    }
     const int gripper_joint =
         names.gripper_joint.empty() ? -1 : need(mjOBJ_JOINT, names.gripper_joint, "joint");
     for (int j = 0; j < m->njnt; ++j) {
@@ -256,6 +268,16 @@ void armState(const WorldModel& model, const WorldData& data, int arm, control::
     state.q[j] = data.mj->qpos[a.qpos[j]];
     state.qd[j] = data.mj->qvel[a.dof[j]];
   }
+}
+
+bool wristReading(const WorldModel& model, const WorldData& data, int arm, control::WristReading& reading) {
+  const ArmIndex& a = model.arms[arm];
+  if (a.wrist_force < 0) return false;
+  const mjtNum* f = data.mj->sensordata + a.wrist_force;
+  const mjtNum* t = data.mj->sensordata + a.wrist_torque;
+  reading.force = Eigen::Vector3d(f[0], f[1], f[2]);
+  reading.torque = Eigen::Vector3d(t[0], t[1], t[2]);
+  return true;
 }
 
 void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state) {

@@ -244,6 +244,17 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
       << arms;
   const std::string push = errorOf([] { test::referenceScenario({"disturbance.push.force=[1, 2]"}); });
   EXPECT_NE(push.find("disturbance.push.force: expected 3 numbers"), std::string::npos) << push;
+  const std::string feedback = errorOf([] { test::referenceScenario({"controller.internal_feedback=yes"}); });
+  EXPECT_EQ(feedback, "--set: controller.internal_feedback: expected one of: true, false, got 'yes'");
+  const std::string noise = errorOf([] { test::referenceScenario({"sensors.ft_noise=[0.5, -1]"}); });
+  EXPECT_NE(noise.find("sensors.ft_noise: expected a number from 0 to 100 or a list of 2 of them"),
+            std::string::npos)
+      << noise;
+  const std::string gain = errorOf([] { test::referenceScenario({"controller.feedback_ki=-2"}); });
+  EXPECT_NE(gain.find("controller.feedback_ki: expected a number from 0 to 10000"), std::string::npos) << gain;
+  const std::string site = errorOf([] { test::referenceScenario({"arms.robot1.wrist_site=[1]"}); });
+  EXPECT_NE(site.find("arms.robot1.wrist_site: expected a name in the arm's model, or none"), std::string::npos)
+      << site;
 }
 
 TEST(Scenario, BadObjectPartsNameThePartAndTheField) {

@@ -36,6 +36,8 @@ TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
       for (int j = 1; j <= 7; ++j) expected.push_back(col(what, i, col("_", j)));
   for (int i = 1; i <= 2; ++i) expected.push_back(col("friction_use_", i));
   for (int i = 1; i <= 2; ++i) expected.push_back(col("grip_", i));
+  expected.push_back("tension_sensed");
+  for (int k = 1; k <= 5; ++k) expected.push_back(col("moment_sensed_", k));
   const io::SignalSchema schema({"robot1", "robot2"}, {7, 7}, {{0, 1}}, 5);
   EXPECT_EQ(schema.columns(), expected);
 }

@@ -28,6 +28,7 @@
 
 #include "coopmanip/control/internal_forces.hpp"
 #include "coopmanip/control/trajectory.hpp"
+#include "coopmanip/control/wrist_sensing.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/augmented_object.hpp"
 #include "coopmanip/model/robot_model.hpp"
@@ -78,7 +79,16 @@ struct ControllerGains {
   double limit_kp = 100.0;     // 1/s^2 per rad inside the zone
   InternalForceMode internal_forces = InternalForceMode::kFixed;
   InternalForceSettings optimiser;  // kOptimal: believed mu, friction margin, least grip, weights
-  double grip_release_rate = 50.0;  // N/s (kOptimal): a grip force falls no faster than this, rises at once
+  double grip_release_rate = 50.0;  // N/s: a grip force falls no faster than this, rises at once
+  // Sensed internal force feedback (needs every arm's wrist sensing): PI on the error between the internal
+  // forces the wrist sensors measure and those chosen, y_cmd = y + kp e + ki integral(e), the correction
+  // bounded (the integral stops growing at the bound: anti-windup); and a slip reflex: a grasp whose measured
+  // friction use passes the margin gets the grip that brings it back to the margin (within the gripper's limit).
+  bool internal_feedback = false;
+  double feedback_kp = 0.0;             // N per N (N m per N m)
+  double feedback_ki = 2.0;             // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
+  double feedback_force_limit = 10.0;   // N: the most the correction changes any tension
+  double feedback_moment_limit = 1.0;   // N m: the most it changes any internal moment
   double safe_damping = 10.0;   // 1/s, k_d of the safe controller
   double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
@@ -132,6 +142,8 @@ struct Measurement {
   double t = 0.0;  // s
   PerArm<ArmState, N> arms;
   model::ObjectState object;
+  PerArm<WristReading, N> wrist;  // each arm's wrist force/torque sensor...
+  bool wrist_sensed = false;      // ...when every arm has one and they were read this cycle
 };
 
 /// Const part: the arms' models, the object's mass properties and the gains.
@@ -183,10 +195,20 @@ struct ControlOutput {
   typename Types::Stacked f_cmd, m_cmd;            // commanded grasp wrenches, world
   typename Types::Points p_WG;                     // grasp points from the arms' kinematics, world
   typename Types::Points z_WG;                     // grasp frame z axes, world
-  typename Types::Tensions tensions;                // N, the member tensions commanded this cycle
-  typename Types::InternalMoments moments;          // N m, the internal moments commanded this cycle
+  typename Types::Tensions tensions;                // N, the member tensions wanted this cycle
+  typename Types::InternalMoments moments;          // N m, the internal moments wanted this cycle
+  // What the internal force feedback adds to them in the grasp wrenches (zero without feedback).
+  typename Types::Tensions tension_correction;
+  typename Types::InternalMoments moment_correction;
   PerArm<double, N> grip{};                         // N, each gripper's commanded force
   bool internal_feasible = true;  // false: some grasp needs more grip than its gripper has (held at its most)
+  // From the wrist sensors (cooperative phase, when sensed): each grasp's wrench (world, about its grasp
+  // point), the internal forces they make, and each grasp's friction use at its commanded grip.
+  bool sensed = false;
+  typename Types::Stacked f_sensed, m_sensed;
+  typename Types::Tensions tensions_sensed;
+  typename Types::InternalMoments moments_sensed;
+  PerArm<double, N> friction_use_sensed{};
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
@@ -221,6 +243,7 @@ class ControllerData {
   InternalForceProblem internal_problem;    // kOptimal: this cycle's problem...
   InternalForceSolution internal_solution;  // ...and its solution, the next cycle's warm start
   PerArm<double, N> grip{};                 // N, the grip force commanded last cycle
+  InternalVector feedback_integral;         // integral of the sensed internal force error (N s, N m s)
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
 };
 

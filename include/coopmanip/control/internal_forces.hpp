@@ -99,6 +99,13 @@ double neededGrip(const InternalForceSettings& settings, const InternalForceProb
 double frictionUse(const InternalForceSettings& settings, const InternalForceProblem& problem, int i,
                    const InternalVector& y, double grip);
 
+/// The same for a grasp of contact c with closing axis n_W (world) holding the wrench w = [f; m] (world, about
+/// the grasp point): a measured one, for the slip reflex.
+double neededGrip(const InternalForceSettings& settings, const GraspContact& c, const Eigen::Vector3d& n_W,
+                  const model::Vector6& w);
+double frictionUse(const InternalForceSettings& settings, const GraspContact& c, const Eigen::Vector3d& n_W,
+                   const model::Vector6& w, double grip);
+
 /// The problem of a grasp matrix G (at this cycle's grasp points) carrying the object wrench F_O about its
 /// reference point: each grasp's wrench as a + B y, with the contacts and the closing axes n_W (world) of its
 /// grasps (G.graspCount() of each). f and m are scratch. Allocates nothing; instantiated for N = 2 and kBounded.

@@ -49,6 +49,9 @@ struct ArmNames {
   std::string end_effector_body = "end_effector";
   std::string grasp_site = "grasp";       // the grasp point and grasp frame, on the end-effector body
   std::string gripper_joint = "gripper";  // empty: the arm has no gripper joint
+  // The wrist force/torque sensor's site: MuJoCo force and torque sensors on it measure the wrench the arm
+  // applies to the hand (its body and every body below). An arm without this site has no wrist sensing.
+  std::string wrist_site = "wrist_ft";
 };
 
 /// A pad of the hand: a geom of the end effector (or of a finger below it) that touches the object.
@@ -97,6 +100,10 @@ class RobotModel {
   /// The hand's pads (the controller's model itself keeps no geoms): the geoms of the arm file that collide
   /// with the object (contype or conaffinity bit 0) on the end-effector body or below it.
   const std::vector<Pad>& pads() const { return pads_; }
+  /// The wrist sensor's site, -1 when the arm has none; the hand it weighs: the site's body and every body
+  /// below it (fingers included).
+  int wristSite() const { return wrist_site_; }
+  const std::vector<int>& handBodies() const { return hand_bodies_; }
   bool jointPassiveOnly() const {
     return joint_passive_only_;
   }  // passive forces are joint damping and springs
@@ -113,6 +120,8 @@ class RobotModel {
   bool joint_passive_only_ = true;
   ArmVector torque_limits_;
   std::vector<Pad> pads_;
+  int wrist_site_ = -1;
+  std::vector<int> hand_bodies_;
 };
 
 /// Per-thread part: MuJoCo data and what update() computed from the last measured state.

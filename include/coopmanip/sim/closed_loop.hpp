@@ -5,6 +5,7 @@
 // send torques, step the world, measure the grasp wrenches and the internal forces they make.
 
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,14 @@ namespace coopmanip::sim {
 /// The controller's size: the arm count comes from the cell, at run time.
 inline constexpr int kN = control::kAnyArms;
 
+/// White noise on the wrist force/torque readings (standard deviations; 0: exact), from a fixed seed so that a
+/// run repeats exactly.
+struct SensorNoise {
+  double force = 0.0;   // N
+  double torque = 0.0;  // N m
+  std::uint64_t seed = 1;
+};
+
 struct LoopConfig {
   WorldConfig world;            // the world and its arms: the controller models each arm from its own file
   model::ObjectInertia object;  // the controller's object model (mass overridden by the world's)
@@ -30,6 +39,7 @@ struct LoopConfig {
   std::vector<std::array<int, 2>> members;
   // Per arm, the posture target of a redundant arm's joints (rad, m); missing or empty: its initial pose.
   std::vector<model::ArmVector> postures;
+  SensorNoise sensor_noise;
 };
 
 /// Const part: the world and the controller's models.
@@ -39,6 +49,7 @@ struct LoopModel {
   WorldModel world;
   control::ControllerModel<kN> controller;
   control::SafetyConfig safety;
+  SensorNoise sensor_noise;
   int steps_per_cycle = 1;        // sim steps per control cycle
   double control_period = 0.001;  // s
 };
@@ -55,6 +66,9 @@ struct Sample {
   // N, per member (negative: compression); N m. Sized for two arms until a cycle fills them for its cell.
   Types::Tensions tension_cmd = Types::Tensions::Zero(1), tension_meas = Types::Tensions::Zero(1);
   Types::InternalMoments moments_cmd = Types::InternalMoments::Zero(5), moments_meas = moments_cmd;
+  // What the controller's wrist sensors made of them this cycle (empty when it sensed none).
+  Types::Tensions tension_sensed = Types::Tensions::Zero(0);
+  Types::InternalMoments moments_sensed = Types::InternalMoments::Zero(0);
   control::PerArm<model::ArmVector, kN> torques;  // sent this cycle
   control::PerArm<double, kN> grip{};             // N, each gripper's commanded force this cycle
   bool internal_feasible = true;  // false: the optimal internal forces wanted more grip than a gripper has
@@ -74,6 +88,7 @@ struct LoopData {
   std::vector<GraspWrench> wrenches;
   grasp::GraspMatrix<kN> sensing;    // G from the measured grasp points, for the measured internal forces
   std::string_view pending_warning;  // a simulator warning not yet handed to the safety monitor
+  std::mt19937_64 noise;             // the wrist sensors' noise (reseeded by reset)
   std::vector<control::SafetyEvent> events;
   Sample sample;
   /// Called on every measurement before the controller sees it (fault injection, sensor models). May be

@@ -80,6 +80,7 @@ struct ArmIndex {
   std::vector<int> dof;   // world dof address of each arm joint
   int gripper = -1;       // index into qpos/dof of the gripper joint, -1 if none
   std::vector<int> pad_geoms;
+  int wrist_force = -1, wrist_torque = -1;  // sensordata address of the wrist sensors, -1: none
   int weld = -1;        // equality constraint id (weld grasp)
   model::ArmVector q0;  // initial joint positions, one per entry of qpos (rad, m)
 };
@@ -123,6 +124,9 @@ std::string_view step(const WorldModel& model, WorldData& data);
 
 /// Measured joint state of arm i.
 void armState(const WorldModel& model, const WorldData& data, int arm, control::ArmState& state);
+
+/// Arm i's wrist force/torque reading (as of the last step's forward pass); false when it has no wrist sensors.
+bool wristReading(const WorldModel& model, const WorldData& data, int arm, control::WristReading& reading);
 
 /// Measured object state (COM, world).
 void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state);
