@@ -1,10 +1,14 @@
 find_package(benchmark REQUIRED)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)  # the general solver the internal forces are measured against
+
 add_executable(coopmanip_bench grasp_solve_bench.cpp control_step_bench.cpp internal_forces_bench.cpp
-  live_page_bench.cpp)
+  live_page_bench.cpp ${PROJECT_SOURCE_DIR}/tests/support/general_internal_forces.cpp)
 target_include_directories(coopmanip_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # the naive baseline lives there
 target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip coopmanip_io coopmanip_web benchmark::benchmark_main)
+target_link_libraries(coopmanip_bench PRIVATE coopmanip::coopmanip coopmanip_io coopmanip_web benchmark::benchmark_main
+  PkgConfig::NLOPT)
 target_compile_definitions(coopmanip_bench PRIVATE COOPMANIP_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web")
 add_dependencies(coopmanip_bench coopmanip_page)
 

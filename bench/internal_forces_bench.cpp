@@ -1,6 +1,8 @@
 // The optimal internal forces for N grasps (BM_InternalForces/N: warm-started, as the controller runs it, each
 // cycle's problem a little different from the last) against the same solver from zero every cycle
-// (BM_InternalForcesCold/N), and the cost of setting the problem up from G (BM_InternalForceProblem/N).
+// (BM_InternalForcesCold/N), a general solver on the same problems (BM_InternalForcesGeneral/N: NLopt's SLSQP on
+// the plain constrained form, warm-started too; tests/support/general_internal_forces.hpp), and the cost of
+// setting the problem up from G (BM_InternalForceProblem/N).
 // The grasps: N two-finger grippers pinching a 2 kg ring's rim (closing axes vertical) at equal angles, the
 // object accelerating sideways and turning.
 
@@ -11,6 +13,7 @@
 
 #include "coopmanip/control/internal_forces.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
+#include "support/general_internal_forces.hpp"
 
 namespace {
 
@@ -70,6 +73,31 @@ void solveInTurn(benchmark::State& state, bool warm) {
 void BM_InternalForces(benchmark::State& state) { solveInTurn(state, true); }
 void BM_InternalForcesCold(benchmark::State& state) { solveInTurn(state, false); }
 
+void BM_InternalForcesGeneral(benchmark::State& state) {
+  Ring ring(static_cast<int>(state.range(0)));
+  std::array<control::InternalForceProblem, 100> problems;
+  for (long k = 0; k < 100; ++k) ring.problem(k, problems[k]);
+  Eigen::VectorXd x;
+  long k = 0, evaluations = 0;
+  double gap = 0.0;  // the dedicated solver's exact objective less the general one's, largest
+  for (auto _ : state) {
+    const control::InternalForceProblem& p = problems[k++ % 100];
+    const test::GeneralSolution sol = test::solveInternalForcesGeneral(ring.settings, p, x);
+    x.resize(p.unknowns + p.grasps);
+    x << sol.y, Eigen::Map<const Eigen::VectorXd>(sol.grip.data(), p.grasps);
+    evaluations += sol.evaluations;
+    benchmark::DoNotOptimize(sol.grip);
+  }
+  control::InternalForceSolution ours;
+  for (const control::InternalForceProblem& p : problems) {
+    control::solveInternalForces(ring.settings, p, ours);
+    const test::GeneralSolution general = test::solveInternalForcesGeneral(ring.settings, p);
+    gap = std::max(gap, test::exactObjective(ring.settings, p, ours) - general.objective);
+  }
+  state.counters["evaluations"] = static_cast<double>(evaluations) / static_cast<double>(state.iterations());
+  state.counters["dedicated_minus_general_N"] = gap;
+}
+
 void BM_InternalForceProblem(benchmark::State& state) {
   Ring ring(static_cast<int>(state.range(0)));
   control::InternalForceProblem p;
@@ -82,6 +110,7 @@ void BM_InternalForceProblem(benchmark::State& state) {
 
 BENCHMARK(BM_InternalForces)->Arg(2)->Arg(3)->Arg(4)->Arg(8);
 BENCHMARK(BM_InternalForcesCold)->Arg(2)->Arg(3)->Arg(4)->Arg(8);
+BENCHMARK(BM_InternalForcesGeneral)->Arg(2)->Arg(3)->Arg(4)->Arg(8);
 BENCHMARK(BM_InternalForceProblem)->Arg(2)->Arg(3)->Arg(4)->Arg(8);
 
 }  // namespace

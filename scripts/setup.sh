@@ -17,6 +17,7 @@ packages=(
   nlohmann-json3-dev             # JSON output
   libgtest-dev libgmock-dev      # tests
   libbenchmark-dev               # benchmarks
+  libnlopt-dev                   # a general solver, the baseline the optimal internal forces are checked against
   libegl-dev libopengl-dev       # offscreen rendering for --record (EGL, OpenGL)
   libegl-mesa0 libgl1-mesa-dri   # Mesa's EGL and software renderer: works with no display and no GPU
   ffmpeg                         # --record encodes H.264 through the ffmpeg program; tests probe with ffprobe

@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# NLopt: the general solver the optimal internal forces are checked against (tests/support).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 
 # One test binary per source folder; tests mirror src/.
 # SERIAL: tests (a gtest filter) that measure real-time behaviour and run alone, not beside another test.
@@ -62,8 +65,9 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
     control/internal_forces_test.cpp
     control/wrist_sensing_test.cpp
     support/alloc_counter.cpp
+    support/general_internal_forces.cpp
     support/run_command.cpp
-  LIBS coopmanip_io)
+  LIBS coopmanip_io PkgConfig::NLOPT)
 
 coopmanip_add_test_binary(coopmanip_sim_tests CORE
   SOURCES

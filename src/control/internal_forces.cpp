@@ -67,7 +67,7 @@ Term gripNeed(const InternalForceSettings& s, const GraspContact& c, const Eigen
   if (c.torsion_radius > 0.0)
     D.bottomRightCorner<3, 3>() = n * n.transpose() / (c.torsion_radius * c.torsion_radius);
   const double k = 1.0 / (s.margin * s.friction);
-  const Term u = norm(D, z, beta);
+  const Term u = norm(D, z, beta * s.margin * s.friction);  // rounded so that the grip's rounding is beta
   Term cone{0.5 * (k * u.value - palm * fn), 0.5 * (k * u.grad - palm * dn), 0.5 * k * u.hess};
   // The pads' pressure holds the tilting moments: |P m| <= eta a (2 g + palm n.f), a the pads' half-side.
   Term tilt{0.0, Vector6::Zero(), Matrix6::Zero()};
@@ -75,7 +75,10 @@ Term gripNeed(const InternalForceSettings& s, const GraspContact& c, const Eigen
   if (tilts) {
     Matrix6 Dm = Matrix6::Zero();
     Dm.bottomRightCorner<3, 3>() = P;
-    const Term t = norm(Dm, z, beta);
+    // The moment norm is rounded by beta times eta a (N m), so that the grip it asks for is rounded by beta (N):
+    // rounding it by beta itself overstated a small pad's need by beta / (2 eta a), 3.6 N for a Panda's (and the
+    // cone's by beta / (2 eta mu)).
+    const Term t = norm(Dm, z, beta * s.margin * c.half_side);
     const double kt = 1.0 / (s.margin * c.half_side);
     tilt = {0.5 * (kt * t.value - palm * fn), 0.5 * (kt * t.grad - palm * dn), 0.5 * kt * t.hess};
   }

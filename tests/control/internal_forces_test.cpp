@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/general_internal_forces.hpp"
 #include "support/reference_scene.hpp"
 #include "support/cell_yaml.hpp"
 
@@ -98,6 +100,46 @@ TEST(InternalForces, EveryGraspWithinItsMarginWithTheLeastSqueeze) {
       }
     }
   }
+}
+
+// A general solver (NLopt's SLSQP on the plain constrained form) finds no better optimum than the dedicated
+// one, for the PUMAs' palm grippers and the Pandas' fingers, and its answer meets the same constraints.
+void expectTheGeneralSolverAgrees(const InternalForceSettings& s, const InternalForceProblem& p) {
+  InternalForceSolution sol;
+  control::solveInternalForces(s, p, sol);
+  const test::GeneralSolution general = test::solveInternalForcesGeneral(s, p);
+  ASSERT_GT(general.status, 0) << "NLopt failed";
+  for (int i = 0; i < p.grasps; ++i)
+    EXPECT_GE(general.grip[i], control::neededGrip(s, p, i, general.y) - 1e-4) << "grasp " << i;
+  const double ours = test::exactObjective(s, p, sol);
+  EXPECT_LE(ours, general.objective + 1.5 * p.grasps * s.smoothing) << "the smoothing's cost at most";
+  EXPECT_GE(ours, general.objective - 1e-3) << "no better than the optimum: the general solver stopped short";
+  std::printf("%d grasps: dedicated %.4f (%d Newton iterations), general %.4f (%d evaluations)\n", p.grasps,
+              ours, sol.iterations, general.objective, general.evaluations);
+}
+
+TEST(InternalForces, AGeneralSolverFindsNoBetterOptimum) {
+  // A least grip of 0.5 N, and for the box a believed friction low enough that its cones bind: the grips are
+  // what the loads need, not the floor. (This check found the tilt's rounding asking 3.6 N of a Panda's pads.)
+  CarriedBox box;
+  for (const auto& [margin, friction] : {std::pair{0.7, 0.5}, std::pair{0.3, 0.05}}) {
+    InternalForceSettings s = box.settings();
+    s.margin = margin;
+    s.friction = friction;
+    s.grip_min = 0.5;
+    expectTheGeneralSolverAgrees(s, box.problem());
+  }
+  const io::Scenario table = io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"),
+                                              {"controller.internal_forces=optimal"});
+  const sim::LoopModel model(table.loop);
+  sim::LoopData data(model);
+  data.setpoint = table.setpoint;
+  sim::reset(model, data);
+  while (data.world.mj->time < 0.8) sim::cycle(model, data);
+  ASSERT_EQ(data.controller.internal_problem.grasps, 3);
+  InternalForceSettings s = model.controller.gains.optimiser;
+  s.grip_min = 0.5;
+  expectTheGeneralSolverAgrees(s, data.controller.internal_problem);
 }
 
 TEST(InternalForces, ATightGripGetsAllItsGripperHasAndSaysSo) {
