@@ -21,7 +21,9 @@ CASES = [
 ]
 MODES = [("fixed −15 N", ["controller.internal_forces=fixed"]),
          ("optimal", ["controller.internal_forces=optimal"]),
-         ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"])]
+         ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"]),
+         ("optimal + feedback, 1 s start", ["controller.internal_forces=optimal", "controller.internal_feedback=true",
+                                            "trajectory.ramp=1"])]
 
 
 def num(v):

@@ -246,7 +246,18 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   }
 
   // Cooperative: object motion through the augmented object, internal forces through the grasp matrix.
-  if (std::isnan(data.cooperative_start)) data.cooperative_start = in.t;
+  if (std::isnan(data.cooperative_start)) {
+    data.cooperative_start = in.t;
+    if (model.gains.start_ramp > 0.0) {
+      TrajectoryConfig hold = setpoint.trajectory;  // where the object is now, at rest
+      hold.type = TrajectoryType::kHold;
+      hold.center = obj.p_WC;
+      hold.orientation = obj.q_WO;
+      data.blend.duration = model.gains.start_ramp;
+      data.blend.since = in.t;
+      data.blend.leave(hold, in.t, in.t);
+    }
+  }
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   out.desired = data.blend.apply(out.desired, in.t);
   const DesiredState& d = out.desired;

@@ -53,9 +53,15 @@ void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double 
   double friction = 0.0;
   for (int i = 0; i < arms; ++i) {
     friction = std::max(friction, s.grasp[i].friction_use);
+    // Slip: how far the grasp point moved on the object across the squeeze (along it, the pads only press in
+    // more or less as the grip changes; that is not sliding).
     const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
-    if (n == 1) slip_ref[i] = p_OG;
-    slip_max = std::max(slip_max, (p_OG - slip_ref[i]).norm());
+    if (n == 1) {
+      slip_ref[i] = p_OG;
+      slip_axis[i] = (R_WO.transpose() * s.grasp[i].z_W).normalized();
+    }
+    const Eigen::Vector3d moved = p_OG - slip_ref[i];
+    slip_max = std::max(slip_max, (moved - moved.dot(slip_axis[i]) * slip_axis[i]).norm());
   }
   friction_max = std::max(friction_max, friction);
   if (friction > margin) ++over_margin;

@@ -41,7 +41,7 @@ class RunSummary {
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     long friction_over_margin_steps = 0;  // cycles in which some grasp's friction use passed the margin
-    double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
+    double grasp_slip_max_m = 0.0;  // how far a grasp point slid on the object, across its squeeze
   };
 
   struct Figures {
@@ -56,7 +56,7 @@ class RunSummary {
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     long friction_over_margin_steps = 0;
-    double grasp_slip_max_m = 0.0;  // how far a grasp point moved on the object (object frame)
+    double grasp_slip_max_m = 0.0;  // how far a grasp point slid on the object, across its squeeze
     // The closest any arm joint with a range came to its limit (deg; m for slides); infinity: no ranges.
     double joint_limit_margin_min = std::numeric_limits<double>::infinity();
     // The same figures over the whole cooperative phase, from its first cycle (the ones above are over the
@@ -87,6 +87,7 @@ class RunSummary {
     double moment_max = 0.0, friction_max = 0.0, slip_max = 0.0;
     long over_margin = 0;
     std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref{};  // grasp points in object axes at its start
+    std::array<Eigen::Vector3d, sim::kMaxArms> slip_axis{};  // their squeeze axes then, object axes
     void add(const sim::Sample& s, int arms, int members, double margin);
     PhaseFigures figures(int members) const;
   };

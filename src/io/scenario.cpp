@@ -433,6 +433,10 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.setpoint.trajectory.amplitude = v; }));
     f.push_back(numberField("trajectory.period", 0.1, 3600, "s",
                             [](Scenario& s, double v) { s.setpoint.trajectory.period = v; }));
+    f.push_back(numberField("trajectory.ramp", 0, 60,
+                            "s: the cooperative phase holds the trajectory's first point and blends into it over "
+                            "this long (0: at once)",
+                            [](Scenario& s, double v) { s.loop.gains.start_ramp = v; }));
     f.push_back(vectorField("trajectory.target", 3, -5, 5, "[x, y, z] (m, world; point_to_point)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.target = v; }));
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",

@@ -319,6 +319,8 @@ void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<G
     GraspWrench& w = wrenches[i];
     w = GraspWrench{};
     w.p_WG = vec3(d->site_xpos + 3 * model.arms[i].grasp_site);
+    const mjtNum* R = d->site_xmat + 9 * model.arms[i].grasp_site;
+    w.z_W = Eigen::Vector3d(R[2], R[5], R[8]);
   }
   if (model.grasp == GraspType::kFriction) {
     std::array<Eigen::Vector3d, kMaxArms> tangential;  // per arm, world (N)

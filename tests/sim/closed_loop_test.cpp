@@ -155,6 +155,44 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
               1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
 }
 
+// A smooth start: the cooperative phase holds the object where the grasp left it and blends into the sine over
+// a second; the sine's sudden 0.31 m/s start is what made the whole phase's 17 mm tracking error and the
+// single steps over the friction margin.
+TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
+  const io::Scenario scenario = test::referenceScenario(
+      {"controller.internal_forces=optimal", "controller.internal_feedback=true", "trajectory.ramp=1"});
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  sim::reset(model, data);
+  io::RunSummary summary;
+  summary.describeCell(model, data);
+  double start = -1.0, blended_off = 0.0;
+  while (data.world.mj->time < 3.0) {
+    ASSERT_EQ(sim::cycle(model, data), nullptr);
+    const sim::Sample& s = data.sample;
+    summary.add(s);
+    if (s.mode != control::Mode::kCooperative) continue;
+    if (start < 0.0) {
+      start = s.t;
+      EXPECT_LE((s.desired.p - s.object.p_WC).norm(), 1e-12) << "it starts where the object is";
+      EXPECT_LE(s.desired.v.norm(), 1e-12) << "at rest";
+    }
+    if (s.t >= start + 1.0) {  // blended in: the sine itself
+      const control::DesiredState d = control::sample(scenario.setpoint.trajectory, s.t - start);
+      blended_off = std::max(blended_off, (s.desired.p - d.p).norm() + (s.desired.v - d.v).norm());
+    }
+  }
+  const io::RunSummary::Figures f = summary.figures();
+  EXPECT_LE(blended_off, 1e-12);
+  EXPECT_LE(f.whole.tracking_max_m, 3e-3) << "the whole phase, from its first cycle";
+  EXPECT_LE(f.whole.friction_use_max, 0.7);
+  EXPECT_EQ(f.whole.friction_over_margin_steps, 0);
+  EXPECT_LE(f.whole.tension_error_rms_N, 0.5) << "N, over 3 s (0.2 over the reference's 10 s)";
+  const LoopRun sudden = runLoop({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 1.0);
+  EXPECT_GT(sudden.figures.whole.tracking_max_m, 3 * f.whole.tracking_max_m) << "without the ramp";
+}
+
 TEST(ClosedLoop, OptimalInternalForcesHoldThreePandasTable) {
   const LoopRun r = runScenario(io::loadScenario(test::sourcePath("scenarios/three_panda_table.yaml"),
                                                  {"controller.internal_forces=optimal"}),

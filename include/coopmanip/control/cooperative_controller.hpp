@@ -68,6 +68,9 @@ struct ControllerGains {
   double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
   double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
   int stabilise_cycles = 40;        // ...for more than this many consecutive cycles
+  // The cooperative phase's start: hold the trajectory's first point and blend into the trajectory over this
+  // long (minimum jerk: the desired velocity starts at zero). 0: the trajectory at once, as the homework's.
+  double start_ramp = 0.0;  // s
   double velocity_filter =
       0.005;  // s, time constant of the low-pass filter on the measured object twist (0: off)
   // Redundant arms (more than 6 arm joints): a posture task in the null space of each arm's grasp Jacobian,

@@ -138,6 +138,7 @@ Eigen::Isometry3d basePose(const WorldModel& model, const WorldData& data, int a
 /// step.
 struct GraspWrench {
   Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();  // grasp point, world (m)
+  Eigen::Vector3d z_W = Eigen::Vector3d::UnitZ();  // the grasp frame's z axis, world: the squeeze's axis
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero();   // force on the object, world (N)
   Eigen::Vector3d m_W = Eigen::Vector3d::Zero();   // moment on the object about p_WG, world (N m)
   double friction_use = 0.0;  // |sum of tangential forces| / sum of mu * normal forces; 0 for welds
