@@ -22,8 +22,9 @@ CASES = [
 MODES = [("fixed −15 N", ["controller.internal_forces=fixed"]),
          ("optimal", ["controller.internal_forces=optimal"]),
          ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"]),
-         ("optimal + feedback, 1 s start", ["controller.internal_forces=optimal", "controller.internal_feedback=true",
-                                            "trajectory.ramp=1"])]
+         ("optimal + feedback, smooth start, pose integral",
+          ["controller.internal_forces=optimal", "controller.internal_feedback=true", "trajectory.ramp=1",
+           "controller.ki=100"])]
 
 
 def num(v):

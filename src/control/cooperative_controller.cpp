@@ -292,6 +292,13 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
   Vector6 F_star;
   F_star.head<3>() = d.a + kv * (d.v - v_WC) + kp * (d.p - obj.p_WC);
   F_star.tail<3>() = d.alpha + kv * (d.w - w_WO) + kp * orientationError(d.q_WO, obj.q_WO);
+  if (model.gains.ki > 0.0 && in_finite) {
+    Vector6 e;
+    e << d.p - obj.p_WC, orientationError(d.q_WO, obj.q_WO);
+    const double most = model.gains.integral_limit / model.gains.ki;
+    data.pose_integral = (data.pose_integral + e * dt).cwiseMax(-most).cwiseMin(most);
+    F_star += model.gains.ki * data.pose_integral;
+  }
 
   // F_plus = Lambda_plus F* + mu_plus + p_L (each arm's gravity is compensated in joint space below). It is
   // split by who has to produce it: each arm its own share Lambda_i F* + mu_i, at the object COM; the grasps
@@ -345,9 +352,9 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
             data.contacts[i].n_E;
         out.friction_use_sensed[i] =
             data.contacts[i].has_pads ? frictionUse(model.gains.optimiser, data.contacts[i], n_W, w, data.grip[i]) : 0.0;
-        // The slip reflex: past the margin, the grip that brings this wrench back to it.
-        if (model.gains.internal_feedback && data.contacts[i].has_pads &&
-            out.friction_use_sensed[i] > model.gains.optimiser.margin)
+        // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its tilting
+        // moment, past the margin) gets the grip that brings it back within.
+        if (model.gains.internal_feedback && data.contacts[i].has_pads)
           out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
       }
       out.tensions_sensed = data.grasp.tensions(out.f_sensed);

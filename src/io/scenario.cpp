@@ -335,6 +335,11 @@ const std::vector<Field>& fields() {
         numberField("controller.kp", 0, 1e9, "1/s^2", [](Scenario& s, double v) { s.loop.gains.kp = v; }));
     f.push_back(
         numberField("controller.kv", 0, 1e6, "1/s", [](Scenario& s, double v) { s.loop.gains.kv = v; }));
+    f.push_back(numberField("controller.ki", 0, 1e6, "1/s^3, the pose loop's integral (0: off)",
+                            [](Scenario& s, double v) { s.loop.gains.ki = v; }));
+    f.push_back(numberField("controller.integral_limit", 0, 1000,
+                            "m/s^2: the most the pose loop's integral adds to the commanded acceleration",
+                            [](Scenario& s, double v) { s.loop.gains.integral_limit = v; }));
     f.push_back(
         {{"controller.internal_tension",
           "a number from -1000 to 1000 (N, negative is compression) for every member, or a list of one such "

@@ -188,9 +188,38 @@ TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
   EXPECT_LE(f.whole.tracking_max_m, 3e-3) << "the whole phase, from its first cycle";
   EXPECT_LE(f.whole.friction_use_max, 0.7);
   EXPECT_EQ(f.whole.friction_over_margin_steps, 0);
-  EXPECT_LE(f.whole.tension_error_rms_N, 0.5) << "N, over 3 s (0.2 over the reference's 10 s)";
+  EXPECT_LE(f.tension_error_rms_N, 0.1) << "N, after the first second";
   const LoopRun sudden = runLoop({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 1.0);
   EXPECT_GT(sudden.figures.whole.tracking_max_m, 3 * f.whole.tracking_max_m) << "without the ramp";
+}
+
+// The pose loop's integral takes out what a wrong arm model leaves steady (a lighter arm than modelled sags),
+// its term within its bound.
+TEST(ClosedLoop, ThePoseIntegralTakesOutAWrongArmsSag) {
+  const std::vector<std::string> lighter = {"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]",
+                                            "trajectory.ramp=1"};
+  std::vector<std::string> with = lighter;
+  with.insert(with.end(), {"controller.ki=100", "controller.integral_limit=1"});
+  const LoopRun open = runLoop(lighter, 4.0);
+  const io::Scenario scenario = test::referenceScenario(with);
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  sim::reset(model, data);
+  io::RunSummary summary;
+  summary.describeCell(model, data);
+  double term_max = 0.0;
+  while (data.world.mj->time < 4.0) {
+    ASSERT_EQ(sim::cycle(model, data), nullptr);
+    summary.add(data.sample);
+    term_max = std::max(term_max, 100.0 * data.controller.pose_integral.cwiseAbs().maxCoeff());
+  }
+  const io::RunSummary::Figures f = summary.figures();
+  EXPECT_GT(open.figures.tracking_rms_m, 5e-3) << "the lighter arm sags";
+  EXPECT_LE(f.tracking_rms_m, 2e-3);
+  EXPECT_LE(f.tracking_max_m, 3e-3);
+  EXPECT_LE(term_max, 1.0 + 1e-12) << "m/s^2: the integral's term within its bound";
+  EXPECT_GT(term_max, 0.05);
 }
 
 TEST(ClosedLoop, OptimalInternalForcesHoldThreePandasTable) {

@@ -64,6 +64,11 @@ std::string_view modeName(Mode mode);
 struct ControllerGains {
   double kp = 30.0;                 // 1/s^2, position and orientation
   double kv = 10.0;                 // 1/s
+  // The pose loop's integral (cooperative phase): F* gains ki times the integral of the pose error, the
+  // integral's term bounded by integral_limit (anti-windup). It removes what the models leave steady: an arm's
+  // wrong mass, joint friction. 0: off; stable for ki < kp kv.
+  double ki = 0.0;               // 1/s^3
+  double integral_limit = 2.0;   // m/s^2 (rad/s^2): the most the integral adds to F*
   double gripper_force = 15.0;      // N, added on every gripper joint in every mode
   double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
   double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
@@ -240,6 +245,7 @@ class ControllerData {
   model::ArmJacobian J_G;          // scratch: a Jacobian (stabilising phase)
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
+  model::Vector6 pose_integral = model::Vector6::Zero();   // integral of the pose error [m s; rad s]
   TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
   PerArm<model::ArmVector, N> posture;  // each arm's posture target (arm joints); empty until known
   PerArm<GraspContact, N> contacts;     // each gripper's contact model (from its arm model's pads)
