@@ -28,6 +28,7 @@ Keys::Keys(const std::string& prefix, const std::vector<std::string>& arm_names)
     dq.push_back(robot + "dq");
     torque.push_back(robot + "torque");
     grasp_wrench.push_back(robot + "grasp_wrench");
+    wrist_wrench.push_back(robot + "wrist_wrench");
     torque_command.push_back(robot + "torque_command");
   }
   linear_velocity = p + "object::linear_velocity";

@@ -31,7 +31,7 @@ struct Keys {
   // Multi-process (coopmanip sim / coopmanip control). Sensors, from the simulation: sim_time, q, dq,
   // position, orientation and these; commands, from the controller: these, written together in one MSET.
   std::string linear_velocity, angular_velocity, sim_running;
-  std::vector<std::string> grasp_wrench, torque_command;  // per arm
+  std::vector<std::string> grasp_wrench, wrist_wrench, torque_command;  // per arm
   std::string command_time, command_mode, command_desired, command_tension, command_moments;
 };
 

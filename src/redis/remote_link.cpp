@@ -24,6 +24,15 @@ struct Reader {
       throw RedisError(keys[i] + ": " + e.what() + " (got '" + at(i).substr(0, 60) + "')");
     }
   }
+  // n numbers, or [] for none.
+  std::vector<double> optionalVector(std::size_t i, std::size_t n) const {
+    if (at(i) == "[]") return {};
+    try {
+      return parseVector(at(i), n);
+    } catch (const RedisError& e) {
+      throw RedisError(keys[i] + ": " + e.what() + ", or [] for none (got '" + at(i).substr(0, 60) + "')");
+    }
+  }
   double number(std::size_t i) const {
     try {
       return parseNumber(at(i));
@@ -45,12 +54,14 @@ RemoteLink::RemoteLink(const std::string& prefix, const io::SignalSchema& cell)
   const int arms = static_cast<int>(cell.armNames().size());
   for (int i = 0; i < arms; ++i)
     dofs_.push_back(static_cast<int>(cell.find("arm.position", i)->columns.size()));
-  // Sensors: time first (a new time is a new message), then per robot q, dq, grasp wrench, then the object.
+  // Sensors: time first (a new time is a new message), then per robot q, dq, grasp wrench, wrist reading, then
+  // the object.
   sensor_keys_.push_back(keys_.sim_time);
   for (std::size_t i = 0; i < dofs_.size(); ++i) {
     sensor_keys_.push_back(keys_.q[i]);
     sensor_keys_.push_back(keys_.dq[i]);
     sensor_keys_.push_back(keys_.grasp_wrench[i]);
+    sensor_keys_.push_back(keys_.wrist_wrench[i]);
   }
   for (const std::string* k :
        {&keys_.position, &keys_.orientation, &keys_.linear_velocity, &keys_.angular_velocity})
@@ -71,6 +82,10 @@ const std::vector<std::pair<std::string, std::string>>& RemoteLink::sensorPairs(
     Eigen::Matrix<double, 6, 1> w;
     w << m.wrenches[i].f_W, m.wrenches[i].m_W;
     pairs_.emplace_back(keys_.grasp_wrench[i], vec(w));
+    const control::WristReading& r = m.measurement.wrist[i];
+    Eigen::Matrix<double, 6, 1> ft;
+    ft << r.force, r.torque;
+    pairs_.emplace_back(keys_.wrist_wrench[i], m.measurement.wrist_sensed ? vec(ft) : std::string("[]"));
   }
   const model::ObjectState& o = m.measurement.object;
   const Eigen::Vector4d q(o.q_WO.w(), o.q_WO.x(), o.q_WO.y(), o.q_WO.z());
@@ -89,8 +104,16 @@ std::optional<SensorMessage> RemoteLink::parseSensors(
   m.t = r.number(0);
   m.measurement.t = m.t;
   std::size_t k = 1;
+  m.measurement.wrist_sensed = true;
   for (std::size_t i = 0; i < dofs_.size(); ++i) {
     const auto q = r.vector(k++, dofs_[i]), dq = r.vector(k++, dofs_[i]), w = r.vector(k++, 6);
+    const auto ft = r.optionalVector(k++, 6);
+    if (ft.empty()) {
+      m.measurement.wrist_sensed = false;
+    } else {
+      m.measurement.wrist[i].force = Eigen::Vector3d(ft[0], ft[1], ft[2]);
+      m.measurement.wrist[i].torque = Eigen::Vector3d(ft[3], ft[4], ft[5]);
+    }
     m.measurement.arms[i].q = Eigen::Map<const Eigen::VectorXd>(q.data(), dofs_[i]);
     m.measurement.arms[i].qd = Eigen::Map<const Eigen::VectorXd>(dq.data(), dofs_[i]);
     m.wrenches[i].f_W = Eigen::Vector3d(w[0], w[1], w[2]);

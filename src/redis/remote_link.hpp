@@ -17,7 +17,8 @@
 
 namespace coopmanip::redis {
 
-/// What the simulation publishes: what the controller would measure on real robots, plus the grasp wrenches.
+/// What the simulation publishes: what the controller would measure on real robots (joints, object, wrist
+/// force/torque readings), plus the grasp wrenches.
 struct SensorMessage {
   double t = 0.0;  // s, sim time
   control::Measurement<sim::kN> measurement;

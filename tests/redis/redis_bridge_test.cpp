@@ -186,9 +186,27 @@ TEST_F(RedisBridgeThreeArms, TheRemoteLinkCarriesEveryArm) {
   EXPECT_EQ(control_side.sensorKeys()[1], "coopmanip::left::q");
   const auto read = control_side.parseSensors(values);
   ASSERT_TRUE(read);
+  ASSERT_TRUE(sensors.measurement.wrist_sensed);
+  EXPECT_TRUE(read->measurement.wrist_sensed);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(read->measurement.arms[i].q, sensors.measurement.arms[i].q) << i;
     EXPECT_EQ(read->wrenches[i].f_W, sensors.wrenches[i].f_W) << i;
+    EXPECT_EQ(read->measurement.wrist[i].force, sensors.measurement.wrist[i].force) << i;
+    EXPECT_EQ(read->measurement.wrist[i].torque, sensors.measurement.wrist[i].torque) << i;
+  }
+  // The wrist readings' key: six numbers, or [] from a simulation whose arms have no wrist sensors.
+  const std::size_t wrist = 4;  // time, then per arm q, dq, grasp wrench, wrist reading
+  EXPECT_EQ(control_side.sensorKeys()[wrist], "coopmanip::left::wrist_wrench");
+  auto unsensed = values;
+  unsensed[wrist] = "[]";
+  EXPECT_FALSE(control_side.parseSensors(unsensed)->measurement.wrist_sensed);
+  unsensed[wrist] = "[1,2,3]";
+  try {
+    control_side.parseSensors(unsensed);
+    ADD_FAILURE() << "a short wrist reading was taken";
+  } catch (const RedisError& e) {
+    EXPECT_NE(std::string(e.what()).find("coopmanip::left::wrist_wrench: expected 6 numbers"), std::string::npos)
+        << e.what();
   }
   CommandMessage command;
   command.t = sensors.t;
