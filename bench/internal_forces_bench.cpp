@@ -1,10 +1,9 @@
-// The optimal internal forces for N grasps (BM_InternalForces/N: warm-started, as the controller runs it, each
-// cycle's problem a little different from the last) against the same solver from zero every cycle
-// (BM_InternalForcesCold/N), a general solver on the same problems (BM_InternalForcesGeneral/N: NLopt's SLSQP on
-// the plain constrained form, warm-started too; tests/support/general_internal_forces.hpp), and the cost of
-// setting the problem up from G (BM_InternalForceProblem/N).
-// The grasps: N two-finger grippers pinching a 2 kg ring's rim (closing axes vertical) at equal angles, the
-// object accelerating sideways and turning.
+// The optimal internal forces for N grasps (BM_InternalForces/N: warm-started, as the controller runs it,
+// each cycle's problem a little different from the last) against the same solver from zero every cycle
+// (BM_InternalForcesCold/N), a general solver on the same problems (BM_InternalForcesGeneral/N: NLopt's SLSQP
+// on the plain constrained form, warm-started too; tests/support/general_internal_forces.hpp), and the cost
+// of setting the problem up from G (BM_InternalForceProblem/N). The grasps: N two-finger grippers pinching a
+// 2 kg ring's rim (closing axes vertical) at equal angles, the object accelerating sideways and turning.
 
 #include <benchmark/benchmark.h>
 

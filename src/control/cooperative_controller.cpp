@@ -97,12 +97,12 @@ bool wristsFinite(const Measurement<N>& in, int n) {
   return true;
 }
 
-// The PI on the sensed internal force error: the correction kp e + ki integral(e) of the chosen internal forces
-// (out.tensions, out.moments), each entry within its bound; the integral stops where its own term reaches the
-// bound (anti-windup).
+// The PI on the sensed internal force error: the correction kp e + ki integral(e) of the chosen internal
+// forces (out.tensions, out.moments), each entry within its bound; the integral stops where its own term
+// reaches the bound (anti-windup).
 template <int N>
-void internalFeedback(const ControllerGains& gains, ControllerData<N>& data, ControlOutput<N>& out, int members,
-                      double dt) {
+void internalFeedback(const ControllerGains& gains, ControllerData<N>& data, ControlOutput<N>& out,
+                      int members, double dt) {
   const int moments = static_cast<int>(out.moments.size());
   const int m = members + moments;
   if (data.feedback_integral.size() != m) data.feedback_integral.setZero(m);
@@ -351,9 +351,11 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
             model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
             data.contacts[i].n_E;
         out.friction_use_sensed[i] =
-            data.contacts[i].has_pads ? frictionUse(model.gains.optimiser, data.contacts[i], n_W, w, data.grip[i]) : 0.0;
-        // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its tilting
-        // moment, past the margin) gets the grip that brings it back within.
+            data.contacts[i].has_pads
+                ? frictionUse(model.gains.optimiser, data.contacts[i], n_W, w, data.grip[i])
+                : 0.0;
+        // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its
+        // tilting moment, past the margin) gets the grip that brings it back within.
         if (model.gains.internal_feedback && data.contacts[i].has_pads)
           out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
       }

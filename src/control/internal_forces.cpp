@@ -75,9 +75,9 @@ Term gripNeed(const InternalForceSettings& s, const GraspContact& c, const Eigen
   if (tilts) {
     Matrix6 Dm = Matrix6::Zero();
     Dm.bottomRightCorner<3, 3>() = P;
-    // The moment norm is rounded by beta times eta a (N m), so that the grip it asks for is rounded by beta (N):
-    // rounding it by beta itself overstated a small pad's need by beta / (2 eta a), 3.6 N for a Panda's (and the
-    // cone's by beta / (2 eta mu)).
+    // The moment norm is rounded by beta times eta a (N m), so that the grip it asks for is rounded by beta
+    // (N): rounding it by beta itself overstated a small pad's need by beta / (2 eta a), 3.6 N for a Panda's
+    // (and the cone's by beta / (2 eta mu)).
     const Term t = norm(Dm, z, beta * s.margin * c.half_side);
     const double kt = 1.0 / (s.margin * c.half_side);
     tilt = {0.5 * (kt * t.value - palm * fn), 0.5 * (kt * t.grad - palm * dn), 0.5 * kt * t.hess};
@@ -191,7 +191,8 @@ double frictionUse(const InternalForceSettings& s, const GraspContact& c, const 
   return normal > 0.0 ? l.tangential / (s.friction * normal) : std::numeric_limits<double>::infinity();
 }
 
-double neededGrip(const InternalForceSettings& s, const InternalForceProblem& p, int i, const InternalVector& y) {
+double neededGrip(const InternalForceSettings& s, const InternalForceProblem& p, int i,
+                  const InternalVector& y) {
   return neededGrip(s, p.contact[i], p.n_W[i], padLoad(p, i, y));
 }
 

@@ -5,14 +5,16 @@ namespace coopmanip::control {
 namespace {
 
 // MuJoCo stores xmat row-major.
-Eigen::Matrix3d rotation(const mjtNum* xmat) { return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(xmat); }
+Eigen::Matrix3d rotation(const mjtNum* xmat) {
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(xmat);
+}
 Eigen::Vector3d vec3(const mjtNum* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
 
 }  // namespace
 
 model::Vector6 sensedGraspWrench(const model::RobotModel& robot, const model::RobotData& data,
-                                 const WristReading& reading, const Eigen::Vector3d& g_W, const HandMotion& motion,
-                                 const Eigen::Vector3d& p_WG) {
+                                 const WristReading& reading, const Eigen::Vector3d& g_W,
+                                 const HandMotion& motion, const Eigen::Vector3d& p_WG) {
   const mjModel* m = robot.mj();
   const mjData* d = data.mj.get();
   const Eigen::Matrix3d& R_WB = robot.X_WB().linear();
@@ -28,7 +30,8 @@ model::Vector6 sensedGraspWrench(const model::RobotModel& robot, const model::Ro
     const Eigen::Vector3d c = robot.X_WB() * vec3(d->xipos + 3 * b);
     const Eigen::Vector3d r = c - motion.p_W;
     const Eigen::Vector3d a_b = a + alpha.cross(r) + w.cross(w.cross(r));
-    const Eigen::Vector3d load = mass * (g_W - a_b);  // what the body's weight and motion leave for the object
+    const Eigen::Vector3d load =
+        mass * (g_W - a_b);  // what the body's weight and motion leave for the object
     const Eigen::Matrix3d R_WI = R_WB * rotation(d->ximat + 9 * b);
     const Eigen::Matrix3d I = R_WI * vec3(m->body_inertia + 3 * b).asDiagonal() * R_WI.transpose();
     f += load;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <system_error>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -73,7 +74,8 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
                                     int height) {
   const fs::path dir(run_dir);
   const fs::path log = dir / "log.csv";
-  if (!fs::is_regular_file(log))
+  std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
+  if (!fs::is_regular_file(log, ec))
     throw PlotError(log.string() + ": no such file (a run folder written by coopmanip run)");
   if (width < 100 || height < 100 || width > 10000 || height > 10000)
     throw PlotError("plot size " + std::to_string(width) + "x" + std::to_string(height) +

@@ -41,7 +41,7 @@ class RunSummary {
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     long friction_over_margin_steps = 0;  // cycles in which some grasp's friction use passed the margin
-    double grasp_slip_max_m = 0.0;  // how far a grasp point slid on the object, across its squeeze
+    double grasp_slip_max_m = 0.0;        // how far a grasp point slid on the object, across its squeeze
   };
 
   struct Figures {

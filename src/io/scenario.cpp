@@ -10,6 +10,7 @@
 #include <numbers>
 #include <regex>
 #include <sstream>
+#include <system_error>
 
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
@@ -181,7 +182,11 @@ const std::vector<ArmField>& armFields() {
             fail(at, n, field, "expected a path to an MJCF file, got " + describe(n));
           fs::path p(n.Scalar());
           if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
-          if (!fs::is_regular_file(p)) fail(at, n, field, "no such file: " + p.string());
+          std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
+          if (!fs::is_regular_file(p, ec)) {
+            const std::string shown = p.string().size() > 200 ? p.string().substr(0, 200) + "..." : p.string();
+            fail(at, n, field, "no such file: " + shown);
+          }
           arm.model_file = p.lexically_normal().string();
         });
     add("base.position", "3 numbers [x, y, z] (m, world), each from -10 to 10",
@@ -244,7 +249,8 @@ const std::vector<ArmField>& armFields() {
           arm.names.gripper_joint = nameValue(at, n, field, true);
         });
     add("wrist_site",
-        "the name of the wrist force/torque sensor's site, or none (default wrist_ft; none: no wrist sensing)",
+        "the name of the wrist force/torque sensor's site, or none (default wrist_ft; none: no wrist "
+        "sensing)",
         [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
           arm.names.wrist_site = nameValue(at, n, field, true);
         });
@@ -389,28 +395,34 @@ const std::vector<Field>& fields() {
     f.push_back(numberField("controller.grip_release_rate", 0.1, 1e5,
                             "N/s: a raised grip force falls no faster than this",
                             [](Scenario& s, double v) { s.loop.gains.grip_release_rate = v; }));
-    f.push_back(choiceField("controller.internal_feedback", {"true", "false"},
-                            [](Scenario& s, const std::string& v) { s.loop.gains.internal_feedback = v == "true"; }));
-    f.push_back(numberField("controller.feedback_kp", 0, 10, "N per N: the proportional gain on the sensed internal force error",
+    f.push_back(
+        choiceField("controller.internal_feedback", {"true", "false"},
+                    [](Scenario& s, const std::string& v) { s.loop.gains.internal_feedback = v == "true"; }));
+    f.push_back(numberField("controller.feedback_kp", 0, 10,
+                            "N per N: the proportional gain on the sensed internal force error",
                             [](Scenario& s, double v) { s.loop.gains.feedback_kp = v; }));
-    f.push_back(numberField("controller.feedback_ki", 0, 1e4, "1/s: the integral gain on the sensed internal force error",
+    f.push_back(numberField("controller.feedback_ki", 0, 1e4,
+                            "1/s: the integral gain on the sensed internal force error",
                             [](Scenario& s, double v) { s.loop.gains.feedback_ki = v; }));
-    f.push_back(numberField("controller.feedback_force_limit", 0, 1000, "N: the most the feedback changes a tension",
+    f.push_back(numberField("controller.feedback_force_limit", 0, 1000,
+                            "N: the most the feedback changes a tension",
                             [](Scenario& s, double v) { s.loop.gains.feedback_force_limit = v; }));
     f.push_back(numberField("controller.feedback_moment_limit", 0, 100,
                             "N m: the most the feedback changes an internal moment",
                             [](Scenario& s, double v) { s.loop.gains.feedback_moment_limit = v; }));
-    f.push_back(
-        {{"sensors.ft_noise",
-          "a number from 0 to 100 (N and N m), or [force, torque] (N, N m): white noise on the wrist force/torque "
-          "readings"},
-         [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
-           const Eigen::VectorXd v = oneOrEach(at, n, f, 2, 0, 100, "a number from 0 to 100", "reading (force, torque)");
-           s.loop.sensor_noise.force = v[0];
-           s.loop.sensor_noise.torque = v.size() > 1 ? v[1] : v[0];
-         }});
-    f.push_back(integerField("sensors.seed", 0, 2147483647,
-                             [](Scenario& s, long v) { s.loop.sensor_noise.seed = static_cast<std::uint64_t>(v); }));
+    f.push_back({{"sensors.ft_noise",
+                  "a number from 0 to 100 (N and N m), or [force, torque] (N, N m): white noise on the wrist "
+                  "force/torque "
+                  "readings"},
+                 [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+                   const Eigen::VectorXd v =
+                       oneOrEach(at, n, f, 2, 0, 100, "a number from 0 to 100", "reading (force, torque)");
+                   s.loop.sensor_noise.force = v[0];
+                   s.loop.sensor_noise.torque = v.size() > 1 ? v[1] : v[0];
+                 }});
+    f.push_back(integerField("sensors.seed", 0, 2147483647, [](Scenario& s, long v) {
+      s.loop.sensor_noise.seed = static_cast<std::uint64_t>(v);
+    }));
     f.push_back(numberField("controller.posture_kp", 0, 1e4, "1/s^2, redundant arms' posture task",
                             [](Scenario& s, double v) { s.loop.gains.posture_kp = v; }));
     f.push_back(numberField("controller.posture_kv", 0, 1e3, "1/s, redundant arms' posture task",
@@ -438,10 +450,11 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.setpoint.trajectory.amplitude = v; }));
     f.push_back(numberField("trajectory.period", 0.1, 3600, "s",
                             [](Scenario& s, double v) { s.setpoint.trajectory.period = v; }));
-    f.push_back(numberField("trajectory.ramp", 0, 60,
-                            "s: the cooperative phase holds the trajectory's first point and blends into it over "
-                            "this long (0: at once)",
-                            [](Scenario& s, double v) { s.loop.gains.start_ramp = v; }));
+    f.push_back(
+        numberField("trajectory.ramp", 0, 60,
+                    "s: the cooperative phase holds the trajectory's first point and blends into it over "
+                    "this long (0: at once)",
+                    [](Scenario& s, double v) { s.loop.gains.start_ramp = v; }));
     f.push_back(vectorField("trajectory.target", 3, -5, 5, "[x, y, z] (m, world; point_to_point)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.target = v; }));
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",

@@ -54,8 +54,8 @@ RemoteLink::RemoteLink(const std::string& prefix, const io::SignalSchema& cell)
   const int arms = static_cast<int>(cell.armNames().size());
   for (int i = 0; i < arms; ++i)
     dofs_.push_back(static_cast<int>(cell.find("arm.position", i)->columns.size()));
-  // Sensors: time first (a new time is a new message), then per robot q, dq, grasp wrench, wrist reading, then
-  // the object.
+  // Sensors: time first (a new time is a new message), then per robot q, dq, grasp wrench, wrist reading,
+  // then the object.
   sensor_keys_.push_back(keys_.sim_time);
   for (std::size_t i = 0; i < dofs_.size(); ++i) {
     sensor_keys_.push_back(keys_.q[i]);

@@ -84,7 +84,8 @@ void sense(const LoopModel& model, LoopData& data) {
   objectState(world, data.world, in.object);
   const int n = static_cast<int>(world.arms.size());
   in.wrist_sensed = true;
-  for (int i = 0; i < n; ++i) in.wrist_sensed = wristReading(world, data.world, i, in.wrist[i]) && in.wrist_sensed;
+  for (int i = 0; i < n; ++i)
+    in.wrist_sensed = wristReading(world, data.world, i, in.wrist[i]) && in.wrist_sensed;
   const SensorNoise& noise = model.sensor_noise;
   if (in.wrist_sensed && (noise.force > 0.0 || noise.torque > 0.0)) {
     std::normal_distribution<double> unit(0.0, 1.0);

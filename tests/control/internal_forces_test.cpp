@@ -12,9 +12,9 @@
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/cell_yaml.hpp"
 #include "support/general_internal_forces.hpp"
 #include "support/reference_scene.hpp"
-#include "support/cell_yaml.hpp"
 
 namespace {
 
@@ -120,7 +120,8 @@ void expectTheGeneralSolverAgrees(const InternalForceSettings& s, const Internal
 
 TEST(InternalForces, AGeneralSolverFindsNoBetterOptimum) {
   // A least grip of 0.5 N, and for the box a believed friction low enough that its cones bind: the grips are
-  // what the loads need, not the floor. (This check found the tilt's rounding asking 3.6 N of a Panda's pads.)
+  // what the loads need, not the floor. (This check found the tilt's rounding asking 3.6 N of a Panda's
+  // pads.)
   CarriedBox box;
   for (const auto& [margin, friction] : {std::pair{0.7, 0.5}, std::pair{0.3, 0.05}}) {
     InternalForceSettings s = box.settings();

@@ -68,8 +68,10 @@ SensingError sensingError(const io::Scenario& scenario, double duration) {
   });
   e.tension_rms = std::sqrt(sum / std::max(1L, e.cycles * last.tension_meas.size()));
   e.moment_rms = std::sqrt(moment_sum / std::max(1L, moment_count));
-  std::printf("sensed against the contacts: tension %.4f N RMS, %.3f N max; internal moments %.4f N m RMS, "
-              "%.3f N m max\n", e.tension_rms, e.tension_max, e.moment_rms, e.moment_max);
+  std::printf(
+      "sensed against the contacts: tension %.4f N RMS, %.3f N max; internal moments %.4f N m RMS, "
+      "%.3f N m max\n",
+      e.tension_rms, e.tension_max, e.moment_rms, e.moment_max);
   return e;
 }
 
@@ -108,7 +110,8 @@ TEST(WristSensing, TheNoiseIsWhiteOfTheAskedSizeAndRepeats) {
     runCycles(test::referenceScenario(settings), 0.5, [&](const sim::LoopModel&, const sim::LoopData& d) {
       for (int i = 0; i < 2; ++i) {
         const control::WristReading& r = d.measurement.wrist[i];
-        out.insert(out.end(), {r.force.x(), r.force.y(), r.force.z(), r.torque.x(), r.torque.y(), r.torque.z()});
+        out.insert(out.end(),
+                   {r.force.x(), r.force.y(), r.force.z(), r.torque.x(), r.torque.y(), r.torque.z()});
       }
     });
     return out;
@@ -165,7 +168,8 @@ InternalBias internalBias(const std::vector<std::string>& settings, double durat
 }
 
 TEST(InternalFeedback, RemovesTheInternalForceErrorOfAWrongArmModel) {
-  const std::vector<std::string> lighter = {"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]"};
+  const std::vector<std::string> lighter = {"controller.internal_forces=optimal",
+                                            "errors.arm_mass=[0.85, 1]"};
   std::vector<std::string> with = lighter;
   with.push_back("controller.internal_feedback=true");
   const InternalBias open = internalBias(lighter, 4.0);
@@ -181,9 +185,10 @@ TEST(InternalFeedback, RemovesTheInternalForceErrorOfAWrongArmModel) {
 }
 
 TEST(InternalFeedback, ItsCorrectionStaysWithinItsBound) {
-  const InternalBias b = internalBias({"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]",
-                                       "controller.internal_feedback=true", "controller.feedback_force_limit=0.1"},
-                                      3.0);
+  const InternalBias b =
+      internalBias({"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]",
+                    "controller.internal_feedback=true", "controller.feedback_force_limit=0.1"},
+                   3.0);
   EXPECT_FALSE(b.dropped);
   EXPECT_LE(b.correction_max, 0.1 + 1e-12);
   EXPECT_GE(b.correction_max, 0.1 - 1e-9) << "the bound is reached: the arm's error is larger";
@@ -192,15 +197,16 @@ TEST(InternalFeedback, ItsCorrectionStaysWithinItsBound) {
 
 TEST(InternalFeedback, WithoutModelErrorsItChangesLittle) {
   const InternalBias open = internalBias({"controller.internal_forces=optimal"}, 3.0);
-  const InternalBias closed = internalBias({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 3.0);
+  const InternalBias closed =
+      internalBias({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 3.0);
   EXPECT_FALSE(closed.dropped);
   EXPECT_LE(std::abs(open.tension), 0.05);
   EXPECT_LE(std::abs(closed.tension), 0.05);
   EXPECT_LE(closed.moment_max, 0.02);
 }
 
-// The slip reflex: the fixed -15 N with a 15 N grip runs at 0.95 of the friction cone; past the 0.7 margin the
-// reflex grips harder until the sensed friction use is back at the margin.
+// The slip reflex: the fixed -15 N with a 15 N grip runs at 0.95 of the friction cone; past the 0.7 margin
+// the reflex grips harder until the sensed friction use is back at the margin.
 TEST(InternalFeedback, TheSlipReflexGripsHarderUntilTheFrictionUseIsAtTheMargin) {
   double grip_max = 0.0, use_max = 0.0, grip_min = 1e9;
   long coop = 0;

@@ -251,9 +251,15 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
             std::string::npos)
       << noise;
   const std::string gain = errorOf([] { test::referenceScenario({"controller.feedback_ki=-2"}); });
-  EXPECT_NE(gain.find("controller.feedback_ki: expected a number from 0 to 10000"), std::string::npos) << gain;
+  EXPECT_NE(gain.find("controller.feedback_ki: expected a number from 0 to 10000"), std::string::npos)
+      << gain;
+  // A name the file system refuses is a missing file, not a crash (found by fuzz_setting).
+  const std::string long_name = errorOf([] { test::referenceScenario({"arms.robot1.model=" + std::string(300, 'x')}); });
+  EXPECT_NE(long_name.find("arms.robot1.model: no such file"), std::string::npos) << long_name;
+  EXPECT_LT(long_name.size(), 400u) << "one line, the name cut short";
   const std::string site = errorOf([] { test::referenceScenario({"arms.robot1.wrist_site=[1]"}); });
-  EXPECT_NE(site.find("arms.robot1.wrist_site: expected a name in the arm's model, or none"), std::string::npos)
+  EXPECT_NE(site.find("arms.robot1.wrist_site: expected a name in the arm's model, or none"),
+            std::string::npos)
       << site;
 }
 

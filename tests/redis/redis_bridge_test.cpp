@@ -205,7 +205,8 @@ TEST_F(RedisBridgeThreeArms, TheRemoteLinkCarriesEveryArm) {
     control_side.parseSensors(unsensed);
     ADD_FAILURE() << "a short wrist reading was taken";
   } catch (const RedisError& e) {
-    EXPECT_NE(std::string(e.what()).find("coopmanip::left::wrist_wrench: expected 6 numbers"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("coopmanip::left::wrist_wrench: expected 6 numbers"),
+              std::string::npos)
         << e.what();
   }
   CommandMessage command;

@@ -155,8 +155,8 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
               1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
 }
 
-// A smooth start: the cooperative phase holds the object where the grasp left it and blends into the sine over
-// a second; the sine's sudden 0.31 m/s start is what made the whole phase's 17 mm tracking error and the
+// A smooth start: the cooperative phase holds the object where the grasp left it and blends into the sine
+// over a second; the sine's sudden 0.31 m/s start is what made the whole phase's 17 mm tracking error and the
 // single steps over the friction margin.
 TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
   const io::Scenario scenario = test::referenceScenario(
@@ -189,7 +189,8 @@ TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
   EXPECT_LE(f.whole.friction_use_max, 0.7);
   EXPECT_EQ(f.whole.friction_over_margin_steps, 0);
   EXPECT_LE(f.tension_error_rms_N, 0.1) << "N, after the first second";
-  const LoopRun sudden = runLoop({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 1.0);
+  const LoopRun sudden =
+      runLoop({"controller.internal_forces=optimal", "controller.internal_feedback=true"}, 1.0);
   EXPECT_GT(sudden.figures.whole.tracking_max_m, 3 * f.whole.tracking_max_m) << "without the ramp";
 }
 

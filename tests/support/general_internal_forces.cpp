@@ -62,7 +62,8 @@ double constraint(unsigned n, const double* x, double* grad, void* data) {
     if (k.kind == 0) {
       D.topLeftCorner<3, 3>() = P;
       if (contact.torsion_radius > 0.0)
-        D.bottomRightCorner<3, 3>() = nrm * nrm.transpose() / (contact.torsion_radius * contact.torsion_radius);
+        D.bottomRightCorner<3, 3>() =
+            nrm * nrm.transpose() / (contact.torsion_radius * contact.torsion_radius);
       scale = c.s->margin * c.s->friction;
     } else {
       D.bottomRightCorner<3, 3>() = P;
@@ -94,7 +95,8 @@ double constraint(unsigned n, const double* x, double* grad, void* data) {
 }  // namespace
 
 GeneralSolution solveInternalForcesGeneral(const control::InternalForceSettings& s,
-                                           const control::InternalForceProblem& p, const Eigen::VectorXd& start) {
+                                           const control::InternalForceProblem& p,
+                                           const Eigen::VectorXd& start) {
   Context c{&s, &p, p.unknowns, 0};
   const int n = p.unknowns + p.grasps;
   nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(n));

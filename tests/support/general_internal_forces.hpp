@@ -1,9 +1,10 @@
 #pragma once
 
-// The optimal internal force problem (theory.md, "Optimal internal forces") handed to a general solver, NLopt's
-// SLSQP, in its plain constrained form: unknowns x = [y; g], minimise sum_i g_i + lambda/2 |y|^2 subject to every
-// grasp's cone, tilt and pressed pads as inequality constraints, g_min <= g_i <= g_max. The baseline the
-// dedicated solver is measured against (BM_InternalForcesGeneral) and checked by (its optimum is as good).
+// The optimal internal force problem (theory.md, "Optimal internal forces") handed to a general solver,
+// NLopt's SLSQP, in its plain constrained form: unknowns x = [y; g], minimise sum_i g_i + lambda/2 |y|^2
+// subject to every grasp's cone, tilt and pressed pads as inequality constraints, g_min <= g_i <= g_max. The
+// baseline the dedicated solver is measured against (BM_InternalForcesGeneral) and checked by (its optimum is
+// as good).
 
 #include "coopmanip/control/internal_forces.hpp"
 
@@ -25,7 +26,8 @@ GeneralSolution solveInternalForcesGeneral(const control::InternalForceSettings&
 
 /// The exact objective of the dedicated solver's answer: sum_i max(its grip, the least grip y needs) +
 /// lambda/2 |y|^2 (its grips are smoothed, never below the need).
-double exactObjective(const control::InternalForceSettings& settings, const control::InternalForceProblem& problem,
+double exactObjective(const control::InternalForceSettings& settings,
+                      const control::InternalForceProblem& problem,
                       const control::InternalForceSolution& solution);
 
 }  // namespace coopmanip::test

@@ -65,10 +65,10 @@ struct ControllerGains {
   double kp = 30.0;                 // 1/s^2, position and orientation
   double kv = 10.0;                 // 1/s
   // The pose loop's integral (cooperative phase): F* gains ki times the integral of the pose error, the
-  // integral's term bounded by integral_limit (anti-windup). It removes what the models leave steady: an arm's
-  // wrong mass, joint friction. 0: off; stable for ki < kp kv.
-  double ki = 0.0;               // 1/s^3
-  double integral_limit = 2.0;   // m/s^2 (rad/s^2): the most the integral adds to F*
+  // integral's term bounded by integral_limit (anti-windup). It removes what the models leave steady: an
+  // arm's wrong mass, joint friction. 0: off; stable for ki < kp kv.
+  double ki = 0.0;                  // 1/s^3
+  double integral_limit = 2.0;      // m/s^2 (rad/s^2): the most the integral adds to F*
   double gripper_force = 15.0;      // N, added on every gripper joint in every mode
   double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
   double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
@@ -90,13 +90,14 @@ struct ControllerGains {
   double grip_release_rate = 50.0;  // N/s: a grip force falls no faster than this, rises at once
   // Sensed internal force feedback (needs every arm's wrist sensing): PI on the error between the internal
   // forces the wrist sensors measure and those chosen, y_cmd = y + kp e + ki integral(e), the correction
-  // bounded (the integral stops growing at the bound: anti-windup); and a slip reflex: a grasp whose measured
-  // friction use passes the margin gets the grip that brings it back to the margin (within the gripper's limit).
+  // bounded (the integral stops growing at the bound: anti-windup); and a slip reflex: a grasp whose sensed
+  // wrench needs more grip than it has (its friction or its tilting moment past the margin) gets that grip,
+  // within the gripper's limit.
   bool internal_feedback = false;
-  double feedback_kp = 0.0;             // N per N (N m per N m)
-  double feedback_ki = 2.0;             // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
-  double feedback_force_limit = 10.0;   // N: the most the correction changes any tension
-  double feedback_moment_limit = 1.0;   // N m: the most it changes any internal moment
+  double feedback_kp = 0.0;            // N per N (N m per N m)
+  double feedback_ki = 2.0;            // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
+  double feedback_force_limit = 10.0;  // N: the most the correction changes any tension
+  double feedback_moment_limit = 1.0;  // N m: the most it changes any internal moment
   double safe_damping = 10.0;   // 1/s, k_d of the safe controller
   double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
@@ -203,8 +204,8 @@ struct ControlOutput {
   typename Types::Stacked f_cmd, m_cmd;            // commanded grasp wrenches, world
   typename Types::Points p_WG;                     // grasp points from the arms' kinematics, world
   typename Types::Points z_WG;                     // grasp frame z axes, world
-  typename Types::Tensions tensions;                // N, the member tensions wanted this cycle
-  typename Types::InternalMoments moments;          // N m, the internal moments wanted this cycle
+  typename Types::Tensions tensions;               // N, the member tensions wanted this cycle
+  typename Types::InternalMoments moments;         // N m, the internal moments wanted this cycle
   // What the internal force feedback adds to them in the grasp wrenches (zero without feedback).
   typename Types::Tensions tension_correction;
   typename Types::InternalMoments moment_correction;

@@ -99,8 +99,8 @@ double neededGrip(const InternalForceSettings& settings, const InternalForceProb
 double frictionUse(const InternalForceSettings& settings, const InternalForceProblem& problem, int i,
                    const InternalVector& y, double grip);
 
-/// The same for a grasp of contact c with closing axis n_W (world) holding the wrench w = [f; m] (world, about
-/// the grasp point): a measured one, for the slip reflex.
+/// The same for a grasp of contact c with closing axis n_W (world) holding the wrench w = [f; m] (world,
+/// about the grasp point): a measured one, for the slip reflex.
 double neededGrip(const InternalForceSettings& settings, const GraspContact& c, const Eigen::Vector3d& n_W,
                   const model::Vector6& w);
 double frictionUse(const InternalForceSettings& settings, const GraspContact& c, const Eigen::Vector3d& n_W,

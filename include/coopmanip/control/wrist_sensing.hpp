@@ -30,11 +30,11 @@ struct HandMotion {
   Eigen::Vector3d w = Eigen::Vector3d::Zero();
 };
 
-/// The wrench the hand of arm `robot` (its model updated to the measured joints) applies to the object, [f; m]
-/// in world axes about the world point p_WG, from its wrist reading, gravity g_W (world) and the motion it
+/// The wrench the hand of arm `robot` (its model updated to the measured joints) applies to the object, [f;
+/// m] in world axes about the world point p_WG, from its wrist reading, gravity g_W (world) and the motion it
 /// shares. The arm must have a wrist site (robot.wristSite() >= 0). Allocates nothing.
 model::Vector6 sensedGraspWrench(const model::RobotModel& robot, const model::RobotData& data,
-                                 const WristReading& reading, const Eigen::Vector3d& g_W, const HandMotion& motion,
-                                 const Eigen::Vector3d& p_WG);
+                                 const WristReading& reading, const Eigen::Vector3d& g_W,
+                                 const HandMotion& motion, const Eigen::Vector3d& p_WG);
 
 }  // namespace coopmanip::control

@@ -20,8 +20,8 @@ namespace coopmanip::sim {
 /// The controller's size: the arm count comes from the cell, at run time.
 inline constexpr int kN = control::kAnyArms;
 
-/// White noise on the wrist force/torque readings (standard deviations; 0: exact), from a fixed seed so that a
-/// run repeats exactly.
+/// White noise on the wrist force/torque readings (standard deviations; 0: exact), from a fixed seed so that
+/// a run repeats exactly.
 struct SensorNoise {
   double force = 0.0;   // N
   double torque = 0.0;  // N m

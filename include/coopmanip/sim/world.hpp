@@ -125,7 +125,8 @@ std::string_view step(const WorldModel& model, WorldData& data);
 /// Measured joint state of arm i.
 void armState(const WorldModel& model, const WorldData& data, int arm, control::ArmState& state);
 
-/// Arm i's wrist force/torque reading (as of the last step's forward pass); false when it has no wrist sensors.
+/// Arm i's wrist force/torque reading (as of the last step's forward pass); false when it has no wrist
+/// sensors.
 bool wristReading(const WorldModel& model, const WorldData& data, int arm, control::WristReading& reading);
 
 /// Measured object state (COM, world).
