@@ -30,8 +30,11 @@ struct LoopRun {
   double last_stabilising_t = -1.0;  // the last cycle that sent stabilising torques
 };
 
+// Runs a scenario for `duration` s of sim time: `hook` sees every measurement before the controller, `each`
+// the loop's data after every cycle.
 LoopRun runScenario(const io::Scenario& scenario, double duration,
-                    std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
+                    std::function<void(control::Measurement<sim::kN>&)> hook = {},
+                    const std::function<void(const sim::LoopData&)>& each = {}) {
   const sim::LoopModel model(scenario.loop);
   sim::LoopData data(model);
   data.setpoint = scenario.setpoint;
@@ -51,6 +54,7 @@ LoopRun runScenario(const io::Scenario& scenario, double duration,
       r.finite = r.finite && Eigen::VectorXd(s.torques[i]).allFinite();
     r.last_t = s.t;
     if (s.mode == control::Mode::kStabilising) r.last_stabilising_t = s.t;
+    if (each) each(data);
   }
   r.figures = summary.figures();
   r.events = summary.events();
@@ -58,8 +62,9 @@ LoopRun runScenario(const io::Scenario& scenario, double duration,
 }
 
 LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
-                std::function<void(control::Measurement<sim::kN>&)> hook = {}) {
-  return runScenario(test::referenceScenario(overrides), duration, std::move(hook));
+                std::function<void(control::Measurement<sim::kN>&)> hook = {},
+                const std::function<void(const sim::LoopData&)>& each = {}) {
+  return runScenario(test::referenceScenario(overrides), duration, std::move(hook), each);
 }
 
 void expectTheReferenceFigures(const LoopRun& r) {
@@ -161,18 +166,10 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
 TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
   const io::Scenario scenario = test::referenceScenario(
       {"controller.internal_forces=optimal", "controller.internal_feedback=true", "trajectory.ramp=1"});
-  const sim::LoopModel model(scenario.loop);
-  sim::LoopData data(model);
-  data.setpoint = scenario.setpoint;
-  sim::reset(model, data);
-  io::RunSummary summary;
-  summary.describeCell(model, data);
   double start = -1.0, blended_off = 0.0;
-  while (data.world.mj->time < 3.0) {
-    ASSERT_EQ(sim::cycle(model, data), nullptr);
+  const LoopRun smooth = runScenario(scenario, 3.0, {}, [&](const sim::LoopData& data) {
     const sim::Sample& s = data.sample;
-    summary.add(s);
-    if (s.mode != control::Mode::kCooperative) continue;
+    if (s.mode != control::Mode::kCooperative) return;
     if (start < 0.0) {
       start = s.t;
       EXPECT_LE((s.desired.p - s.object.p_WC).norm(), 1e-12) << "it starts where the object is";
@@ -182,8 +179,9 @@ TEST(ClosedLoop, ASmoothStartKeepsTheWholePhaseOnTrackAndWithinTheMargin) {
       const control::DesiredState d = control::sample(scenario.setpoint.trajectory, s.t - start);
       blended_off = std::max(blended_off, (s.desired.p - d.p).norm() + (s.desired.v - d.v).norm());
     }
-  }
-  const io::RunSummary::Figures f = summary.figures();
+  });
+  EXPECT_TRUE(smooth.events.empty());
+  const io::RunSummary::Figures& f = smooth.figures;
   EXPECT_LE(blended_off, 1e-12);
   EXPECT_LE(f.whole.tracking_max_m, 3e-3) << "the whole phase, from its first cycle";
   EXPECT_LE(f.whole.friction_use_max, 0.7);
@@ -202,20 +200,12 @@ TEST(ClosedLoop, ThePoseIntegralTakesOutAWrongArmsSag) {
   std::vector<std::string> with = lighter;
   with.insert(with.end(), {"controller.ki=100", "controller.integral_limit=1"});
   const LoopRun open = runLoop(lighter, 4.0);
-  const io::Scenario scenario = test::referenceScenario(with);
-  const sim::LoopModel model(scenario.loop);
-  sim::LoopData data(model);
-  data.setpoint = scenario.setpoint;
-  sim::reset(model, data);
-  io::RunSummary summary;
-  summary.describeCell(model, data);
   double term_max = 0.0;
-  while (data.world.mj->time < 4.0) {
-    ASSERT_EQ(sim::cycle(model, data), nullptr);
-    summary.add(data.sample);
+  const LoopRun closed = runLoop(with, 4.0, {}, [&](const sim::LoopData& data) {
     term_max = std::max(term_max, 100.0 * data.controller.pose_integral.cwiseAbs().maxCoeff());
-  }
-  const io::RunSummary::Figures f = summary.figures();
+  });
+  EXPECT_TRUE(closed.events.empty());
+  const io::RunSummary::Figures& f = closed.figures;
   EXPECT_GT(open.figures.tracking_rms_m, 5e-3) << "the lighter arm sags";
   EXPECT_LE(f.tracking_rms_m, 2e-3);
   EXPECT_LE(f.tracking_max_m, 3e-3);
