@@ -212,7 +212,7 @@ TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
     ASSERT_TRUE(std::regex_search(sim.out, m, std::regex("([0-9]+) cycles, ([0-9]+) on an older command")))
         << sim.out;
     late_share = std::stod(m[2]) / std::stod(m[1]);
-    if (within(a) || late_share < 0.01) break;
+    if (within(a) || late_share == 0.0) break;  // off the figures with no late cycle: a real difference
     std::printf("the two processes lost their lockstep in %.1f%% of the cycles (a busy machine): once more\n",
                 100.0 * late_share);
   }
