@@ -335,7 +335,7 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
       for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
     }
     // The wrist sensors: each hand's grasp wrench (the hand moving with the object at the commanded
-    // acceleration), the internal forces they make, each grasp's friction use at its last grip.
+    // acceleration) and the internal forces they make.
     out.sensed = in.wrist_sensed && in_finite && wristsFinite(in, n);
     for (int i = 0; i < n && out.sensed; ++i) out.sensed = model.arms[i].wristSite() >= 0;
     if (out.sensed) {
@@ -347,17 +347,14 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
             sensedGraspWrench(model.arms[i], data.arms[i], in.wrist[i], model.g_W, motion, out.p_WG.col(i));
         out.f_sensed.template segment<3>(3 * i) = w.head<3>();
         out.m_sensed.template segment<3>(3 * i) = w.tail<3>();
-        const Eigen::Vector3d n_W =
-            model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
-            data.contacts[i].n_E;
-        out.friction_use_sensed[i] =
-            data.contacts[i].has_pads
-                ? frictionUse(model.gains.optimiser, data.contacts[i], n_W, w, data.grip[i])
-                : 0.0;
         // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its
         // tilting moment, past the margin) gets the grip that brings it back within.
-        if (model.gains.internal_feedback && data.contacts[i].has_pads)
+        if (model.gains.internal_feedback && data.contacts[i].has_pads) {
+          const Eigen::Vector3d n_W =
+              model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
+              data.contacts[i].n_E;
           out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
+        }
       }
       out.tensions_sensed = data.grasp.tensions(out.f_sensed);
       out.moments_sensed = data.grasp.internalMoments(out.m_sensed);

@@ -212,12 +212,11 @@ struct ControlOutput {
   PerArm<double, N> grip{};                         // N, each gripper's commanded force
   bool internal_feasible = true;  // false: some grasp needs more grip than its gripper has (held at its most)
   // From the wrist sensors (cooperative phase, when sensed): each grasp's wrench (world, about its grasp
-  // point), the internal forces they make, and each grasp's friction use at its commanded grip.
+  // point) and the internal forces they make.
   bool sensed = false;
   typename Types::Stacked f_sensed, m_sensed;
   typename Types::Tensions tensions_sensed;
   typename Types::InternalMoments moments_sensed;
-  PerArm<double, N> friction_use_sensed{};
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
