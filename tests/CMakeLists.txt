@@ -64,6 +64,7 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
     control/redundant_arm_test.cpp
     control/internal_forces_test.cpp
     control/wrist_sensing_test.cpp
+    control/disturbance_observer_test.cpp
     support/alloc_counter.cpp
     support/general_internal_forces.cpp
     support/run_command.cpp

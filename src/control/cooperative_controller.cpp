@@ -123,6 +123,28 @@ void internalFeedback(const ControllerGains& gains, ControllerData<N>& data, Con
   }
 }
 
+// The joint disturbance observer's update for arm i: the joint torques its model and its sensed grasp wrench
+// w (world, about the grasp point p_WG) do not explain, A qddot + b - Gamma_last + J_G^T w on the arm joints,
+// low-pass filtered at the observer's gain. J_WC is the arm's Jacobian at the object point p_WC.
+template <int N>
+void observeDisturbance(const ControllerGains& gains, const model::RobotModel& robot, ControllerData<N>& data,
+                        int i, const model::ArmJacobian& J_WC, const Eigen::Vector3d& p_WC,
+                        const Eigen::Vector3d& p_WG, const Vector6& w, double dt) {
+  const model::RobotData& arm = data.arms[i];
+  ArmVector& scratch = data.posture_scratch;
+  ArmVector& residual = data.posture_tau;
+  scratch = (arm.qd - data.sent_qd[i]) / dt;
+  model::multiplyMass(robot, arm, scratch, residual);
+  residual += arm.h - data.sent[i];
+  Vector6 w_C = w;  // the same wrench about the object point
+  w_C.tail<3>() += (p_WG - p_WC).cross(w.head<3>());
+  residual.noalias() += J_WC.transpose() * w_C;
+  if (!residual.allFinite()) return;
+  const double alpha = 1.0 - std::exp(-gains.observer_gain * dt);
+  const int na = robot.armDof();
+  data.disturbance[i].head(na) += alpha * (residual.head(na) - data.disturbance[i].head(na));
+}
+
 }  // namespace
 
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
@@ -176,6 +198,9 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
+    disturbance[i].setZero(n);
+    sent[i].setZero(n);
+    sent_qd[i].setZero(n);
     const int na = model.arms[i].armDof();
     if (i < static_cast<int>(model.postures.size()) && model.postures[i].size() != 0) {
       if (model.postures[i].size() != na)
@@ -187,9 +212,11 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
   }
 }
 
+namespace {
+
 template <int N>
-void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
-          const Setpoint<N>& setpoint, ControlOutput<N>& out) {
+void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+              const Setpoint<N>& setpoint, ControlOutput<N>& out) {
   const int n = static_cast<int>(model.arms.size());
   const bool in_finite = finite(in, n);
   out.mode = data.mode;
@@ -356,6 +383,14 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
           out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
         }
       }
+      if (model.gains.disturbance_observer && dt > 0.0) {
+        for (int i = 0; i < n; ++i) {
+          Vector6 w;
+          w << out.f_sensed.template segment<3>(3 * i), out.m_sensed.template segment<3>(3 * i);
+          observeDisturbance(model.gains, model.arms[i], data, i, data.shares[i].J_WC, obj.p_WC,
+                             out.p_WG.col(i), w, dt);
+        }
+      }
       out.tensions_sensed = data.grasp.tensions(out.f_sensed);
       out.moments_sensed = data.grasp.internalMoments(out.m_sensed);
     }
@@ -398,8 +433,29 @@ void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measur
                      data.posture_scratch, data.posture_tau);
       tau += data.posture_tau;
     }
+    if (model.gains.disturbance_observer) {
+      const double most = model.gains.observer_limit;
+      out.disturbance[i] = data.disturbance[i].cwiseMax(-most).cwiseMin(most);
+      tau -= out.disturbance[i];
+    }
     data.grip[i] = out.grip[i];
     addGripperForce(out.grip[i], robot, tau);
+  }
+}
+
+}  // namespace
+
+template <int N>
+void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+          const Setpoint<N>& setpoint, ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  for (int i = 0; i < n; ++i) out.disturbance[i].setZero(model.arms[i].dof());
+  stepMode(model, data, in, setpoint, out);
+  // What the disturbance observer compares the next measurement with.
+  for (int i = 0; i < n; ++i) {
+    if (!out.torques[i].allFinite() || !finite(in.arms[i])) continue;
+    data.sent[i] = out.torques[i];
+    data.sent_qd[i] = in.arms[i].qd;
   }
 }
 

@@ -410,6 +410,15 @@ const std::vector<Field>& fields() {
     f.push_back(numberField("controller.feedback_moment_limit", 0, 100,
                             "N m: the most the feedback changes an internal moment",
                             [](Scenario& s, double v) { s.loop.gains.feedback_moment_limit = v; }));
+    f.push_back(choiceField(
+        "controller.disturbance_observer", {"true", "false"},
+        [](Scenario& s, const std::string& v) { s.loop.gains.disturbance_observer = v == "true"; }));
+    f.push_back(numberField("controller.observer_gain", 0.1, 1e4,
+                            "1/s: the joint disturbance observer's bandwidth",
+                            [](Scenario& s, double v) { s.loop.gains.observer_gain = v; }));
+    f.push_back(numberField("controller.observer_limit", 0, 1000,
+                            "N m: the most the disturbance observer takes off any joint",
+                            [](Scenario& s, double v) { s.loop.gains.observer_limit = v; }));
     f.push_back({{"sensors.ft_noise",
                   "a number from 0 to 100 (N and N m), or [force, torque] (N, N m): white noise on the wrist "
                   "force/torque "

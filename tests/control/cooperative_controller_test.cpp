@@ -113,6 +113,16 @@ TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) 
     for (int k = 0; k < 200; ++k) sim::cycle(s.model, s.data);
     EXPECT_EQ(counter.count(), 0u) << "sim::cycle allocated";
   }
+  // The optimal internal forces with every sensed loop: the feedback, the reflex, the disturbance observer.
+  Scene sensed({"controller.internal_forces=optimal", "controller.internal_feedback=true",
+                "controller.disturbance_observer=true"});
+  sensed.runUntil(0.5);
+  ASSERT_EQ(sensed.data.controller.mode, control::Mode::kCooperative);
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 200; ++k) sim::cycle(sensed.model, sensed.data);
+    EXPECT_EQ(counter.count(), 0u) << "sim::cycle with the sensed loops allocated";
+  }
   // The stabilising and safe modes too.
   Scene fresh;
   {

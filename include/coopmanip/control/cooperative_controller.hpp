@@ -98,6 +98,13 @@ struct ControllerGains {
   double feedback_ki = 2.0;            // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
   double feedback_force_limit = 10.0;  // N: the most the correction changes any tension
   double feedback_moment_limit = 1.0;  // N m: the most it changes any internal moment
+  // The joint disturbance observer (cooperative phase, needs every arm's wrist sensing): what the arm's joints
+  // feel beyond its model and the grasp wrench its wrist senses (joint friction, a wrong link mass),
+  //   d = lowpass(A qddot + b - Gamma_last + J_G^T w_sensed),   qddot from the measured joint velocities,
+  // estimated at observer_gain (1/s) and taken off the arm joints' torques, each within observer_limit.
+  bool disturbance_observer = false;
+  double observer_gain = 50.0;   // 1/s: the estimate's bandwidth
+  double observer_limit = 10.0;  // N m (N for slides): the most it takes off any joint
   double safe_damping = 10.0;   // 1/s, k_d of the safe controller
   double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
 };
@@ -217,6 +224,7 @@ struct ControlOutput {
   typename Types::Stacked f_sensed, m_sensed;
   typename Types::Tensions tensions_sensed;
   typename Types::InternalMoments moments_sensed;
+  PerArm<model::ArmVector, N> disturbance;  // the observer's estimate, taken off the torques (zero when off)
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
@@ -253,6 +261,9 @@ class ControllerData {
   InternalForceSolution internal_solution;  // ...and its solution, the next cycle's warm start
   PerArm<double, N> grip{};                 // N, the grip force commanded last cycle
   InternalVector feedback_integral;         // integral of the sensed internal force error (N s, N m s)
+  PerArm<model::ArmVector, N> disturbance;  // the observer's estimate of each arm's joint disturbance
+  PerArm<model::ArmVector, N> sent;         // the torques sent last cycle...
+  PerArm<model::ArmVector, N> sent_qd;      // ...and the joint velocities they were computed from
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
 };
 
