@@ -48,12 +48,22 @@
                 <site name="grasp" pos="-0.025 0 -0.005" size="0.01" group="3"/>
                 <!-- Wrist force/torque sensing: the wrench the wrist applies to the hand, at the last joint. -->
                 <site name="wrist_ft" pos="0 0 0" size="0.01" group="3"/>
-                <geom name="palm_pad" type="box" pos="-0.025 0 0.025" size="0.035 0.035 0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                <!-- The palm pad: four 5 mm spheres at the corners of a 7 x 7 cm face (z = 0.020), 6 cm apart, on a visual plate. Spheres against the box keep one steady contact each, where box-on-box contacts jump between aligned faces (docs/models.md). -->
+                <geom name="palm_pad_plate" type="box" pos="-0.025 0 0.025" size="0.035 0.035 0.004" contype="0" conaffinity="0" group="1" rgba="0.3 0.3 0.32 1"/>
+                <geom name="palm_pad_1" type="sphere" pos="-0.055 -0.03 0.025" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                <geom name="palm_pad_2" type="sphere" pos="-0.055 0.03 0.025" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                <geom name="palm_pad_3" type="sphere" pos="0.005 -0.03 0.025" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                <geom name="palm_pad_4" type="sphere" pos="0.005 0.03 0.025" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
                 <geom name="palm_stem" type="box" pos="0 0 -0.0125" size="0.005 0.02 0.0425" contype="0" conaffinity="0" group="1" rgba="0.3 0.3 0.32 1"/>
                 <body name="gripper_finger" pos="0 0 0">
                   <joint name="gripper" type="slide" axis="0 0 1" range="-0.005 0.068" damping="10"/>
                   <inertial pos="0 0 0" mass="0.04" diaginertia="1.5e-5 1.5e-5 4e-6"/>
-                  <geom name="finger_pad" type="box" pos="-0.025 0 -0.05" size="0.035 0.035 0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                  <!-- The finger pad: the same, its face at z = -0.045 with the fingers open. -->
+                  <geom name="finger_pad_plate" type="box" pos="-0.025 0 -0.05" size="0.035 0.035 0.004" contype="0" conaffinity="0" group="1" rgba="0.3 0.3 0.32 1"/>
+                  <geom name="finger_pad_1" type="sphere" pos="-0.055 -0.03 -0.05" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                  <geom name="finger_pad_2" type="sphere" pos="-0.055 0.03 -0.05" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                  <geom name="finger_pad_3" type="sphere" pos="0.005 -0.03 -0.05" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
+                  <geom name="finger_pad_4" type="sphere" pos="0.005 0.03 -0.05" size="0.005" solref="0.008 1" solimp="0.99 0.999 0.001" friction="0.5 0.005 0.0001" condim="3" group="0" rgba="0.2 0.2 0.22 1"/>
                 </body>
               </body>
             </body>

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The robustness table of docs/robustness.md: the reference friction grasp under each model error, with the
-fixed and the optimal internal forces, and the optimal ones with the sensed internal force feedback. Runs `coopmanip run --headless` per case (10 s each) and prints the
+fixed and the optimal internal forces, the optimal ones with the sensed internal force feedback, with the
+joint disturbance observer too, and with a smooth start. Runs `coopmanip run --headless` per case (10 s each) and prints the
 Markdown table. Usage: scripts/robustness.py [--bin build/bin/coopmanip] [--out DIR]"""
 
 import argparse
@@ -22,9 +23,12 @@ CASES = [
 MODES = [("fixed −15 N", ["controller.internal_forces=fixed"]),
          ("optimal", ["controller.internal_forces=optimal"]),
          ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"]),
-         ("optimal + feedback, smooth start, pose integral",
-          ["controller.internal_forces=optimal", "controller.internal_feedback=true", "trajectory.ramp=1",
-           "controller.ki=100"])]
+         ("optimal + feedback + observer",
+          ["controller.internal_forces=optimal", "controller.internal_feedback=true",
+           "controller.disturbance_observer=true"]),
+         ("optimal + feedback + observer, smooth start",
+          ["controller.internal_forces=optimal", "controller.internal_feedback=true",
+           "controller.disturbance_observer=true", "trajectory.ramp=1"])]
 
 
 def num(v):

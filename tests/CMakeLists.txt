@@ -140,7 +140,7 @@ if(TARGET coopmanip_app)
   add_test(NAME docs_readme_figures
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/readme_figures -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.cmake)
-  # docs/robustness.md's table is what scripts/robustness.py prints (twenty-four 10 s runs).
+  # docs/robustness.md's table is what scripts/robustness.py prints (thirty 10 s runs).
   add_test(NAME docs_robustness_table
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/robustness_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/robustness_table.cmake)

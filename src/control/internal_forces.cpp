@@ -115,42 +115,104 @@ double objective(const InternalForceSettings& s, const InternalForceProblem& p, 
 
 }  // namespace
 
+namespace {
+
+// The points a pad geom presses the object with when the closing axis is n (end-effector frame): a sphere its
+// centre, a capsule its segment's ends, a box the corners of its face across n, other shapes their centre.
+void facePoints(const model::Pad& pad, const Eigen::Vector3d& n, std::vector<Eigen::Vector3d>& points) {
+  if (pad.shape == model::PadShape::kBox) {
+    const Eigen::Vector3d n_P = pad.R_E.transpose() * n;
+    int normal_axis = 0;
+    n_P.cwiseAbs().maxCoeff(&normal_axis);
+    const int a = (normal_axis + 1) % 3, b = (normal_axis + 2) % 3;
+    for (const double sa : {-1.0, 1.0})
+      for (const double sb : {-1.0, 1.0})
+        points.push_back(pad.p_E + sa * pad.size[a] * pad.R_E.col(a) + sb * pad.size[b] * pad.R_E.col(b));
+  } else if (pad.shape == model::PadShape::kCapsule) {
+    points.push_back(pad.p_E - pad.size[1] * pad.R_E.col(2));
+    points.push_back(pad.p_E + pad.size[1] * pad.R_E.col(2));
+  } else {
+    points.push_back(pad.p_E);
+  }
+}
+
+}  // namespace
+
 GraspContact graspContact(const model::RobotModel& robot) {
   GraspContact c;
   if (robot.gripperDof() >= 0) c.grip_max = robot.torqueLimits()[robot.gripperDof()];
   const std::vector<model::Pad>& pads = robot.pads();
   if (pads.size() < 2 || robot.gripperDof() < 0) return c;
-  // Two pads on different bodies; a pad on the hand itself first (the palm).
-  const model::Pad* first = nullptr;
-  const model::Pad* second = nullptr;
+  // Two pad bodies, each pad all the colliding geoms on it; a pad on the hand itself first (the palm).
+  int first = -1, second = -1;
   for (const model::Pad& pad : pads)
-    if (pad.on_hand && !first) first = &pad;
-  c.palm = first != nullptr;
+    if (pad.on_hand && first < 0) first = pad.body;
+  c.palm = first >= 0;
   for (const model::Pad& pad : pads) {
-    if (!first)
-      first = &pad;
-    else if (pad.body != first->body) {
-      second = &pad;
-      break;
-    }
+    if (first < 0)
+      first = pad.body;
+    else if (pad.body != first && second < 0)
+      second = pad.body;
   }
-  if (!second) return c;
-  const Eigen::Vector3d gap = second->p_E - first->p_E;
+  if (second < 0) return c;
+  const auto centre = [&](int body, int& count) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    count = 0;
+    for (const model::Pad& pad : pads)
+      if (pad.body == body) sum += pad.p_E, ++count;
+    return Eigen::Vector3d(sum / count);
+  };
+  int geoms = 0, other = 0;
+  const Eigen::Vector3d c1 = centre(first, geoms), c2 = centre(second, other);
+  const Eigen::Vector3d gap = c2 - c1;
   if (gap.norm() < 1e-9) return c;
   c.n_E = gap.normalized();
-  // The pad's face: the two box half-sides across the closing axis (other shapes: their radius).
-  double half = first->size[0];
-  if (first->box) {
-    const Eigen::Vector3d n_P = first->R_E.transpose() * c.n_E;
-    int normal_axis = 0;
-    n_P.cwiseAbs().maxCoeff(&normal_axis);
-    half = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3; ++k)
-      if (k != normal_axis) half = std::min(half, first->size[k]);
-  }
-  c.torsion_radius = 2.0 / 3.0 * half;
-  c.half_side = half;
   c.has_pads = true;
+  const model::Pad* only = nullptr;
+  for (const model::Pad& pad : pads)
+    if (pad.body == first) only = &pad;
+  if (geoms == 1 && only->shape != model::PadShape::kBox) {
+    // One round pad: its radius stands for its face.
+    c.half_side = only->size[0];
+    c.torsion_radius = 2.0 / 3.0 * c.half_side;
+    return c;
+  }
+  // The face: the points the first pad's geoms press with, in the plane across the closing axis about their
+  // centre. It tips over its nearest edge: the tilting moment it holds is the normal force times the least,
+  // over the directions u in the plane, of the farthest point along u.
+  std::vector<Eigen::Vector3d> points;
+  for (const model::Pad& pad : pads)
+    if (pad.body == first) facePoints(pad, c.n_E, points);
+  Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mid += p;
+  mid /= static_cast<double>(points.size());
+  // The farthest point along u is a maximum of sinusoids in u's angle: its least is where two points are
+  // equally far, u across the line between them.
+  const auto farthest = [&](const Eigen::Vector3d& u) {
+    double most = 0.0;
+    for (const Eigen::Vector3d& p : points) most = std::max(most, u.dot(p - mid));
+    return most;
+  };
+  double half = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < points.size(); ++a)
+    for (std::size_t b = a + 1; b < points.size(); ++b) {
+      const Eigen::Vector3d across = c.n_E.cross(points[b] - points[a]);
+      if (across.norm() < 1e-12) continue;
+      const Eigen::Vector3d u = across.normalized();
+      half = std::min({half, farthest(u), farthest(-u)});
+    }
+  c.half_side = std::isfinite(half) ? half : 0.0;
+  if (geoms == 1) {
+    c.torsion_radius = 2.0 / 3.0 * half;  // a box face pressed evenly: a disc's torsional friction
+  } else {
+    // Separate contact points pressed alike: each resists twist with its friction at its distance.
+    double radius = 0.0;
+    for (const Eigen::Vector3d& p : points) {
+      const Eigen::Vector3d r = p - mid;
+      radius += (r - r.dot(c.n_E) * c.n_E).norm();
+    }
+    c.torsion_radius = radius / static_cast<double>(points.size());
+  }
   return c;
 }
 

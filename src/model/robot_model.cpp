@@ -119,7 +119,11 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
         pad.on_hand = pad.body == ee;
         pad.p_E = R_WE.transpose() * (vec3(d->geom_xpos + 3 * g) - p_WE);
         pad.R_E = R_WE.transpose() * rotationOfXmat(d->geom_xmat + 9 * g);
-        pad.box = full->geom_type[g] == mjGEOM_BOX;
+        const int type = full->geom_type[g];
+        pad.shape = type == mjGEOM_BOX       ? PadShape::kBox
+                    : type == mjGEOM_SPHERE  ? PadShape::kSphere
+                    : type == mjGEOM_CAPSULE ? PadShape::kCapsule
+                                             : PadShape::kOther;
         pad.size = vec3(full->geom_size + 3 * g);
         pads_.push_back(pad);
       }

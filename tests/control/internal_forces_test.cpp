@@ -30,10 +30,12 @@ TEST(GraspContact, APumaHoldsBetweenItsPalmAndItsFinger) {
   const control::GraspContact c = control::graspContact(puma);
   ASSERT_TRUE(c.has_pads);
   EXPECT_TRUE(c.palm);
-  // The palm pad at z = 0.025 and the finger pad at z = -0.05 of the end-effector frame: the closing axis is
-  // -z, from palm to finger; the pads are 0.07 m square.
+  // The palm pad's spheres at z = 0.025 and the finger pad's at z = -0.05 of the end-effector frame: the
+  // closing axis is -z, from palm to finger. Each pad's four spheres sit 0.03 m from its centre along both
+  // face axes: the face tips 0.03 m from its centre, and twist is resisted at their 0.03 sqrt(2) m.
   EXPECT_NEAR((c.n_E - Eigen::Vector3d(0, 0, -1)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(c.torsion_radius, 2.0 / 3.0 * 0.035, 1e-12);
+  EXPECT_NEAR(c.half_side, 0.03, 1e-12);
+  EXPECT_NEAR(c.torsion_radius, 0.03 * std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(c.grip_max, 21.3, 1e-9) << "the gripper joint's force limit";
 }
 
@@ -44,6 +46,7 @@ TEST(GraspContact, APandaHoldsBetweenTwoFingers) {
   ASSERT_TRUE(c.has_pads);
   EXPECT_FALSE(c.palm);
   EXPECT_NEAR(std::abs(c.n_E.y()), 1.0, 1e-12) << "the fingers close along the hand's y axis";
+  EXPECT_NEAR(c.half_side, 0.01, 1e-12) << "a box pad tips over the nearer edge of its 0.02 x 0.03 m face";
   EXPECT_NEAR(c.torsion_radius, 2.0 / 3.0 * 0.01, 1e-12) << "the pads' 0.02 m side";
   EXPECT_NEAR(c.grip_max, 70.0, 1e-9);
 }

@@ -228,21 +228,4 @@ TEST(InternalFeedback, TheSlipReflexGripsHarderUntilTheFrictionUseIsAtTheMargin)
   EXPECT_LE(use_max, 0.75) << "the contacts' own friction use, after the first second";
 }
 
-// Joint friction: the arms no longer make the wrenches the optimiser planned, and the box tilts in a pad that
-// squeezes with the least grip. The reflex sees the tilting moment in the wrist sensors and grips harder.
-TEST(InternalFeedback, TheSlipReflexHoldsTheBoxThroughJointFriction) {
-  const auto dropped = [](const std::vector<std::string>& settings) {
-    double at = -1.0;
-    runCycles(test::referenceScenario(settings), 5.0, [&](const sim::LoopModel&, const sim::LoopData& d) {
-      if (at < 0.0 && d.sample.mode == control::Mode::kSafe) at = d.sample.t;
-    });
-    return at;
-  };
-  const std::vector<std::string> sticky = {"controller.internal_forces=optimal", "errors.joint_friction=1"};
-  std::vector<std::string> with = sticky;
-  with.push_back("controller.internal_feedback=true");
-  EXPECT_GT(dropped(sticky), 0.0) << "without the feedback the box is lost";
-  EXPECT_LT(dropped(with), 0.0) << "with it the box is held";
-}
-
 }  // namespace

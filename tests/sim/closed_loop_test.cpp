@@ -145,9 +145,7 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
   EXPECT_TRUE(optimal.events.empty()) << optimal.events.front().message;
   EXPECT_TRUE(optimal.finite);
   EXPECT_LE(f.friction_use_max, 0.7) << "after the first second";
-  // Single steps in the first 0.3 s where the box-box collider changes a pad's contact points read as sliding
-  // (also with the fixed forces, where they hide under the sliding of the whole phase): a few, no more.
-  EXPECT_LE(w.friction_over_margin_steps, 20) << "of " << w.steps << " cycles";
+  EXPECT_EQ(w.friction_over_margin_steps, 0) << "of " << w.steps << " cycles, from the first";
   EXPECT_GT(fixed.figures.whole.friction_over_margin_steps, w.steps * 9 / 10)
       << "the fixed -15 N runs at the edge the whole phase";
   EXPECT_LE(f.grasp_slip_max_m, 1e-3) << "slip over the last 9 s";
@@ -158,6 +156,63 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
               "(fixed %.2f mm); tension error %.2f N RMS\n",
               f.friction_use_max, w.friction_over_margin_steps, w.steps, 1e3 * w.grasp_slip_max_m,
               1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
+}
+
+// The sensed loops (internal force feedback with the slip reflex, the joint disturbance observer) on the
+// reference box as it is modelled: the whole phase within the friction margin, from its first cycle, slip and
+// internal forces as asked; and nothing measurable changed against the optimal forces alone.
+const std::vector<std::string> kSensedLoops = {"controller.internal_forces=optimal",
+                                               "controller.internal_feedback=true",
+                                               "controller.disturbance_observer=true"};
+
+TEST(ClosedLoop, WithTheSensedLoopsTheNominalGraspStaysWithinItsMargin) {
+  const LoopRun sensed = runLoop(kSensedLoops, 10.0);
+  const LoopRun open = runLoop({"controller.internal_forces=optimal"}, 10.0);
+  const auto& w = sensed.figures.whole;
+  EXPECT_TRUE(sensed.events.empty());
+  EXPECT_LE(w.friction_use_max, 0.7) << "the whole phase";
+  EXPECT_EQ(w.friction_over_margin_steps, 0);
+  EXPECT_LE(w.grasp_slip_max_m, 1e-3) << "m in 10 s";
+  EXPECT_LE(w.tension_error_rms_N, 0.3) << "N, the whole phase";
+  const auto& o = open.figures.whole;
+  EXPECT_NEAR(w.tension_error_rms_N, o.tension_error_rms_N, 0.02) << "N: the feedback changes nothing here";
+  EXPECT_NEAR(w.grasp_slip_max_m, o.grasp_slip_max_m, 0.1e-3);
+  EXPECT_NEAR(sensed.figures.tracking_rms_m, open.figures.tracking_rms_m, 0.05e-3);
+  EXPECT_NEAR(w.friction_use_max, o.friction_use_max, 0.02);
+  std::printf("sensed loops: friction use %.3f max, slip %.2f mm, tension error %.3f N RMS, tracking %.3f mm "
+              "RMS (optimal alone: %.3f, %.2f mm, %.3f N, %.3f mm)\n",
+              w.friction_use_max, 1e3 * w.grasp_slip_max_m, w.tension_error_rms_N,
+              1e3 * sensed.figures.tracking_rms_m, o.friction_use_max, 1e3 * o.grasp_slip_max_m,
+              o.tension_error_rms_N, 1e3 * open.figures.tracking_rms_m);
+}
+
+// Every model error of docs/robustness.md, the controller keeping its beliefs: with the sensed loops none drops
+// the box, tracking stays within 3 mm (after the first second) and the internal forces within 0.5 N RMS (the
+// whole phase). Joint friction, which the optimal forces alone let slide, is where the observer shows.
+TEST(ClosedLoop, WithTheSensedLoopsEveryModelErrorIsHeld) {
+  const std::vector<std::vector<std::string>> errors = {
+      {"errors.object_mass=1.3", "errors.object_com=[0, 0.02, 0]"},
+      {"errors.friction=0.6"},
+      {"errors.arm_mass=[0.85, 1]"},
+      {"errors.joint_friction=1"}};
+  for (const auto& error : errors) {
+    std::vector<std::string> settings = kSensedLoops;
+    settings.insert(settings.end(), error.begin(), error.end());
+    const LoopRun r = runLoop(settings, 10.0);
+    const auto& f = r.figures;
+    EXPECT_TRUE(r.events.empty()) << error[0] << ": " << r.events.front().message;
+    EXPECT_LE(f.tracking_max_m, 3e-3) << error[0];
+    EXPECT_LE(f.whole.tension_error_rms_N, 0.5) << error[0];
+    std::printf("%s: tracking %.2f mm max, tension error %.3f N RMS, friction use %.2f max, slip %.2f mm\n",
+                error[0].c_str(), 1e3 * f.tracking_max_m, f.whole.tension_error_rms_N, f.whole.friction_use_max,
+                1e3 * f.whole.grasp_slip_max_m);
+    if (error[0] == "errors.joint_friction=1") {
+      const LoopRun open = runLoop({"controller.internal_forces=optimal", "errors.joint_friction=1"}, 10.0);
+      EXPECT_GT(open.figures.tracking_max_m, 10e-3) << "the optimal forces alone lag the friction...";
+      EXPECT_GE(open.figures.whole.friction_use_max, 0.99) << "...and let the pads slide";
+      EXPECT_GT(open.figures.whole.grasp_slip_max_m, 3 * f.whole.grasp_slip_max_m);
+    }
+  }
 }
 
 // A smooth start: the cooperative phase holds the object where the grasp left it and blends into the sine

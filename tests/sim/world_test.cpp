@@ -36,7 +36,7 @@ TEST(World, ArmsAreMountedWithTheirNamesPrefixed) {
   for (const sim::ArmIndex& arm : world.arms) {
     EXPECT_EQ(arm.qpos.size(), 7u);
     EXPECT_EQ(arm.gripper, 6);
-    EXPECT_EQ(arm.pad_geoms.size(), 2u);  // palm and finger
+    EXPECT_EQ(arm.pad_geoms.size(), 8u);  // four spheres on the palm, four on the finger
   }
   EXPECT_EQ(mj_name2id(world.mj.get(), mjOBJ_BODY, "robot2"), world.arms[1].mount_body);
   EXPECT_NEAR(world.mj->body_pos[3 * world.arms[1].mount_body + 1], 0.6, 1e-15);

@@ -51,9 +51,12 @@ struct GraspContact {
 };
 
 /// The contact model of an arm's gripper: its pads are the colliding geoms (contype or conaffinity bit 0) of
-/// the end-effector body and the bodies below it. Two pads are expected: one on the hand and one on a finger
-/// (a palm gripper), or one on each of two fingers. The torsion radius is 2/3 of the smaller half-side of a
-/// pad's face (a uniformly pressed disc's torsional friction); grip_max is the gripper joint's force limit.
+/// the end-effector body and the bodies below it, one pad per body. Two pads are expected: one on the hand
+/// and one on a finger (a palm gripper), or one on each of two fingers. A pad's face is the points its geoms
+/// press with (a box's face corners, a sphere's centre, a capsule's ends); it holds a tilting moment up to
+/// the normal force times its centre's distance to the nearest tipping edge (half_side). The torsion radius
+/// is, for one box, 2/3 of its smaller half-side (a uniformly pressed disc's torsional friction), for several
+/// geoms their points' mean distance from the centre. grip_max is the gripper joint's force limit.
 GraspContact graspContact(const model::RobotModel& robot);
 
 /// Settings of the optimiser.

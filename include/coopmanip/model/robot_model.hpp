@@ -54,14 +54,19 @@ struct ArmNames {
   std::string wrist_site = "wrist_ft";
 };
 
-/// A pad of the hand: a geom of the end effector (or of a finger below it) that touches the object.
+/// The shapes a pad geom's face is worked out for (others count as a point at their centre).
+enum class PadShape { kBox, kSphere, kCapsule, kOther };
+
+/// A pad geom of the hand: a geom of the end effector (or of a finger below it) that touches the object. A
+/// pad may be several geoms on one body (spheres at a face's corners).
 struct Pad {
   int body = -1;         // its body in the arm model
   bool on_hand = false;  // on the end-effector body itself (a palm), not on a finger
   Eigen::Vector3d p_E = Eigen::Vector3d::Zero();      // centre, end-effector frame, fingers open (m)
   Eigen::Matrix3d R_E = Eigen::Matrix3d::Identity();  // axes, end-effector frame
-  bool box = false;                                   // a box (else its first size is a radius)
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();     // MuJoCo's geom size (half-sides of a box, m)
+  PadShape shape = PadShape::kOther;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // MuJoCo's geom size (box: half-sides; sphere, capsule:
+                                                   // radius, then the capsule's half-length; m)
 };
 
 /// Const part: the arm's MuJoCo model, its base pose and the indices the controller uses.
