@@ -21,9 +21,9 @@ inline double worst(const std::vector<double>& v) { return *std::max_element(v.b
 constexpr int kRestoreEvery = 1000;
 
 struct Scene {
-  explicit Scene(bool weld) {
+  explicit Scene(bool weld, const std::vector<std::string>& extra = {}) {
     const std::string src = COOPMANIP_SOURCE_DIR;
-    std::vector<std::string> overrides;
+    std::vector<std::string> overrides = extra;
     if (weld) overrides.push_back("grasp.type=weld");
     scenario = io::loadScenario(src + "/scenarios/two_puma_box.yaml", overrides);
     model = std::make_unique<sim::LoopModel>(scenario.loop);

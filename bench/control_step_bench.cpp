@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -162,8 +163,16 @@ void BM_ControlStepPandasNaive(benchmark::State& state) {
   naiveSteps(state, s.model, s.data);
 }
 
+// Arg 0: the friction grasp at the homework's fixed -15 N, 1: the weld grasp, 2: the friction grasp with the
+// optimal internal forces.
+Scene loopScene(benchmark::State& state) {
+  const int arg = static_cast<int>(state.range(0));
+  if (arg == 2) return Scene(false, {"controller.internal_forces=optimal"});
+  return Scene(arg == 1);
+}
+
 void BM_ClosedLoopCycle(benchmark::State& state) {
-  Scene s(state.range(0) == 1);
+  Scene s = loopScene(state);
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_log.csv").string();
   io::CsvLog log(path, io::SignalSchema::of(*s.model));
   io::RunSummary summary;
@@ -179,7 +188,7 @@ void BM_ClosedLoopCycle(benchmark::State& state) {
 
 // mj_step alone on the same motion: the recorded torques written to qfrc_applied, then one step per cycle.
 void BM_BareStep(benchmark::State& state) {
-  Scene s(state.range(0) == 1);
+  Scene s = loopScene(state);
   const mjModel* m = s.model->world.mj.get();
   mjData* d = s.data->world.mj.get();
   for (auto _ : state) {
@@ -192,6 +201,43 @@ void BM_BareStep(benchmark::State& state) {
   }
 }
 
+double microseconds() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double, std::micro>(clock::now().time_since_epoch()).count();
+}
+
+// Where a step's time goes: MuJoCo's own stage timers (mjcb_time set for this benchmark only) over the closed
+// loop's cycles, per step in microseconds, with the contacts and solver iterations per step.
+void BM_StepStages(benchmark::State& state) {
+  Scene s = loopScene(state);
+  mjData* d = s.data->world.mj.get();
+  mjcb_time = microseconds;
+  for (int t = 0; t < mjNTIMER; ++t) d->timer[t] = {0, 0};
+  double contacts = 0.0, iterations = 0.0;
+  long steps = 0;
+  for (auto _ : state) {
+    s.next(state);
+    sim::cycle(*s.model, *s.data);
+    contacts += d->ncon;
+    iterations += d->solver_iter;
+    ++steps;
+  }
+  mjcb_time = nullptr;
+  const auto per_step = [&](int timer) {
+    return d->timer[timer].number > 0 ? d->timer[timer].duration / d->timer[timer].number : 0.0;
+  };
+  state.counters["step_us"] = per_step(mjTIMER_STEP);
+  state.counters["collision_us"] = per_step(mjTIMER_POS_COLLISION);
+  state.counters["make_us"] = per_step(mjTIMER_POS_MAKE);
+  state.counters["project_us"] = per_step(mjTIMER_POS_PROJECT);
+  state.counters["solver_us"] = per_step(mjTIMER_CONSTRAINT);
+  state.counters["position_us"] = per_step(mjTIMER_POSITION);
+  state.counters["velocity_us"] = per_step(mjTIMER_VELOCITY);
+  state.counters["acceleration_us"] = per_step(mjTIMER_ACCELERATION);
+  state.counters["contacts"] = contacts / std::max(1L, steps);
+  state.counters["iterations"] = iterations / std::max(1L, steps);
+}
+
 }  // namespace
 
 BENCHMARK(BM_ControlStep)->ComputeStatistics("max", worst);
@@ -201,5 +247,6 @@ BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics
 BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
-BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);
-BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->ComputeStatistics("max", worst);
+BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->Arg(2)->ComputeStatistics("max", worst);
+BENCHMARK(BM_StepStages)->Arg(0)->Arg(1)->Arg(2)->Iterations(3000);
