@@ -21,11 +21,11 @@ using namespace coopmanip;
 // After the first cooperative second: the object's tracking error, the tension error, and the observer's
 // estimates on the arm joints (the largest, and the largest of what it takes off).
 struct ObservedRun {
-  double tracking_max = 0.0;       // m
-  double tension_rms = 0.0;        // N, measured - commanded
-  double estimate_max = 0.0;       // N m, the largest estimate on any arm joint
-  double estimate_rms = 0.0;       // N m, over the arm joints and cycles
-  double taken_off_max = 0.0;      // N m, the largest applied (bounded) estimate
+  double tracking_max = 0.0;   // m
+  double tension_rms = 0.0;    // N, measured - commanded
+  double estimate_max = 0.0;   // N m, the largest estimate on any arm joint
+  double estimate_rms = 0.0;   // N m, over the arm joints and cycles
+  double taken_off_max = 0.0;  // N m, the largest applied (bounded) estimate
   bool dropped = false;
 };
 
@@ -62,10 +62,11 @@ ObservedRun observedRun(const std::vector<std::string>& extra, double duration) 
   }
   r.tension_rms = std::sqrt(tension_sum / std::max(1L, counted));
   r.estimate_rms = std::sqrt(estimate_sum / std::max(1L, joints));
-  std::printf("tracking max %.2f mm, tension error %.3f N RMS, estimate %.3f N m max, %.3f N m RMS, taken off "
-              "%.3f N m max%s\n",
-              1e3 * r.tracking_max, r.tension_rms, r.estimate_max, r.estimate_rms, r.taken_off_max,
-              r.dropped ? ", dropped" : "");
+  std::printf(
+      "tracking max %.2f mm, tension error %.3f N RMS, estimate %.3f N m max, %.3f N m RMS, taken off "
+      "%.3f N m max%s\n",
+      1e3 * r.tracking_max, r.tension_rms, r.estimate_max, r.estimate_rms, r.taken_off_max,
+      r.dropped ? ", dropped" : "");
   return r;
 }
 
@@ -101,8 +102,8 @@ TEST(DisturbanceObserver, SeesLittleWhereTheModelsAreRight) {
 }
 
 TEST(DisturbanceObserver, WhatItTakesOffStaysWithinItsBound) {
-  const ObservedRun with = observedRun({"errors.joint_friction=1", kObserver, "controller.observer_limit=0.3"},
-                                       2.0);
+  const ObservedRun with =
+      observedRun({"errors.joint_friction=1", kObserver, "controller.observer_limit=0.3"}, 2.0);
   EXPECT_GT(with.estimate_max, 0.3) << "N m: the friction is larger than the bound...";
   EXPECT_LE(with.taken_off_max, 0.3 + 1e-12) << "N m: ...and only the bound is taken off";
 }

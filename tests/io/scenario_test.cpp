@@ -253,10 +253,12 @@ TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   const std::string gain = errorOf([] { test::referenceScenario({"controller.feedback_ki=-2"}); });
   EXPECT_NE(gain.find("controller.feedback_ki: expected a number from 0 to 10000"), std::string::npos)
       << gain;
-  const std::string observer = errorOf([] { test::referenceScenario({"controller.disturbance_observer=on"}); });
+  const std::string observer =
+      errorOf([] { test::referenceScenario({"controller.disturbance_observer=on"}); });
   EXPECT_EQ(observer, "--set: controller.disturbance_observer: expected one of: true, false, got 'on'");
   const std::string bandwidth = errorOf([] { test::referenceScenario({"controller.observer_gain=0"}); });
-  EXPECT_NE(bandwidth.find("controller.observer_gain: expected a number from 0.1 to 10000"), std::string::npos)
+  EXPECT_NE(bandwidth.find("controller.observer_gain: expected a number from 0.1 to 10000"),
+            std::string::npos)
       << bandwidth;
   // A name the file system refuses is a missing file, not a crash (found by fuzz_setting).
   const std::string long_name = errorOf([] { test::referenceScenario({"arms.robot1.model=" + std::string(300, 'x')}); });

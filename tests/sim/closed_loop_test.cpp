@@ -179,16 +179,17 @@ TEST(ClosedLoop, WithTheSensedLoopsTheNominalGraspStaysWithinItsMargin) {
   EXPECT_NEAR(w.grasp_slip_max_m, o.grasp_slip_max_m, 0.1e-3);
   EXPECT_NEAR(sensed.figures.tracking_rms_m, open.figures.tracking_rms_m, 0.05e-3);
   EXPECT_NEAR(w.friction_use_max, o.friction_use_max, 0.02);
-  std::printf("sensed loops: friction use %.3f max, slip %.2f mm, tension error %.3f N RMS, tracking %.3f mm "
-              "RMS (optimal alone: %.3f, %.2f mm, %.3f N, %.3f mm)\n",
-              w.friction_use_max, 1e3 * w.grasp_slip_max_m, w.tension_error_rms_N,
-              1e3 * sensed.figures.tracking_rms_m, o.friction_use_max, 1e3 * o.grasp_slip_max_m,
-              o.tension_error_rms_N, 1e3 * open.figures.tracking_rms_m);
+  std::printf(
+      "sensed loops: friction use %.3f max, slip %.2f mm, tension error %.3f N RMS, tracking %.3f mm "
+      "RMS (optimal alone: %.3f, %.2f mm, %.3f N, %.3f mm)\n",
+      w.friction_use_max, 1e3 * w.grasp_slip_max_m, w.tension_error_rms_N,
+      1e3 * sensed.figures.tracking_rms_m, o.friction_use_max, 1e3 * o.grasp_slip_max_m,
+      o.tension_error_rms_N, 1e3 * open.figures.tracking_rms_m);
 }
 
-// Every model error of docs/robustness.md, the controller keeping its beliefs: with the sensed loops none drops
-// the box, tracking stays within 3 mm (after the first second) and the internal forces within 0.5 N RMS (the
-// whole phase). Joint friction, which the optimal forces alone let slide, is where the observer shows.
+// Every model error of docs/robustness.md, the controller keeping its beliefs: with the sensed loops none
+// drops the box, tracking stays within 3 mm (after the first second) and the internal forces within 0.5 N RMS
+// (the whole phase). Joint friction, which the optimal forces alone let slide, is where the observer shows.
 TEST(ClosedLoop, WithTheSensedLoopsEveryModelErrorIsHeld) {
   const std::vector<std::vector<std::string>> errors = {
       {"errors.object_mass=1.3", "errors.object_com=[0, 0.02, 0]"},
@@ -204,8 +205,8 @@ TEST(ClosedLoop, WithTheSensedLoopsEveryModelErrorIsHeld) {
     EXPECT_LE(f.tracking_max_m, 3e-3) << error[0];
     EXPECT_LE(f.whole.tension_error_rms_N, 0.5) << error[0];
     std::printf("%s: tracking %.2f mm max, tension error %.3f N RMS, friction use %.2f max, slip %.2f mm\n",
-                error[0].c_str(), 1e3 * f.tracking_max_m, f.whole.tension_error_rms_N, f.whole.friction_use_max,
-                1e3 * f.whole.grasp_slip_max_m);
+                error[0].c_str(), 1e3 * f.tracking_max_m, f.whole.tension_error_rms_N,
+                f.whole.friction_use_max, 1e3 * f.whole.grasp_slip_max_m);
     if (error[0] == "errors.joint_friction=1") {
       const LoopRun open = runLoop({"controller.internal_forces=optimal", "errors.joint_friction=1"}, 10.0);
       EXPECT_GT(open.figures.tracking_max_m, 10e-3) << "the optimal forces alone lag the friction...";

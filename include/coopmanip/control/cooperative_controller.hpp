@@ -98,8 +98,8 @@ struct ControllerGains {
   double feedback_ki = 2.0;            // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
   double feedback_force_limit = 10.0;  // N: the most the correction changes any tension
   double feedback_moment_limit = 1.0;  // N m: the most it changes any internal moment
-  // The joint disturbance observer (cooperative phase, needs every arm's wrist sensing): what the arm's joints
-  // feel beyond its model and the grasp wrench its wrist senses (joint friction, a wrong link mass),
+  // The joint disturbance observer (cooperative phase, needs every arm's wrist sensing): what the arm's
+  // joints feel beyond its model and the grasp wrench its wrist senses (joint friction, a wrong link mass),
   //   d = lowpass(A qddot + b - Gamma_last + J_G^T w_sensed),   qddot from the measured joint velocities,
   // estimated at observer_gain (1/s) and taken off the arm joints' torques, each within observer_limit.
   bool disturbance_observer = false;
