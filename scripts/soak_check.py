@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Checks one soak run (scripts/soak.sh): log rows = cycles, no safety event, resident memory flat within 1 MB
 after SETTLE seconds of wall time, and the first and last WINDOW seconds of sim time (cooperative, after its
-first second) alike: tracking RMS within 10% + 0.05 mm, tension mean within 0.05 N, tension std within 25% +
-0.02 N. Prints one line of figures; exits 1 when a check fails.
+first second) alike: tracking RMS no more than 10% + 0.05 mm worse, tension mean within 0.05 N, tension std no
+more than 25% + 0.02 N larger (a grasp that settles into a steadier hold has not degraded). Prints one line of figures; exits 1 when a check fails.
 
     soak_check.py RUN_DIR RSS_FILE --duration S --window S --settle S --name NAME
 """
@@ -64,11 +64,14 @@ def main():
     if first is None or last is None:
         problems.append(f"no cooperative cycles in the {'first' if first is None else 'last'} {o.window:.0f} s")
     else:
-        if abs(first[0] - last[0]) > 0.1 * first[0] + 5e-5:
+        # Tracking and the tension's spread may only get no worse: a grasp that settles into a steadier hold
+        # (the homework's -15 N slides its pads in its first seconds, then holds) has not degraded. The
+        # tension's mean must stay where it was either way.
+        if last[0] - first[0] > 0.1 * first[0] + 5e-5:
             problems.append(f"tracking RMS {1e3 * first[0]:.3f} mm first, {1e3 * last[0]:.3f} mm last")
         if abs(first[1] - last[1]) > 0.05:
             problems.append(f"tension mean {first[1]:.3f} N first, {last[1]:.3f} N last")
-        if abs(first[2] - last[2]) > 0.25 * first[2] + 0.02:
+        if last[2] - first[2] > 0.25 * first[2] + 0.02:
             problems.append(f"tension std {first[2]:.3f} N first, {last[2]:.3f} N last")
 
     def stretch(name, st):
