@@ -11,7 +11,9 @@ function geometry(g) {
   const [a, b, c] = g.size;
   switch (g.type) {
     case 'plane': return new THREE.PlaneGeometry(2 * a, 2 * b);
-    case 'sphere': return new THREE.SphereGeometry(a, 24, 16);
+    // A small sphere (a pad's contact point: a few pixels on screen) needs few facets; software renderers pay
+    // for every triangle.
+    case 'sphere': return a < 0.02 ? new THREE.SphereGeometry(a, 8, 6) : new THREE.SphereGeometry(a, 24, 16);
     case 'ellipsoid': return new THREE.SphereGeometry(1, 24, 16).scale(a, b, c);
     case 'box': return new THREE.BoxGeometry(2 * a, 2 * b, 2 * c);
     // three.js builds these along y; MuJoCo's run along z.
