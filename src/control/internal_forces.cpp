@@ -155,25 +155,23 @@ GraspContact graspContact(const model::RobotModel& robot) {
       second = pad.body;
   }
   if (second < 0) return c;
-  const auto centre = [&](int body, int& count) {
+  const auto centre = [&](int body) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    count = 0;
+    int count = 0;
     for (const model::Pad& pad : pads)
       if (pad.body == body) sum += pad.p_E, ++count;
     return Eigen::Vector3d(sum / count);
   };
-  int geoms = 0, other = 0;
-  const Eigen::Vector3d c1 = centre(first, geoms), c2 = centre(second, other);
-  const Eigen::Vector3d gap = c2 - c1;
+  const Eigen::Vector3d gap = centre(second) - centre(first);
   if (gap.norm() < 1e-9) return c;
   c.n_E = gap.normalized();
   c.has_pads = true;
-  const model::Pad* only = nullptr;
+  std::vector<const model::Pad*> face;  // the first pad's geoms
   for (const model::Pad& pad : pads)
-    if (pad.body == first) only = &pad;
-  if (geoms == 1 && only->shape != model::PadShape::kBox) {
+    if (pad.body == first) face.push_back(&pad);
+  if (face.size() == 1 && face[0]->shape != model::PadShape::kBox) {
     // One round pad: its radius stands for its face.
-    c.half_side = only->size[0];
+    c.half_side = face[0]->size[0];
     c.torsion_radius = 2.0 / 3.0 * c.half_side;
     return c;
   }
@@ -181,8 +179,7 @@ GraspContact graspContact(const model::RobotModel& robot) {
   // centre. It tips over its nearest edge: the tilting moment it holds is the normal force times the least,
   // over the directions u in the plane, of the farthest point along u.
   std::vector<Eigen::Vector3d> points;
-  for (const model::Pad& pad : pads)
-    if (pad.body == first) facePoints(pad, c.n_E, points);
+  for (const model::Pad* pad : face) facePoints(*pad, c.n_E, points);
   Eigen::Vector3d mid = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) mid += p;
   mid /= static_cast<double>(points.size());
@@ -202,8 +199,8 @@ GraspContact graspContact(const model::RobotModel& robot) {
       half = std::min({half, farthest(u), farthest(-u)});
     }
   c.half_side = std::isfinite(half) ? half : 0.0;
-  if (geoms == 1) {
-    c.torsion_radius = 2.0 / 3.0 * half;  // a box face pressed evenly: a disc's torsional friction
+  if (face.size() == 1) {
+    c.torsion_radius = 2.0 / 3.0 * c.half_side;  // a box face pressed evenly: a disc's torsional friction
   } else {
     // Separate contact points pressed alike: each resists twist with its friction at its distance.
     double radius = 0.0;
