@@ -72,7 +72,9 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/run_record.cpp
     src/io/run_summary.cpp
     src/io/scenario.cpp
-    src/io/signal_schema.cpp)
+    src/io/signal_schema.cpp
+    src/io/study.cpp
+    src/io/study_run.cpp)
   target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
   find_package(Threads REQUIRED)
   find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)
@@ -121,6 +123,7 @@ if(COOPMANIP_BUILD_APPS)
   find_package(CLI11 2.1 REQUIRED)
   add_executable(coopmanip_app
     apps/coopmanip/main.cpp
+    apps/coopmanip/batch_command.cpp
     apps/coopmanip/data_dir.cpp
     apps/coopmanip/grasp_command.cpp
     apps/coopmanip/plot_command.cpp

@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 
+#include "batch_command.hpp"
 #include "grasp_command.hpp"
 #include "plot_command.hpp"
 #include "remote_commands.hpp"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   coopmanip::app::addGraspCommand(app, exit_code);
   coopmanip::app::addRunCommand(app, exit_code);
+  coopmanip::app::addBatchCommand(app, exit_code);
   coopmanip::app::addSceneCommand(app, exit_code);
   coopmanip::app::addPlotCommand(app, exit_code);
   coopmanip::app::addRemoteCommands(app, exit_code);

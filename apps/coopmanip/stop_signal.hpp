@@ -25,6 +25,8 @@ class StopOnSignal {
   /// True once a signal came (or stop() was called).
   bool requested() const { return flag().load(); }
   void stop() { flag() = true; }
+  /// The flag itself, for what polls it while it works (a study's cases).
+  const std::atomic<bool>* flagPointer() const { return &flag(); }
 
  private:
   static std::atomic<bool>& flag() {

@@ -15,6 +15,6 @@ std::string compose(const std::string& source, int line, const std::string& fiel
 }  // namespace
 
 InputError::InputError(const std::string& source, int line, const std::string& field, const std::string& problem)
-    : std::runtime_error(compose(source, line, field, problem)), field_(field) {}
+    : std::runtime_error(compose(source, line, field, problem)), field_(field), problem_(problem) {}
 
 }  // namespace coopmanip::io

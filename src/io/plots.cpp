@@ -1,6 +1,7 @@
 #include "io/plots.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -8,6 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "io/study_run.hpp"
 
 namespace coopmanip::io {
 
@@ -167,6 +170,110 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   std::fwrite(script.data(), 1, script.size(), gnuplot);
   const int status = pclose(gnuplot);
   if (status != 0) throw PlotError("gnuplot failed (exit status " + std::to_string(status) + ") on " + L);
+  for (const std::string& f : files)
+    if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
+  return files;
+}
+
+namespace {
+
+bool numberOf(const std::string& text, double& v) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(text.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(v);
+}
+
+}  // namespace
+
+std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width, int height) {
+  const fs::path dir(study_dir), results = dir / "results.csv";
+  if (width < 100 || height < 100 || width > 10000 || height > 10000)
+    throw PlotError("plot size " + std::to_string(width) + "x" + std::to_string(height) +
+                    ": expected 100 to 10000 pixels each way");
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+    throw PlotError("plots need the gnuplot program: install the Debian package gnuplot-nox");
+  std::ifstream in(results);
+  if (!in) throw PlotError("no " + results.string() + " to plot");
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> columns, fields;
+  for (std::string line; std::getline(in, line);) {
+    std::string whole = line;
+    while (!parseCsvLine(whole, fields) && std::getline(in, line)) whole.append("\n").append(line);
+    if (columns.empty())
+      columns = fields;
+    else if (fields.size() == columns.size())
+      rows.push_back(fields);
+  }
+  const auto at = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  const std::size_t status = at("status");
+  if (status >= columns.size() || at("repeat") >= status)
+    throw PlotError(results.string() + ": not a coopmanip study's results (no case, repeat, status columns)");
+  // Parameters sit between repeat and the first figure; the figures come from the base summary, whose first
+  // is duration_s.
+  const std::size_t first_param = at("repeat") + 1, first_figure = at("duration_s");
+  if (first_figure >= status) throw PlotError(results.string() + ": no figures (no duration_s column)");
+  const auto numeric = [&](std::size_t c, bool must_vary) {
+    double first = 0.0, v = 0.0;
+    bool any = false, varies = false;
+    for (const auto& r : rows) {
+      if (r[status] == "error") continue;
+      if (!numberOf(r[c], v)) {
+        if (!r[c].empty()) return false;
+        continue;
+      }
+      if (!any) first = v;
+      varies = varies || v != first;
+      any = true;
+    }
+    return any && (varies || !must_vary);
+  };
+  std::vector<std::size_t> params, figures;
+  for (std::size_t c = first_param; c < first_figure; ++c)
+    if (numeric(c, false)) params.push_back(c);
+  for (std::size_t c = first_figure; c < status; ++c)
+    if (numeric(c, true)) figures.push_back(c);
+  figures.push_back(at("wall_s"));
+  if (params.empty()) throw PlotError(results.string() + ": no parameter with numeric values to plot against");
+
+  const fs::path out = dir / "plots";
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  // The numbers gnuplot reads: a plain table, "?" where a case has none.
+  const fs::path data = out / "data.txt";
+  {
+    std::ofstream d(data);
+    double v = 0.0;
+    for (const auto& r : rows) {
+      if (r[status] == "error") continue;
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        d << (numberOf(r[c], v) ? r[c] : std::string("?")) << (c + 1 < columns.size() ? " " : "\n");
+    }
+  }
+  std::ostringstream g;
+  g << "set terminal pngcairo size " << width << "," << height << " noenhanced font \"sans,11\"\n"
+    << "set datafile missing \"?\"\nset grid\nunset key\n";
+  std::vector<std::string> files;
+  for (const std::size_t f : figures) {
+    std::string name = columns[f];
+    std::replace(name.begin(), name.end(), '.', '_');
+    const fs::path png = out / (name + ".png");
+    g << "set output " << quoted(png.string()) << "\nset multiplot layout 1," << params.size() << " title "
+      << quoted(dir.filename().string() + ": " + columns[f]) << "\n";
+    for (const std::size_t p : params)
+      g << "set xlabel " << quoted(columns[p]) << "\nset ylabel " << quoted(columns[f]) << "\nplot "
+        << quoted(data.string()) << " using " << p + 1 << ":" << f + 1 << " with points pt 7 ps 1\n";
+    g << "unset multiplot\n";
+    files.push_back(png.string());
+  }
+  std::FILE* gnuplot = popen("gnuplot 2>&1", "w");
+  if (!gnuplot) throw PlotError("cannot start gnuplot");
+  const std::string script = g.str();
+  std::fwrite(script.data(), 1, script.size(), gnuplot);
+  const int code = pclose(gnuplot);
+  if (code != 0) throw PlotError("gnuplot failed (exit status " + std::to_string(code) + ") on " + results.string());
   for (const std::string& f : files)
     if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
   return files;

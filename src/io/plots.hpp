@@ -21,3 +21,13 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
                                     int height);
 
 }  // namespace coopmanip::io
+
+namespace coopmanip::io {
+
+/// Writes a study's plots into `study_dir/plots/` from its results.csv: per figure, one PNG with a panel per
+/// numeric parameter (the figure of every case that ran against that parameter's value). Figures that are the
+/// same in every case, and parameters that are not numbers, are left out. Returns the paths written. Throws
+/// PlotError.
+std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width, int height);
+
+}  // namespace coopmanip::io
