@@ -13,6 +13,11 @@ option(COOPMANIP_BUILD_TESTS "Build the tests" ON)
 option(COOPMANIP_BUILD_BENCH "Build the benchmarks" ON)
 option(COOPMANIP_BUILD_EXAMPLES "Build the examples" ON)
 option(COOPMANIP_BUILD_FUZZ "Build the libFuzzer targets (clang; tests/fuzz)" OFF)
+option(COOPMANIP_BUILD_PYTHON "Build the Python module (pybind11; python/)" ON)
+# Debian's Python, whose numpy, pandas and Dask the module is tested with (not another python3 on the PATH).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
 
 # Everything we build lands in build/bin so the README's paths hold for every generator.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -81,6 +86,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Boost::headers
     Threads::Threads PRIVATE tinyxml2::tinyxml2)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  set_target_properties(coopmanip_io PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 endif()
 
 # Offscreen rendering and video (EGL, ffmpeg): a front end like the others, never linked into the core.
@@ -139,6 +145,10 @@ if(COOPMANIP_BUILD_APPS)
   install(TARGETS coopmanip_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/coopmanip)
   install(DIRECTORY ${PROJECT_BINARY_DIR}/web DESTINATION ${CMAKE_INSTALL_DATADIR}/coopmanip)
+endif()
+
+if(COOPMANIP_BUILD_PYTHON AND TARGET coopmanip_io)
+  add_subdirectory(python)
 endif()
 
 if(COOPMANIP_BUILD_EXAMPLES)

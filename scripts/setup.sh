@@ -28,6 +28,10 @@ packages=(
   redis-server                   # its tests start a real server on a free port
   clang-14                       # the fuzz targets (libFuzzer, ASan, UBSan come with it)
   python3                        # scripts/robustness.py and scripts/soak.sh, and the tests that run them
+  python3-dev pybind11-dev       # the Python module (python/)
+  python3-numpy python3-pandas   # its arrays and the Dask path's table
+  python3-distributed            # Dask: a study on a cluster (coopmanip.dask)
+  python3-pytest                 # the Python module's tests
 )
 
 missing=()

@@ -130,6 +130,7 @@ add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DPYTHON=$<$<TARGET_EXISTS:_coopmanip>:${Python_EXECUTABLE}>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)
 
 # Docs stay true to the code: docs/grasp.md's example output is what the binary prints.
@@ -170,4 +171,18 @@ if(COOPMANIP_CLANGXX)
   endforeach()
 else()
   message(STATUS "coopmanip: no clang++ found, the fuzz tests are left out (scripts/setup.sh installs clang-14)")
+endif()
+
+# The Python module (python/) with Debian's pytest, numpy, pandas and Dask: against the command line, the C++
+# grasp analysis and a real distributed.LocalCluster. The Dask tests start worker processes: alone.
+if(TARGET _coopmanip AND TARGET coopmanip_app)
+  set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python"
+      "COOPMANIP_BIN=$<TARGET_FILE:coopmanip_app>")
+  add_test(NAME python_module
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask.py)
+  add_test(NAME python_dask
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask.py)
+  set_tests_properties(python_module python_dask PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 600)
+  set_tests_properties(python_dask PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -7,7 +7,7 @@ set(flags "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omi
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR} -DCMAKE_BUILD_TYPE=Debug
                   -DCMAKE_CXX_COMPILER=${CXX} "-DCMAKE_CXX_FLAGS=${flags}"
                   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
-                  -DCOOPMANIP_BUILD_APPS=OFF -DCOOPMANIP_BUILD_BENCH=OFF -DCOOPMANIP_BUILD_EXAMPLES=OFF
+                  -DCOOPMANIP_BUILD_APPS=OFF -DCOOPMANIP_BUILD_BENCH=OFF -DCOOPMANIP_BUILD_EXAMPLES=OFF -DCOOPMANIP_BUILD_PYTHON=OFF
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "configuring the sanitized build failed:\n${out}")
