@@ -41,6 +41,11 @@ std::string withoutGeoms(const std::string& mjcf_path) {
   return std::regex_replace(*text, geom, "");
 }
 
+// The stack (mjtNums) of the twin's data. It runs the kinematics, the inertia and the bias forces, which use a
+// few nv-sized scratch arrays (measured: 96 for 7 joints, 132 for 9), not the contact solver's stack MuJoCo
+// sizes by default (1.3 M, 10 MB an arm, cleared on every mj_makeData: what a study's cases paid to start).
+int twinStack(int nv) { return 1000 + 100 * nv * nv; }
+
 MjModelPtr loadWithoutGeoms(const std::string& mjcf_path) {
   std::string error;
   MjModelPtr model = detail::loadMjcfText(mjcf_path, withoutGeoms(mjcf_path), error);
@@ -74,6 +79,7 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
                        const Eigen::Vector3d& g_W, const ArmNames& names, const ArmVector& torque_limits)
     : X_WB_(X_WB), X_BW_(X_WB.inverse()) {
   model_ = loadWithoutGeoms(mjcf_path);
+  model_->nstack = twinStack(model_->nv);
   {
     // Every body must carry its own <inertial>: without geoms MuJoCo would otherwise see a massless body.
     std::array<char, 1024> error{};
@@ -105,6 +111,7 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     // or below it, placed at the model's reference pose (fingers open) in end-effector axes.
     const int ee = mj_name2id(full.get(), mjOBJ_BODY, names.end_effector_body.c_str());
     if (ee >= 0) {
+      full->nstack = twinStack(full->nv);  // kinematics only
       MjDataPtr d(mj_makeData(full.get()));
       mj_kinematics(full.get(), d.get());
       const Eigen::Matrix3d R_WE = rotationOfXmat(d->xmat + 9 * ee);
