@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "coopmanip/run/run.hpp"
@@ -216,6 +217,25 @@ TEST(StudyCsv, FieldsWithCommasAndQuotesReadBackWhole) {
   ASSERT_TRUE(coopmanip::io::parseCsvLine(line, fields));
   EXPECT_EQ(fields, (std::vector<std::string>{"[0.85, 1]", "say \"hi\"", "plain"}));
   EXPECT_FALSE(coopmanip::io::parseCsvLine("1,\"open", fields)) << "a row cut off inside quotes is not whole";
+}
+
+}  // namespace
+
+namespace {
+
+// The studies shipped in studies/ load, expand to the cases their comments say, and check clean.
+TEST(StudyFile, TheShippedStudiesLoad) {
+  const std::map<std::string, std::size_t> expected{
+      {"gain_sweep", 9}, {"robustness", 24}, {"mass_friction_sampled", 32}};
+  std::size_t seen = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(COOPMANIP_SOURCE_DIR) + "/studies")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const Study s = loadStudy(entry.path().string());
+    ASSERT_TRUE(expected.count(s.name)) << "a study this test does not know: " << s.name;
+    EXPECT_EQ(s.cases.size(), expected.at(s.name)) << s.name;
+    ++seen;
+  }
+  EXPECT_EQ(seen, expected.size());
 }
 
 }  // namespace
