@@ -1,6 +1,6 @@
-// The coopmanip Python module's native part: bindings of the library, nothing of its own. Values cross as numpy
-// arrays and Python dicts; settings as the same "path=value" text --set takes (a Python value written as YAML);
-// errors as coopmanip.InputError / coopmanip.GraspError with the library's one-line messages.
+// The coopmanip Python module's native part: bindings of the library, nothing of its own. Values cross as
+// numpy arrays and Python dicts; settings as the same "path=value" text --set takes (a Python value written
+// as YAML); errors as coopmanip.InputError / coopmanip.GraspError with the library's one-line messages.
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -59,13 +59,15 @@ std::string yamlText(const py::handle& v) {
     }
     return out + "]";
   }
-  throw io::InputError("python", 0, "", "expected a number, a string, a bool or a list as a setting's value, got " +
-                                            py::repr(v).cast<std::string>());
+  throw io::InputError("python", 0, "",
+                       "expected a number, a string, a bool or a list as a setting's value, got " +
+                           py::repr(v).cast<std::string>());
 }
 
 std::vector<std::string> assignments(const py::dict& overrides) {
   std::vector<std::string> out;
-  for (const auto& [key, value] : overrides) out.push_back(py::str(key).cast<std::string>() + "=" + yamlText(value));
+  for (const auto& [key, value] : overrides)
+    out.push_back(py::str(key).cast<std::string>() + "=" + yamlText(value));
   return out;
 }
 
@@ -74,7 +76,8 @@ io::Scenario loadScenario(const std::optional<std::string>& scenario, const py::
   io::Scenario s = io::loadScenario(scenario.value_or(defaultScenario()), assignments(overrides));
   if (duration) {
     if (!(*duration > 0.0))
-      throw io::InputError("python", 0, "duration", "expected a number of seconds > 0, got " + std::to_string(*duration));
+      throw io::InputError("python", 0, "duration",
+                           "expected a number of seconds > 0, got " + std::to_string(*duration));
     s.duration = *duration;
   }
   return s;
@@ -121,7 +124,8 @@ class Simulation {
 
   // Steps n control cycles with the GIL released; returns the safety events that latched meanwhile.
   py::list step(long n) {
-    if (n < 0) throw io::InputError("python", 0, "n", "expected a number of cycles >= 0, got " + std::to_string(n));
+    if (n < 0)
+      throw io::InputError("python", 0, "n", "expected a number of cycles >= 0, got " + std::to_string(n));
     const std::size_t before = run_->events().size();
     {
       py::gil_scoped_release release;
@@ -176,7 +180,8 @@ py::tuple runScenario(const std::optional<std::string>& scenario, const py::dict
   const io::SignalSchema schema = io::SignalSchema::of(model);
   io::RunSummary summary;
   summary.describeCell(model, run.data());
-  py::array_t<double> log({static_cast<py::ssize_t>(run.totalCycles()), static_cast<py::ssize_t>(schema.width())});
+  py::array_t<double> log(
+      {static_cast<py::ssize_t>(run.totalCycles()), static_cast<py::ssize_t>(schema.width())});
   double* out = log.mutable_data();
   std::string json;
   {
@@ -211,7 +216,8 @@ Grasp makeGrasp(const Eigen::MatrixXd& points, const std::optional<Eigen::Vector
   layout.p_WO = reference;
   if (z_axes) layout.z_W = pointsOf(*z_axes, "z_axes");
   if (members) {
-    if (members->cols() != 2) throw grasp::GraspError("members: expected an (M, 2) array of 0-based grasp pairs");
+    if (members->cols() != 2)
+      throw grasp::GraspError("members: expected an (M, 2) array of 0-based grasp pairs");
     layout.members = members->transpose();
   }
   return Grasp(layout);
@@ -223,7 +229,8 @@ Eigen::MatrixXd stackedRows(const Types::Stacked& v) {  // 3N stacked -> (N, 3)
 
 Types::Stacked stackedOf(const Eigen::MatrixXd& rows, int n, const char* what) {
   if (rows.rows() != n || rows.cols() != 3)
-    throw grasp::GraspError(std::string(what) + ": expected an (N, 3) array, one row per grasp, N = " + std::to_string(n));
+    throw grasp::GraspError(std::string(what) +
+                            ": expected an (N, 3) array, one row per grasp, N = " + std::to_string(n));
   const Eigen::MatrixXd cols = rows.transpose();
   return Eigen::Map<const Eigen::VectorXd>(cols.data(), cols.size());
 }
@@ -258,7 +265,8 @@ PYBIND11_MODULE(_coopmanip, m) {
   py::register_exception<sim::SimError>(m, "SimError", PyExc_RuntimeError);
 
   m.def("default_scenario", &defaultScenario);
-  m.def("set_data_dir", [](const std::string& dir) { dataDir() = dir; }, py::arg("dir"));
+  m.def(
+      "set_data_dir", [](const std::string& dir) { dataDir() = dir; }, py::arg("dir"));
   m.def("run_scenario", &runScenario, py::arg("scenario") = py::none(), py::arg("overrides") = py::dict(),
         py::arg("duration") = py::none());
 
@@ -280,7 +288,8 @@ PYBIND11_MODULE(_coopmanip, m) {
       .def(py::init(&makeGrasp), py::arg("points"), py::arg("reference") = py::none(),
            py::arg("z_axes") = py::none(), py::arg("members") = py::none())
       .def_property_readonly("n", &Grasp::graspCount)
-      .def_property_readonly("members", [](const Grasp& g) { return Eigen::MatrixXi(g.members().transpose()); })
+      .def_property_readonly("members",
+                             [](const Grasp& g) { return Eigen::MatrixXi(g.members().transpose()); })
       .def_property_readonly("reference", [](const Grasp& g) { return Eigen::Vector3d(g.reference()); })
       .def_property_readonly("G", &Grasp::G)
       .def_property_readonly("W", &Grasp::W)
@@ -294,8 +303,9 @@ PYBIND11_MODULE(_coopmanip, m) {
           [](const Grasp& g, const Eigen::Matrix<double, 6, 1>& resultant, const Eigen::VectorXd& tensions,
              const Eigen::VectorXd& moments) {
             if (tensions.size() != g.memberCount() || moments.size() != g.internalMomentCount())
-              throw grasp::GraspError("solve: expected " + std::to_string(g.memberCount()) + " tensions and " +
-                                      std::to_string(g.internalMomentCount()) + " internal moments");
+              throw grasp::GraspError("solve: expected " + std::to_string(g.memberCount()) +
+                                      " tensions and " + std::to_string(g.internalMomentCount()) +
+                                      " internal moments");
             Types::Stacked f, mo;
             g.solve(resultant, tensions, moments, f, mo);
             return py::make_tuple(stackedRows(f), stackedRows(mo));
@@ -307,8 +317,8 @@ PYBIND11_MODULE(_coopmanip, m) {
             Types::Wrench resultant;
             Types::Tensions t;
             Types::InternalMoments tau;
-            g.decompose(stackedOf(forces, g.graspCount(), "forces"), stackedOf(moments, g.graspCount(), "moments"),
-                        resultant, t, tau);
+            g.decompose(stackedOf(forces, g.graspCount(), "forces"),
+                        stackedOf(moments, g.graspCount(), "moments"), resultant, t, tau);
             return py::make_tuple(Eigen::VectorXd(resultant), Eigen::VectorXd(t), Eigen::VectorXd(tau));
           },
           py::arg("forces"), py::arg("moments"));

@@ -63,8 +63,9 @@ bool parseShard(const std::string& text, long& k, long& n) {
 int runBatch(const BatchCommandOptions& o) {
   io::BatchOptions options;
   if (!parseShard(o.shard, options.shard_k, options.shard_n)) {
-    std::cerr << "coopmanip batch: --shard: expected K/N with 0 <= K < N (every N-th case from the K-th), got '"
-              << o.shard << "'\n";
+    std::cerr
+        << "coopmanip batch: --shard: expected K/N with 0 <= K < N (every N-th case from the K-th), got '"
+        << o.shard << "'\n";
     return 2;
   }
   int width = 0, height = 0;
@@ -152,14 +153,18 @@ int runMerge(const BatchCommandOptions& o) {
 void addBatchCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<BatchCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "batch", "Run a study: a scenario's cases with settings varied, on every core; one results.csv row per case");
+      "batch",
+      "Run a study: a scenario's cases with settings varied, on every core; one results.csv row per case");
   cmd->add_option("study", o->study, "Study file (YAML; docs/studies.md)")->check(CLI::ExistingFile);
   cmd->add_option("--jobs,-j", o->jobs, "Cases run at once; default: every core")->check(CLI::Range(1, 1024));
-  cmd->add_option("--out", o->out,
-                  "Study folder; default: results/<study>. Rerunning into it runs only the cases not there yet");
-  cmd->add_option("--shard", o->shard,
-                  "Run every N-th case from the K-th (0-based): one shard of a cluster's job array; default 0/1");
-  cmd->add_flag("--keep-logs", o->keep_logs, "Keep each case's log.csv and summary.json in DIR/cases/<case>/");
+  cmd->add_option(
+      "--out", o->out,
+      "Study folder; default: results/<study>. Rerunning into it runs only the cases not there yet");
+  cmd->add_option(
+      "--shard", o->shard,
+      "Run every N-th case from the K-th (0-based): one shard of a cluster's job array; default 0/1");
+  cmd->add_flag("--keep-logs", o->keep_logs,
+                "Keep each case's log.csv and summary.json in DIR/cases/<case>/");
   cmd->add_flag("--plots", o->plots, "Plot every figure against each parameter (gnuplot): DIR/plots/*.png");
   cmd->add_option("--plot-size", o->plot_size, "Plot size WIDTHxHEIGHT; default 1280x720");
   CLI::App* merge = cmd->add_subcommand("merge", "Join shards' folders into one results.csv");

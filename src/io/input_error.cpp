@@ -3,7 +3,8 @@
 namespace coopmanip::io {
 
 namespace {
-std::string compose(const std::string& source, int line, const std::string& field, const std::string& problem) {
+std::string compose(const std::string& source, int line, const std::string& field,
+                    const std::string& problem) {
   std::string out;
   out.append(source);
   if (line > 0) out.append(":").append(std::to_string(line));
@@ -14,7 +15,8 @@ std::string compose(const std::string& source, int line, const std::string& fiel
 }
 }  // namespace
 
-InputError::InputError(const std::string& source, int line, const std::string& field, const std::string& problem)
+InputError::InputError(const std::string& source, int line, const std::string& field,
+                       const std::string& problem)
     : std::runtime_error(compose(source, line, field, problem)), field_(field), problem_(problem) {}
 
 }  // namespace coopmanip::io

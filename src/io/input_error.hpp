@@ -5,7 +5,8 @@
 
 namespace coopmanip::io {
 
-/// Bad user input (a file, a command-line value): what() is one line, "SOURCE:LINE: FIELD: expected ..., got ...".
+/// Bad user input (a file, a command-line value): what() is one line, "SOURCE:LINE: FIELD: expected ..., got
+/// ...".
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& source, int line, const std::string& field, const std::string& problem);

@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <system_error>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <system_error>
 
 #include "io/study_run.hpp"
 
@@ -236,7 +236,8 @@ std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width
   for (std::size_t c = first_figure; c < status; ++c)
     if (numeric(c, true)) figures.push_back(c);
   figures.push_back(at("wall_s"));
-  if (params.empty()) throw PlotError(results.string() + ": no parameter with numeric values to plot against");
+  if (params.empty())
+    throw PlotError(results.string() + ": no parameter with numeric values to plot against");
 
   const fs::path out = dir / "plots";
   std::error_code ec;
@@ -273,7 +274,8 @@ std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width
   const std::string script = g.str();
   std::fwrite(script.data(), 1, script.size(), gnuplot);
   const int code = pclose(gnuplot);
-  if (code != 0) throw PlotError("gnuplot failed (exit status " + std::to_string(code) + ") on " + results.string());
+  if (code != 0)
+    throw PlotError("gnuplot failed (exit status " + std::to_string(code) + ") on " + results.string());
   for (const std::string& f : files)
     if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
   return files;

@@ -47,7 +47,8 @@ std::string numberText(double v) {
 double number(const std::string& source, const YAML::Node& node, const std::string& field) {
   double v = 0.0;
   if (!node.IsScalar() || !YAML::convert<double>::decode(node, v) || !std::isfinite(v))
-    fail(source, node, field, "expected a number, got " + (node.IsScalar() ? "'" + node.Scalar() + "'" : "a list or map"));
+    fail(source, node, field,
+         "expected a number, got " + (node.IsScalar() ? "'" + node.Scalar() + "'" : "a list or map"));
   return v;
 }
 
@@ -81,7 +82,8 @@ StudyParameter readParameter(const std::string& source, const std::string& path,
     for (const YAML::Node& v : node) p.values.push_back(flowText(v));
     return p;
   }
-  const char* expected = "expected a list of values, or {uniform: [lo, hi]}, {normal: [mean, std]} or {choice: [...]}";
+  const char* expected =
+      "expected a list of values, or {uniform: [lo, hi]}, {normal: [mean, std]} or {choice: [...]}";
   if (!node.IsMap() || node.size() != 1) fail(source, node, field, expected);
   const std::string kind = node.begin()->first.Scalar();
   const YAML::Node args = node.begin()->second;
@@ -100,10 +102,13 @@ StudyParameter readParameter(const std::string& source, const std::string& path,
   p.b = number(source, args[1], field + "." + kind);
   if (kind == "uniform") {
     p.kind = StudyParameter::Kind::kUniform;
-    if (!(p.a < p.b)) fail(source, args, field + ".uniform", "expected lo < hi, got [" + numberText(p.a) + ", " + numberText(p.b) + "]");
+    if (!(p.a < p.b))
+      fail(source, args, field + ".uniform",
+           "expected lo < hi, got [" + numberText(p.a) + ", " + numberText(p.b) + "]");
   } else {
     p.kind = StudyParameter::Kind::kNormal;
-    if (!(p.b >= 0.0)) fail(source, args, field + ".normal", "expected a standard deviation >= 0, got " + numberText(p.b));
+    if (!(p.b >= 0.0))
+      fail(source, args, field + ".normal", "expected a standard deviation >= 0, got " + numberText(p.b));
   }
   return p;
 }
@@ -143,8 +148,10 @@ Study loadStudy(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
-  if (!root.IsMap()) fail(path, root, "", "expected a map (scenario, duration, set, parameters, samples, seed, repeat)");
-  static const std::set<std::string> known{"scenario", "duration", "set", "parameters", "samples", "seed", "repeat"};
+  if (!root.IsMap())
+    fail(path, root, "", "expected a map (scenario, duration, set, parameters, samples, seed, repeat)");
+  static const std::set<std::string> known{"scenario", "duration", "set",   "parameters",
+                                           "samples",  "seed",     "repeat"};
   for (const auto& kv : root)
     if (!known.count(kv.first.Scalar()))
       fail(path, kv.first, kv.first.Scalar(),
@@ -152,20 +159,23 @@ Study loadStudy(const std::string& path) {
 
   const YAML::Node scenario = root["scenario"];
   if (!scenario || !scenario.IsScalar())
-    fail(path, scenario ? scenario : root, "scenario", "expected the base scenario's file (relative to this one)");
+    fail(path, scenario ? scenario : root, "scenario",
+         "expected the base scenario's file (relative to this one)");
   const fs::path scenario_path = fs::path(scenario.Scalar()).is_absolute()
                                      ? fs::path(scenario.Scalar())
                                      : fs::path(path).parent_path() / scenario.Scalar();
   study.scenario = scenario_path.lexically_normal().string();
   std::error_code ec;
   if (!fs::is_regular_file(study.scenario, ec))
-    fail(path, scenario, "scenario", "expected a scenario file, got '" + scenario.Scalar() + "' (no such file)");
+    fail(path, scenario, "scenario",
+         "expected a scenario file, got '" + scenario.Scalar() + "' (no such file)");
 
   const YAML::Node duration = root["duration"];
   if (!duration) fail(path, root, "duration", "expected the sim time of each case (s), got nothing");
   study.duration = number(path, duration, "duration");
   if (!(study.duration > 0.0 && study.duration <= 86400.0))
-    fail(path, duration, "duration", "expected a number from 0 (excluded) to 86400 (s), got '" + duration.Scalar() + "'");
+    fail(path, duration, "duration",
+         "expected a number from 0 (excluded) to 86400 (s), got '" + duration.Scalar() + "'");
 
   if (const YAML::Node set = root["set"]) {
     if (!set.IsMap()) fail(path, set, "set", "expected a map of scenario paths to values");
@@ -184,25 +194,33 @@ Study loadStudy(const std::string& path) {
   bool distributions = false;
   for (const StudyParameter& p : study.parameters) distributions |= p.kind != StudyParameter::Kind::kList;
   if (const YAML::Node samples = root["samples"]) {
-    if (!distributions) fail(path, samples, "samples", "given, but no parameter has a distribution to draw from");
+    if (!distributions)
+      fail(path, samples, "samples", "given, but no parameter has a distribution to draw from");
     study.samples = integer(path, samples, "samples", 1, kMaxCases);
   } else if (distributions) {
     fail(path, root, "samples", "expected how many draws of the distributions to run, got nothing");
   }
   if (const YAML::Node seed = root["seed"])
     study.seed = static_cast<std::uint64_t>(integer(path, seed, "seed", 0, 2147483647));
-  if (const YAML::Node repeat = root["repeat"]) study.repeat = static_cast<int>(integer(path, repeat, "repeat", 1, 1000));
+  if (const YAML::Node repeat = root["repeat"])
+    study.repeat = static_cast<int>(integer(path, repeat, "repeat", 1, 1000));
 
   // The draws: samples x (every distribution, in the file's order), the same for every grid point.
   std::vector<std::vector<std::string>> draws(std::max(1L, study.samples));
   std::mt19937_64 rng(study.seed);
   for (long s = 0; s < study.samples; ++s)
     for (const StudyParameter& p : study.parameters) switch (p.kind) {
-        case StudyParameter::Kind::kList: break;
-        case StudyParameter::Kind::kUniform: draws[s].push_back(numberText(p.a + (p.b - p.a) * unit(rng))); break;
-        case StudyParameter::Kind::kNormal: draws[s].push_back(numberText(p.a + p.b * standardNormal(rng))); break;
+        case StudyParameter::Kind::kList:
+          break;
+        case StudyParameter::Kind::kUniform:
+          draws[s].push_back(numberText(p.a + (p.b - p.a) * unit(rng)));
+          break;
+        case StudyParameter::Kind::kNormal:
+          draws[s].push_back(numberText(p.a + p.b * standardNormal(rng)));
+          break;
         case StudyParameter::Kind::kChoice:
-          draws[s].push_back(p.values[static_cast<std::size_t>(unit(rng) * static_cast<double>(p.values.size()))]);
+          draws[s].push_back(
+              p.values[static_cast<std::size_t>(unit(rng) * static_cast<double>(p.values.size()))]);
           break;
       }
 
@@ -210,7 +228,8 @@ Study loadStudy(const std::string& path) {
   for (const StudyParameter& p : study.parameters)
     if (p.kind == StudyParameter::Kind::kList) {
       grid *= static_cast<long>(p.values.size());
-      if (grid > kMaxCases) fail(path, parameters, "parameters", "expected at most 1000000 cases, the grid has more");
+      if (grid > kMaxCases)
+        fail(path, parameters, "parameters", "expected at most 1000000 cases, the grid has more");
     }
   const long total = grid * static_cast<long>(draws.size()) * study.repeat;
   if (total > kMaxCases)
@@ -233,7 +252,7 @@ Study loadStudy(const std::string& path) {
           }
         for (std::size_t i = 0; i < study.parameters.size(); ++i)
           c.values.push_back(study.parameters[i].kind == StudyParameter::Kind::kList ? grid_values[i]
-                                                                                       : draws[s][drawn++]);
+                                                                                     : draws[s][drawn++]);
         study.cases.push_back(std::move(c));
       }
 

@@ -27,12 +27,14 @@ using Json = nlohmann::ordered_json;
 
 // What names the cell or the run's timing rather than what the run did: not figures.
 const std::set<std::string>& notFigures() {
-  static const std::set<std::string> keys{"scenario", "grasp_type",  "arms",          "members",
-                                          "wall_s",   "realtime_factor", "member_tensions", "safety_events"};
+  static const std::set<std::string> keys{"scenario",        "grasp_type",   "arms",
+                                          "members",         "wall_s",       "realtime_factor",
+                                          "member_tensions", "safety_events"};
   return keys;
 }
 
-void flatten(const Json& j, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& out) {
+void flatten(const Json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& out) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string name = prefix + it.key();
     if (prefix.empty() && notFigures().count(it.key())) continue;
@@ -83,8 +85,8 @@ std::string joinCsv(const std::vector<std::string>& fields) {
   return line;
 }
 
-// The rows of a results.csv whose header is `header`: case -> line. Lines that are not whole rows (the last one
-// of a crashed study) are left out. Throws InputError when the header is not `header`.
+// The rows of a results.csv whose header is `header`: case -> line. Lines that are not whole rows (the last
+// one of a crashed study) are left out. Throws InputError when the header is not `header`.
 std::map<long, std::string> readRows(const fs::path& path, const std::string& header) {
   std::map<long, std::string> rows;
   const std::string text = readFile(path);
@@ -179,7 +181,8 @@ std::vector<std::pair<std::string, std::string>> flattenFigures(const std::strin
   return out;
 }
 
-CaseResult runCase(const Study& study, long index, const std::string& log_dir, const std::atomic<bool>* stop) {
+CaseResult runCase(const Study& study, long index, const std::string& log_dir,
+                   const std::atomic<bool>* stop) {
   CaseResult result;
   result.index = index;
   const Clock::time_point start = Clock::now();
@@ -259,8 +262,9 @@ StudyResults::StudyResults(const Study& study, const std::string& folder, const 
     if (j.value("fingerprint", "") != study.fingerprint)
       throw InputError((dir / "study.json").string(), 0, "fingerprint",
                        "this folder holds the results of another study (or of this one before it changed): " +
-                           j.value("study", std::string("?")) + " " + j.value("fingerprint", std::string("?")) +
-                           ", not " + study.name + " " + study.fingerprint + "; use another --out");
+                           j.value("study", std::string("?")) + " " +
+                           j.value("fingerprint", std::string("?")) + ", not " + study.name + " " +
+                           study.fingerprint + "; use another --out");
     if (j.value("shard", "0/1") != shard)
       throw InputError((dir / "study.json").string(), 0, "shard",
                        "this folder holds shard " + j.value("shard", std::string("0/1")) + ", not " + shard +
@@ -296,7 +300,8 @@ void StudyResults::add(const CaseResult& r) {
     if (k < r.figures.size() && r.figures[k].first == name) {
       cells[i] = r.figures[k++].second;
     } else {
-      const auto it = std::find_if(r.figures.begin(), r.figures.end(), [&](const auto& f) { return f.first == name; });
+      const auto it =
+          std::find_if(r.figures.begin(), r.figures.end(), [&](const auto& f) { return f.first == name; });
       if (it != r.figures.end()) cells[i] = it->second;
     }
   }
@@ -308,7 +313,8 @@ void StudyResults::add(const CaseResult& r) {
   const std::string line = joinCsv(cells);
   std::ofstream out(path(), std::ios::binary | std::ios::app);
   out << line << '\n';
-  if (!out.flush()) throw InputError(path(), 0, "", "cannot append the row of case " + std::to_string(r.index));
+  if (!out.flush())
+    throw InputError(path(), 0, "", "cannot append the row of case " + std::to_string(r.index));
   rows_[r.index] = line;
 }
 
@@ -347,7 +353,8 @@ BatchProgress runStudy(const Study& study, const BatchOptions& options,
       char name[32];
       std::snprintf(name, sizeof name, "%06ld", index);
       const std::string log_dir = options.keep_logs ? (fs::path(options.out) / "cases" / name).string() : "";
-      // A case polls the caller's stop flag itself; a row that cannot be written ends the study between cases.
+      // A case polls the caller's stop flag itself; a row that cannot be written ends the study between
+      // cases.
       const CaseResult r = runCase(study, index, log_dir, options.stop);
       if (r.stopped) return;
       const std::lock_guard lock(mutex);
@@ -393,8 +400,9 @@ std::pair<long, long> mergeResults(const std::vector<std::string>& folders, cons
       first = j;
     } else if (j.value("fingerprint", "") != fingerprint) {
       throw InputError((fs::path(folder) / "study.json").string(), 0, "fingerprint",
-                       "of another study than " + folders.front() + " (" + j.value("fingerprint", std::string("?")) +
-                           ", not " + fingerprint + "): shards of different studies do not merge");
+                       "of another study than " + folders.front() + " (" +
+                           j.value("fingerprint", std::string("?")) + ", not " + fingerprint +
+                           "): shards of different studies do not merge");
     }
     for (auto& [index, line] : readRows(results, header)) rows.emplace(index, std::move(line));
   }

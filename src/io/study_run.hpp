@@ -1,10 +1,10 @@
 #pragma once
 
-// Running a study (io/study.hpp): one case at a time (runCase: what a batch thread, a Python call or a Dask task
-// runs), results.csv in the study's folder (StudyResults: one row per case, appended as each ends, so that an
-// interrupted study resumes where it stopped), the cases on several threads (runStudy), and shards joined into
-// one table (mergeResults). Every case builds its own world and controller data from the study's scenario; the
-// models are const while it runs.
+// Running a study (io/study.hpp): one case at a time (runCase: what a batch thread, a Python call or a Dask
+// task runs), results.csv in the study's folder (StudyResults: one row per case, appended as each ends, so
+// that an interrupted study resumes where it stopped), the cases on several threads (runStudy), and shards
+// joined into one table (mergeResults). Every case builds its own world and controller data from the study's
+// scenario; the models are const while it runs.
 
 #include <atomic>
 #include <functional>
@@ -33,8 +33,8 @@ struct CaseResult {
 CaseResult runCase(const Study& study, long index, const std::string& log_dir = "",
                    const std::atomic<bool>* stop = nullptr);
 
-/// The names of summary.json's figures as results.csv has them ("tracking_rms_m", "cooperative_phase.slip...").
-/// Not the wall time, the real-time factor or what names the cell.
+/// The names of summary.json's figures as results.csv has them ("tracking_rms_m",
+/// "cooperative_phase.slip..."). Not the wall time, the real-time factor or what names the cell.
 std::vector<std::pair<std::string, std::string>> flattenFigures(const std::string& summary_json);
 
 /// results.csv and study.json of a study in a folder.
@@ -66,7 +66,7 @@ class StudyResults {
 
 struct BatchOptions {
   int jobs = 1;
-  std::string out;       // the study's folder
+  std::string out;  // the study's folder
   long shard_k = 0, shard_n = 1;
   bool keep_logs = false;  // each case's log.csv and summary.json in out/cases/<case>/
   const std::atomic<bool>* stop = nullptr;
@@ -78,14 +78,16 @@ struct BatchProgress {
   double elapsed_s = 0.0, eta_s = 0.0;
 };
 
-/// Runs the study's cases of this shard that results.csv does not have yet, on `jobs` threads, each with its own
-/// world and controller data; `progress` is called (on one thread at a time) after each case. Returns the last
-/// progress; `done < total` when stopped. Throws InputError for a folder that holds another study's results.
+/// Runs the study's cases of this shard that results.csv does not have yet, on `jobs` threads, each with its
+/// own world and controller data; `progress` is called (on one thread at a time) after each case. Returns the
+/// last progress; `done < total` when stopped. Throws InputError for a folder that holds another study's
+/// results.
 BatchProgress runStudy(const Study& study, const BatchOptions& options,
                        const std::function<void(const BatchProgress&, const CaseResult&)>& progress = {});
 
-/// Joins shards' folders into `out` (results.csv in case order, study.json). Throws InputError when a folder has
-/// no study or when they are of different studies. Returns how many cases the joined table has and of how many.
+/// Joins shards' folders into `out` (results.csv in case order, study.json). Throws InputError when a folder
+/// has no study or when they are of different studies. Returns how many cases the joined table has and of how
+/// many.
 std::pair<long, long> mergeResults(const std::vector<std::string>& folders, const std::string& out);
 
 /// One CSV field, quoted when it must be (RFC 4180).

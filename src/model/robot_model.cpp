@@ -41,8 +41,8 @@ std::string withoutGeoms(const std::string& mjcf_path) {
   return std::regex_replace(*text, geom, "");
 }
 
-// The stack (mjtNums) of the twin's data. It runs the kinematics, the inertia and the bias forces, which use a
-// few nv-sized scratch arrays (measured: 96 for 7 joints, 132 for 9), not the contact solver's stack MuJoCo
+// The stack (mjtNums) of the twin's data. It runs the kinematics, the inertia and the bias forces, which use
+// a few nv-sized scratch arrays (measured: 96 for 7 joints, 132 for 9), not the contact solver's stack MuJoCo
 // sizes by default (1.3 M, 10 MB an arm, cleared on every mj_makeData: what a study's cases paid to start).
 int twinStack(int nv) { return 1000 + 100 * nv * nv; }
 
@@ -173,7 +173,8 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     for (int b = m->body_parentid[m->jnt_bodyid[j]]; b > 0 && !below_ee; b = m->body_parentid[b])
       below_ee = b == ee_body_;
     const int dof = m->jnt_dofadr[j];
-    if (dof == gripper_dof_ || below_ee) arm_dof_ = std::min(arm_dof_, dof);
+    if (dof == gripper_dof_ || below_ee)
+      arm_dof_ = std::min(arm_dof_, dof);
     else if (arm_dof_ < m->nv)
       throw ModelError(mjcf_path + ": joint '" + mj_id2name(m, mjOBJ_JOINT, j) +
                        "' of the arm comes after a finger joint; the fingers' joints must come last");
@@ -191,8 +192,8 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     const int size = m->numeric_size[id];
     if (size != arm_dof_ && size != m->nv)
       throw ModelError(mjcf_path + ": custom numeric 'velocity_limits' has " + std::to_string(size) +
-                       " values; expected one per arm joint (" + std::to_string(arm_dof_) + ") or per joint (" +
-                       std::to_string(m->nv) + ")");
+                       " values; expected one per arm joint (" + std::to_string(arm_dof_) +
+                       ") or per joint (" + std::to_string(m->nv) + ")");
     for (int k = 0; k < size; ++k) {
       const double v = m->numeric_data[m->numeric_adr[id] + k];
       if (!(v > 0.0)) throw ModelError(mjcf_path + ": a velocity limit that is not positive");

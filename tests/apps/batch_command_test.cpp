@@ -21,10 +21,13 @@ namespace fs = std::filesystem;
 using coopmanip::test::CommandResult;
 using coopmanip::test::runCommand;
 
-CommandResult coopmanip(const std::string& args) { return runCommand(std::string(COOPMANIP_BIN) + " " + args); }
+CommandResult coopmanip(const std::string& args) {
+  return runCommand(std::string(COOPMANIP_BIN) + " " + args);
+}
 
 std::string freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("coopmanip_batch_test_" + std::to_string(getpid())) / name;
+  const fs::path dir =
+      fs::temp_directory_path() / ("coopmanip_batch_test_" + std::to_string(getpid())) / name;
   fs::remove_all(dir);
   return dir.string();
 }
@@ -59,17 +62,20 @@ Table readResults(const std::string& dir) {
     std::string cell;
     bool quoted = false;
     for (const char c : line) {
-      if (c == '"') quoted = !quoted;
+      if (c == '"')
+        quoted = !quoted;
       else if (c == ',' && !quoted) {
         cells.push_back(cell);
         cell.clear();
-      } else cell += c;
+      } else
+        cell += c;
     }
     cells.push_back(cell);
     EXPECT_EQ(cells.size(), t.header.size()) << line;
     const long index = std::stol(cells[0]);
     t.order.push_back(index);
-    for (std::size_t i = 0; i < cells.size() && i < t.header.size(); ++i) t.rows[index][t.header[i]] = cells[i];
+    for (std::size_t i = 0; i < cells.size() && i < t.header.size(); ++i)
+      t.rows[index][t.header[i]] = cells[i];
   }
   return t;
 }
@@ -88,8 +94,9 @@ TEST(BatchCommand, RunsEveryCaseIntoOneRowEachWithItsParametersAndFigures) {
   const Table t = readResults(out);
   ASSERT_EQ(t.rows.size(), 6u);
   EXPECT_EQ(t.order, (std::vector<long>{0, 1, 2, 3, 4, 5})) << "the finished table is in case order";
-  for (const char* column : {"case", "repeat", "controller.kp", "errors.object_mass", "tracking_rms_m",
-                             "cooperative_phase.grasp_slip_max_m", "friction_use_max", "status", "message", "wall_s"})
+  for (const char* column :
+       {"case", "repeat", "controller.kp", "errors.object_mass", "tracking_rms_m",
+        "cooperative_phase.grasp_slip_max_m", "friction_use_max", "status", "message", "wall_s"})
     EXPECT_NE(std::find(t.header.begin(), t.header.end(), column), t.header.end()) << column;
   EXPECT_EQ(t.rows.at(3).at("controller.kp"), "30");
   EXPECT_EQ(t.rows.at(3).at("errors.object_mass"), "1.1");
@@ -98,7 +105,8 @@ TEST(BatchCommand, RunsEveryCaseIntoOneRowEachWithItsParametersAndFigures) {
     EXPECT_EQ(row.at("control_steps"), "400");
   }
   EXPECT_EQ(t.rows.at(0).at("tracking_max_m"), "") << "the run ends before the window after the first second";
-  EXPECT_NE(t.rows.at(0).at("cooperative_phase.tracking_max_m"), t.rows.at(4).at("cooperative_phase.tracking_max_m"))
+  EXPECT_NE(t.rows.at(0).at("cooperative_phase.tracking_max_m"),
+            t.rows.at(4).at("cooperative_phase.tracking_max_m"))
       << "the gains change the run";
 }
 
@@ -146,7 +154,8 @@ TEST(BatchCommand, RerunningSkipsTheCasesDoneAndACrashLosesOnlyItsPartRow) {
   EXPECT_NE(r.out.find("3 cases run"), std::string::npos) << r.out;
   const Table again = readResults(out);
   ASSERT_EQ(again.rows.size(), 6u);
-  for (long i = 0; i < 6; ++i) EXPECT_EQ(figures(again.rows.at(i)), figures(whole.rows.at(i))) << "case " << i;
+  for (long i = 0; i < 6; ++i)
+    EXPECT_EQ(figures(again.rows.at(i)), figures(whole.rows.at(i))) << "case " << i;
   const CommandResult nothing = coopmanip("batch " + study + " --out " + out);
   EXPECT_NE(nothing.out.find("0 cases run"), std::string::npos) << nothing.out;
 }
@@ -197,10 +206,12 @@ TEST(BatchCommand, ALatchedCaseIsARowAndTheStudyGoesOn) {
 TEST(BatchCommand, BadInputIsOneLineAndExitTwoBeforeAnyCaseRuns) {
   const std::string out = freshDir("bad");
   const std::string bad = coopmanip::test::writeTempFile(
-      "bad_study.yaml", "scenario: " + kScenario + "\nduration: 0.5\nparameters:\n  controller.kp: [30, -1]\n");
+      "bad_study.yaml",
+      "scenario: " + kScenario + "\nduration: 0.5\nparameters:\n  controller.kp: [30, -1]\n");
   CommandResult r = coopmanip("batch " + bad + " --out " + out);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("bad_study.yaml:4: parameters.controller.kp: expected a number from 0"), std::string::npos)
+  EXPECT_NE(r.err.find("bad_study.yaml:4: parameters.controller.kp: expected a number from 0"),
+            std::string::npos)
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(out + "/results.csv")) << "nothing ran";
@@ -212,7 +223,8 @@ TEST(BatchCommand, BadInputIsOneLineAndExitTwoBeforeAnyCaseRuns) {
   ASSERT_EQ(coopmanip("batch " + sixCases("first", 0.2) + " --out " + other).exit_code, 0);
   r = coopmanip("batch " + sixCases("second", 0.3) + " --out " + other);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("study.json: fingerprint: this folder holds the results of another study"), std::string::npos)
+  EXPECT_NE(r.err.find("study.json: fingerprint: this folder holds the results of another study"),
+            std::string::npos)
       << r.err;
   const std::string third = freshDir("third");
   ASSERT_EQ(coopmanip("batch " + sixCases("third", 0.3) + " --shard 0/3 --out " + third).exit_code, 0);
@@ -225,7 +237,8 @@ TEST(BatchCommand, PlotsEveryFigureAgainstEachParameterAndKeepsLogsWhenAsked) {
   const std::string out = freshDir("plots");
   const CommandResult r = coopmanip("batch " + sixCases("plots", 0.3) + " --keep-logs --plots --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  for (const char* png : {"cooperative_phase_tracking_rms_m.png", "cooperative_phase_tracking_max_m.png", "wall_s.png"}) {
+  for (const char* png :
+       {"cooperative_phase_tracking_rms_m.png", "cooperative_phase_tracking_max_m.png", "wall_s.png"}) {
     const fs::path p = fs::path(out) / "plots" / png;
     ASSERT_TRUE(fs::exists(p)) << p;
     std::ifstream f(p, std::ios::binary);
@@ -233,7 +246,8 @@ TEST(BatchCommand, PlotsEveryFigureAgainstEachParameterAndKeepsLogsWhenAsked) {
     f.read(magic, 4);
     EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   }
-  EXPECT_FALSE(fs::exists(fs::path(out) / "plots" / "duration_s.png")) << "the same in every case: not plotted";
+  EXPECT_FALSE(fs::exists(fs::path(out) / "plots" / "duration_s.png"))
+      << "the same in every case: not plotted";
   for (const char* c : {"000000", "000005"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / "cases" / c / "log.csv")) << c;
     EXPECT_TRUE(fs::exists(fs::path(out) / "cases" / c / "summary.json")) << c;

@@ -1,5 +1,5 @@
-// Study files: the cases they expand to, their draws, and the one-line errors for what they get wrong; one case
-// run through the library against the same scenario run directly.
+// Study files: the cases they expand to, their draws, and the one-line errors for what they get wrong; one
+// case run through the library against the same scenario run directly.
 
 #include "io/study.hpp"
 
@@ -10,7 +10,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "coopmanip/run/run.hpp"
@@ -45,8 +47,9 @@ std::string errorOf(const std::string& name, const std::string& body) {
 }
 
 TEST(StudyFile, AGridIsTheCrossProductWithTheLastListFastest) {
-  const Study s = loadStudy(studyFile("grid", "duration: 0.5\nparameters:\n  controller.kp: [10, 20, 40]\n"
-                                              "  controller.kv: [5, 8]\n"));
+  const Study s = loadStudy(studyFile("grid",
+                                      "duration: 0.5\nparameters:\n  controller.kp: [10, 20, 40]\n"
+                                      "  controller.kv: [5, 8]\n"));
   EXPECT_EQ(s.name, "grid");
   EXPECT_DOUBLE_EQ(s.duration, 0.5);
   ASSERT_EQ(s.cases.size(), 6u);
@@ -60,9 +63,10 @@ TEST(StudyFile, AGridIsTheCrossProductWithTheLastListFastest) {
 }
 
 TEST(StudyFile, SettingsComeFirstAndVectorValuesStayWhole) {
-  const Study s = loadStudy(studyFile(
-      "vectors", "duration: 1\nset:\n  controller.internal_forces: optimal\nparameters:\n"
-                 "  errors.arm_mass: [[0.85, 1], [1, 1]]\n"));
+  const Study s =
+      loadStudy(studyFile("vectors",
+                          "duration: 1\nset:\n  controller.internal_forces: optimal\nparameters:\n"
+                          "  errors.arm_mass: [[0.85, 1], [1, 1]]\n"));
   ASSERT_EQ(s.cases.size(), 2u);
   EXPECT_EQ(s.overrides(s.cases[0]),
             (std::vector<std::string>{"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]"}));
@@ -99,9 +103,10 @@ TEST(StudyFile, DrawsAreTheSeedsAndStayInTheirRange) {
 }
 
 TEST(StudyFile, GridPointsShareTheDrawsAndRepeatsChangeOnlyTheSensorSeed) {
-  const Study s = loadStudy(studyFile(
-      "mixed", "duration: 1\nsamples: 2\nrepeat: 2\nparameters:\n  controller.kp: [20, 40]\n"
-               "  errors.object_mass: {uniform: [0.9, 1.1]}\n"));
+  const Study s =
+      loadStudy(studyFile("mixed",
+                          "duration: 1\nsamples: 2\nrepeat: 2\nparameters:\n  controller.kp: [20, 40]\n"
+                          "  errors.object_mass: {uniform: [0.9, 1.1]}\n"));
   ASSERT_EQ(s.cases.size(), 8u);  // 2 grid points x 2 draws x 2 repeats
   EXPECT_EQ(s.cases[0].values[1], s.cases[4].values[1]) << "each grid point gets the same draws";
   EXPECT_EQ(s.cases[0].values, s.cases[1].values);
@@ -120,31 +125,37 @@ TEST(StudyFile, EveryMistakeIsOneLineNamingTheFieldAndItsLine) {
       << bad_value;
   const std::string bad_path = errorOf("bad_path", "duration: 1\nparameters:\n  controller.kpp: [1]\n");
   EXPECT_NE(bad_path.find("parameters.controller.kpp: unknown setting"), std::string::npos) << bad_path;
-  EXPECT_NE(errorOf("bad_uniform", "duration: 1\nsamples: 3\nparameters:\n  errors.friction: {uniform: [2, 1]}\n")
-                .find("parameters.errors.friction.uniform: expected lo < hi"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("bad_uniform", "duration: 1\nsamples: 3\nparameters:\n  errors.friction: {uniform: [2, 1]}\n")
+          .find("parameters.errors.friction.uniform: expected lo < hi"),
+      std::string::npos);
   // Both bounds are checked, so that no draw can leave the setting's range.
-  EXPECT_NE(errorOf("uniform_range", "duration: 1\nsamples: 3\nparameters:\n  errors.friction: {uniform: [0.5, 20]}\n")
+  EXPECT_NE(errorOf("uniform_range",
+                    "duration: 1\nsamples: 3\nparameters:\n  errors.friction: {uniform: [0.5, 20]}\n")
                 .find("parameters.errors.friction: expected a number from 0.05 to 10"),
             std::string::npos);
   EXPECT_NE(errorOf("no_samples", "duration: 1\nparameters:\n  errors.friction: {normal: [1, 0.1]}\n")
                 .find("samples: expected how many draws"),
             std::string::npos);
-  EXPECT_NE(errorOf("samples_no_draws", "duration: 1\nsamples: 4\n" + p).find("samples: given, but no parameter"),
-            std::string::npos);
-  EXPECT_NE(errorOf("unknown_kind", "duration: 1\nsamples: 4\nparameters:\n  errors.friction: {beta: [1, 2]}\n")
-                .find("got 'beta'"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("samples_no_draws", "duration: 1\nsamples: 4\n" + p).find("samples: given, but no parameter"),
+      std::string::npos);
+  EXPECT_NE(
+      errorOf("unknown_kind", "duration: 1\nsamples: 4\nparameters:\n  errors.friction: {beta: [1, 2]}\n")
+          .find("got 'beta'"),
+      std::string::npos);
   EXPECT_NE(errorOf("unknown_key", "duration: 1\nrepeats: 2\n" + p).find("repeats: unknown key"),
             std::string::npos);
-  EXPECT_NE(errorOf("bad_set", "duration: 1\nset:\n  controller.kv: fast\n" + p).find("set.controller.kv: expected"),
+  EXPECT_NE(errorOf("bad_set", "duration: 1\nset:\n  controller.kv: fast\n" + p)
+                .find("set.controller.kv: expected"),
             std::string::npos);
-  EXPECT_NE(errorOf("scalar", "duration: 1\nparameters:\n  controller.kp: 10\n").find("expected a list of values"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("scalar", "duration: 1\nparameters:\n  controller.kp: 10\n").find("expected a list of values"),
+      std::string::npos);
   EXPECT_NE(errorOf("empty", "duration: 1\nparameters:\n  controller.kp: []\n").find("at least one value"),
             std::string::npos);
-  const std::string missing = coopmanip::test::writeTempFile("missing_scenario.yaml",
-                                                             "scenario: nowhere.yaml\nduration: 1\n" + p);
+  const std::string missing =
+      coopmanip::test::writeTempFile("missing_scenario.yaml", "scenario: nowhere.yaml\nduration: 1\n" + p);
   try {
     loadStudy(missing);
     ADD_FAILURE() << "a study of a missing scenario loaded";
@@ -154,12 +165,14 @@ TEST(StudyFile, EveryMistakeIsOneLineNamingTheFieldAndItsLine) {
         << e.what();
   }
   for (const char* name : {"no_duration", "bad_value", "bad_path", "unknown_key"})
-    EXPECT_EQ(errorOf(name + std::string("_1"), "duration: 1\nparameters:\n  controller.kpp: [1]\n").find('\n'),
-              std::string::npos);
+    EXPECT_EQ(
+        errorOf(name + std::string("_1"), "duration: 1\nparameters:\n  controller.kpp: [1]\n").find('\n'),
+        std::string::npos);
 }
 
 TEST(StudyShard, ShardsPartitionTheCases) {
-  const Study s = loadStudy(studyFile("shards", "duration: 1\nparameters:\n  controller.kp: [1, 2, 3, 4, 5, 6, 7]\n"));
+  const Study s =
+      loadStudy(studyFile("shards", "duration: 1\nparameters:\n  controller.kp: [1, 2, 3, 4, 5, 6, 7]\n"));
   std::vector<int> seen(7, 0);
   for (long k = 0; k < 3; ++k)
     for (const long i : coopmanip::io::shardCases(s, k, 3)) {
@@ -185,15 +198,17 @@ TEST(StudyCase, ACaseHasTheFiguresOfTheSameScenarioRunDirectly) {
   }
   const auto direct = coopmanip::io::flattenFigures(summary.json(0.0, "two_puma_box", "friction"));
   EXPECT_EQ(r.figures, direct);
-  const auto rms = std::find_if(r.figures.begin(), r.figures.end(), [](auto& f) { return f.first == "control_steps"; });
+  const auto rms =
+      std::find_if(r.figures.begin(), r.figures.end(), [](auto& f) { return f.first == "control_steps"; });
   ASSERT_NE(rms, r.figures.end());
   EXPECT_EQ(rms->second, "600");
 }
 
 TEST(StudyCase, ACaseThatLatchesIsAResultWithItsEvent) {
   // At a fifth of the friction the homework's -15 N cannot carry the box: the monitor latches when it drops.
-  const Study s = loadStudy(studyFile("dropping", "duration: 1\nset:\n  controller.internal_forces: fixed\n"
-                                                  "parameters:\n  errors.friction: [0.2]\n"));
+  const Study s = loadStudy(studyFile("dropping",
+                                      "duration: 1\nset:\n  controller.internal_forces: fixed\n"
+                                      "parameters:\n  errors.friction: [0.2]\n"));
   const coopmanip::io::CaseResult r = coopmanip::io::runCase(s, 0);
   EXPECT_EQ(r.status, "latched");
   EXPECT_NE(r.message.find("t = "), std::string::npos) << r.message;
@@ -236,6 +251,35 @@ TEST(StudyFile, TheShippedStudiesLoad) {
     ++seen;
   }
   EXPECT_EQ(seen, expected.size());
+}
+
+}  // namespace
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// README's study is studies/gain_sweep.yaml: every setting line it shows is in the file.
+TEST(StudyFile, TheReadmesStudyIsTheShippedOne) {
+  const std::string readme = slurp(std::string(COOPMANIP_SOURCE_DIR) + "/README.md");
+  const std::string file = slurp(std::string(COOPMANIP_SOURCE_DIR) + "/studies/gain_sweep.yaml");
+  const auto begin = readme.find("```yaml", readme.find("## Studies"));
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = readme.find("```", begin + 7);
+  std::istringstream block(readme.substr(begin + 7, end - begin - 7));
+  int lines = 0;
+  for (std::string line; std::getline(block, line);) {
+    line = line.substr(0, line.find('#'));
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    if (line.empty()) continue;
+    EXPECT_NE(file.find(line), std::string::npos)
+        << "README shows '" << line << "', not in studies/gain_sweep.yaml";
+    ++lines;
+  }
+  EXPECT_GE(lines, 4);
 }
 
 }  // namespace
