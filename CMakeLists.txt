@@ -37,6 +37,7 @@ add_library(coopmanip
   src/grasp/truss_diagnosis.cpp
   src/model/mjcf_loading.cpp
   src/model/robot_model.cpp
+  src/model/recursive_dynamics.cpp
   src/model/augmented_object.cpp
   src/control/trajectory.cpp
   src/control/cooperative_controller.cpp

@@ -20,6 +20,7 @@
 #include "io/run_log.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
+#include "model/recursive_dynamics.hpp"
 #include "support/gantry_cell.hpp"
 #include "support/naive_controller.hpp"
 
@@ -46,6 +47,23 @@ void BM_ControlStep(benchmark::State& state) {
     in.t += 0.001;
     control::step(s.model->controller, s.data->controller, in, s.data->setpoint, out);
     benchmark::DoNotOptimize(out.torques[0].data());
+  }
+}
+
+// One PUMA twin brought to the measured state: MuJoCo's stages (Arg 0: mj_kinematics, mj_comPos, mj_crb,
+// mj_fullM, mj_comVel, mj_rne) against coopmanip's own recursive pass over the same fields (Arg 1).
+void BM_ArmStages(benchmark::State& state) {
+  Scene s(false);
+  const model::RobotModel& robot = s.model->controller.arms[0];
+  model::RobotData& arm = s.data->controller.arms[0];
+  std::array<double, model::kMaxArmDof * model::kMaxArmDof> M{};
+  std::array<double, model::kMaxArmDof> bias{};
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      model::updateWithMuJoCo(robot, arm);
+    else
+      model::detail::treeStages(robot.mj(), *robot.tree(), arm.mj.get(), M.data(), bias.data());
+    benchmark::ClobberMemory();
   }
 }
 
@@ -140,7 +158,8 @@ void BM_ControlStepArmsNaive(benchmark::State& state) {
 // The three-Panda table (7-joint arms with their posture task), one second into its cooperative phase.
 struct PandaScene {
   PandaScene()
-      : scenario(io::loadScenario(std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/three_panda_table.yaml", {})),
+      : scenario(
+            io::loadScenario(std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/three_panda_table.yaml", {})),
         model(scenario.loop),
         data(model) {
     data.setpoint = scenario.setpoint;
@@ -242,6 +261,7 @@ void BM_StepStages(benchmark::State& state) {
 
 BENCHMARK(BM_ControlStep)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepNaive)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ArmStages)->Arg(0)->Arg(1);
 BENCHMARK(BM_ControlStepFixedTwo)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);

@@ -54,6 +54,7 @@ coopmanip_add_test_binary(coopmanip_model_tests CORE
     model/robot_model_test.cpp
     model/panda_model_test.cpp
     model/augmented_object_test.cpp
+    model/recursive_dynamics_test.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
 

@@ -85,8 +85,8 @@ void buildInternalProblem(const ControllerModel<N>& model, ControllerData<N>& da
   for (int i = 0; i < n; ++i)
     n_W[i] = model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
              data.contacts[i].n_E;
-  internalForceProblem(data.grasp, F_object, data.contacts.data(), n_W.data(), data.internal_problem, out.f_cmd,
-                       out.m_cmd);
+  internalForceProblem(data.grasp, F_object, data.contacts.data(), n_W.data(), data.internal_problem,
+                       out.f_cmd, out.m_cmd);
 }
 
 // Every wrist reading finite.
@@ -296,8 +296,18 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     model::ArmShare& share = data.shares[i];
     model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, share.J_WC);
     model::solveMassRows(robot, arm, share.J_WC, share.JAinv);
+    // It is symmetric: 21 dot products of two contiguous rows each (half the products of the general 6 x n
+    // by n x 6, and no size dispatch).
     model::Matrix6 LambdaInv;
-    LambdaInv.noalias() = share.JAinv * share.J_WC.transpose();
+    const int nj = static_cast<int>(share.J_WC.cols());
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c <= r; ++c) {
+        const double* a = share.JAinv.data() + r * nj;
+        const double* b = share.J_WC.data() + c * nj;
+        double v = 0.0;
+        for (int k = 0; k < nj; ++k) v += a[k] * b[k];
+        LambdaInv(r, c) = LambdaInv(c, r) = v;
+      }
     data.LambdaInv[i].compute(LambdaInv);
     if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
     // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.

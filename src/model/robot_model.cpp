@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "model/mjcf_loading.hpp"
+#include "model/recursive_dynamics.hpp"
 
 namespace coopmanip::model {
 
@@ -55,9 +56,7 @@ MjModelPtr loadWithoutGeoms(const std::string& mjcf_path) {
 
 // A = L L^T for the arm's (dense, small) joint-space inertia; L row-major n x n, lower, with 1 / L_jj stored
 // on the diagonal.
-void factorDense(const mjModel* m, const mjData* d, double* L) {
-  const int n = m->nv;
-  mj_fullM(m, L, d->qM);  // the full symmetric matrix, then factored in place (lower triangle)
+void factorInPlace(int n, double* L) {
   for (int j = 0; j < n; ++j) {
     double diag = L[j * n + j];
     for (int k = 0; k < j; ++k) diag -= L[j * n + k] * L[j * n + k];
@@ -160,6 +159,7 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     }
   }
   joint_passive_only_ = m->ntendon == 0 && m->opt.density == 0.0 && m->opt.viscosity == 0.0;
+  if (auto tree = detail::treeOf(m)) tree_ = std::make_shared<const detail::Tree>(std::move(*tree));
   R_EG_ = rotationOfQuat(m->site_quat + 4 * site);
   if (!names.gripper_joint.empty()) {
     const int joint = mj_name2id(m, mjOBJ_JOINT, names.gripper_joint.c_str());
@@ -223,6 +223,17 @@ RobotData::RobotData(const RobotModel& model) : mj(mj_makeData(model.mj())) {
   h.setZero(n);
 }
 
+void updateWithMuJoCo(const RobotModel& model, RobotData& data) {
+  const mjModel* m = model.mj();
+  mjData* d = data.mj.get();
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);
+  mj_fullM(m, data.L.data(), d->qM);  // the full symmetric matrix, factored in place by update
+  mj_comVel(m, d);
+  mj_rne(m, d, 0, data.h.data());
+}
+
 void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd) {
   const mjModel* m = model.mj();
   mjData* d = data.mj.get();
@@ -231,12 +242,14 @@ void update(const RobotModel& model, RobotData& data, const ArmVector& q, const 
   data.qd = qd;
   mju_copy(d->qpos, q.data(), m->nq);
   mju_copy(d->qvel, qd.data(), m->nv);
-  mj_kinematics(m, d);
-  mj_comPos(m, d);
-  mj_crb(m, d);
-  factorDense(m, d, data.L.data());
-  mj_comVel(m, d);
-  mj_rne(m, d, 0, data.h.data());
+  if (const detail::Tree* tree = model.tree()) {
+    // Our own recursive pass: the same fields as MuJoCo's stages below in half the instructions
+    // (BM_ArmStages; tests/model/recursive_dynamics_test.cpp checks every field against MuJoCo's).
+    detail::treeStages(m, *tree, d, data.L.data(), data.h.data());
+  } else {
+    updateWithMuJoCo(model, data);
+  }
+  factorInPlace(m->nv, data.L.data());
   // Passive joint forces (the gripper's damping, any springs) are forces the arm's torques must also
   // overcome.
   if (model.jointPassiveOnly()) {  // what mj_passive computes for a chain without tendons or fluid, directly

@@ -17,6 +17,11 @@
 
 namespace coopmanip::model {
 
+namespace detail {
+struct Tree;  // the kinematic tree coopmanip's own recursive dynamics run on
+              // (src/model/recursive_dynamics.hpp)
+}
+
 /// Most joints an arm may have (the arm's own joints plus its gripper). Matrices of arm size use this as
 /// their fixed maximum, so nothing in the control step allocates.
 inline constexpr int kMaxArmDof = 12;
@@ -60,9 +65,9 @@ enum class PadShape { kBox, kSphere, kCapsule, kOther };
 /// A pad geom of the hand: a geom of the end effector (or of a finger below it) that touches the object. A
 /// pad may be several geoms on one body (spheres at a face's corners).
 struct Pad {
-  int body = -1;         // its body in the arm model
-  bool on_hand = false;  // on the end-effector body itself (a palm), not on a finger
-  Eigen::Vector3d p_E = Eigen::Vector3d::Zero();      // centre, end-effector frame, fingers open (m)
+  int body = -1;                                  // its body in the arm model
+  bool on_hand = false;                           // on the end-effector body itself (a palm), not on a finger
+  Eigen::Vector3d p_E = Eigen::Vector3d::Zero();  // centre, end-effector frame, fingers open (m)
   Eigen::Matrix3d R_E = Eigen::Matrix3d::Identity();  // axes, end-effector frame
   PadShape shape = PadShape::kOther;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // MuJoCo's geom size (box: half-sides; sphere, capsule:
@@ -81,7 +86,7 @@ class RobotModel {
   const mjModel* mj() const { return model_.get(); }
   int dof() const { return model_->nv; }
   int endEffectorBody() const { return ee_body_; }
-  int gripperDof() const { return gripper_dof_; }          // -1 without a gripper
+  int gripperDof() const { return gripper_dof_; }  // -1 without a gripper
   /// The arm's own joints: the first armDof() of the model's. The rest are the hand's fingers (the gripper
   /// joint and any joint of a body below the end effector, e.g. a mirrored second finger); they come last.
   int armDof() const { return arm_dof_; }
@@ -93,7 +98,9 @@ class RobotModel {
   /// one value per arm joint (or per joint).
   const ArmVector& velocityLimits() const { return qd_max_; }
   /// The model's name of joint `dof`.
-  const char* jointName(int dof) const { return mj_id2name(model_.get(), mjOBJ_JOINT, model_->dof_jntid[dof]); }
+  const char* jointName(int dof) const {
+    return mj_id2name(model_.get(), mjOBJ_JOINT, model_->dof_jntid[dof]);
+  }
   const Eigen::Isometry3d& X_WB() const { return X_WB_; }  // base (mount) frame in world
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }  // its inverse
   const Eigen::Vector3d& p_EG() const { return p_EG_; }    // grasp point in the end-effector frame (m)
@@ -113,8 +120,13 @@ class RobotModel {
     return joint_passive_only_;
   }  // passive forces are joint damping and springs
 
+  /// The tree update() runs its own recursive dynamics on; null when the arm has a body with several joints
+  /// or a ball or free joint (then MuJoCo's stages run).
+  const detail::Tree* tree() const { return tree_.get(); }
+
  private:
   MjModelPtr model_;
+  std::shared_ptr<const detail::Tree> tree_;
   Eigen::Isometry3d X_WB_, X_BW_;
   int ee_body_ = -1;
   int gripper_dof_ = -1;
@@ -144,9 +156,15 @@ struct RobotData {
 };
 
 /// Brings data up to the measured state: kinematics, mass matrix and its factor, bias, passive and gravity
-/// torques, the bias accelerations. Runs only the MuJoCo stages these need (no collision, no constraint
+/// torques, the bias accelerations. For an arm whose bodies carry one hinge or slide each (model.tree()),
+/// coopmanip's own recursive pass; otherwise the MuJoCo stages these need (no collision, no constraint
 /// solver).
 void update(const RobotModel& model, RobotData& data, const ArmVector& q, const ArmVector& qd);
+
+/// MuJoCo's own stages for what update() needs from data.mj (positions and velocities already in it): the
+/// reference the recursive pass is checked against. Leaves the unfactored dense mass matrix in data.L and the
+/// bias forces (without passive forces) in data.h.
+void updateWithMuJoCo(const RobotModel& model, RobotData& data);
 
 /// Pose of a link in world.
 Eigen::Isometry3d linkPose(const RobotModel& model, const RobotData& data, int body);
