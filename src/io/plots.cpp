@@ -18,6 +18,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A plot size gnuplot can draw and gnuplot itself, or a PlotError saying what to do.
+void checkPlotting(int width, int height) {
+  if (width < 100 || height < 100 || width > 10000 || height > 10000)
+    throw PlotError("plot size " + std::to_string(width) + "x" + std::to_string(height) +
+                    ": expected 100 to 10000 pixels each way");
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+    throw PlotError("plots need the gnuplot program: install the Debian package gnuplot-nox");
+}
+
+// Runs the script through gnuplot and checks that it wrote every file; `source` names the data in errors.
+void runGnuplot(const std::string& script, const std::vector<std::string>& files, const std::string& source) {
+  std::FILE* gnuplot = popen("gnuplot 2>&1", "w");
+  if (!gnuplot) throw PlotError("cannot start gnuplot");
+  std::fwrite(script.data(), 1, script.size(), gnuplot);
+  const int status = pclose(gnuplot);
+  if (status != 0)
+    throw PlotError("gnuplot failed (exit status " + std::to_string(status) + ") on " + source);
+  for (const std::string& f : files)
+    if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
+}
+
 // gnuplot string literal (double quotes, backslashes and quotes escaped).
 std::string quoted(const std::string& s) {
   std::string out = "\"";
@@ -80,11 +101,7 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
   if (!fs::is_regular_file(log, ec))
     throw PlotError(log.string() + ": no such file (a run folder written by coopmanip run)");
-  if (width < 100 || height < 100 || width > 10000 || height > 10000)
-    throw PlotError("plot size " + std::to_string(width) + "x" + std::to_string(height) +
-                    ": expected 100 to 10000 pixels each way");
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
-    throw PlotError("plots need the gnuplot program: install the Debian package gnuplot-nox");
+  checkPlotting(width, height);
 
   std::vector<std::string> files;
   std::ostringstream g;
@@ -164,14 +181,7 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   plot(g, L, friction_series);
   files.push_back(friction.string());
 
-  std::FILE* gnuplot = popen("gnuplot 2>&1", "w");
-  if (!gnuplot) throw PlotError("cannot start gnuplot");
-  const std::string script = g.str();
-  std::fwrite(script.data(), 1, script.size(), gnuplot);
-  const int status = pclose(gnuplot);
-  if (status != 0) throw PlotError("gnuplot failed (exit status " + std::to_string(status) + ") on " + L);
-  for (const std::string& f : files)
-    if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
+  runGnuplot(g.str(), files, L);
   return files;
 }
 
@@ -188,11 +198,7 @@ bool numberOf(const std::string& text, double& v) {
 
 std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width, int height) {
   const fs::path dir(study_dir), results = dir / "results.csv";
-  if (width < 100 || height < 100 || width > 10000 || height > 10000)
-    throw PlotError("plot size " + std::to_string(width) + "x" + std::to_string(height) +
-                    ": expected 100 to 10000 pixels each way");
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
-    throw PlotError("plots need the gnuplot program: install the Debian package gnuplot-nox");
+  checkPlotting(width, height);
   std::ifstream in(results);
   if (!in) throw PlotError("no " + results.string() + " to plot");
   std::vector<std::vector<std::string>> rows;
@@ -269,15 +275,7 @@ std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width
     g << "unset multiplot\n";
     files.push_back(png.string());
   }
-  std::FILE* gnuplot = popen("gnuplot 2>&1", "w");
-  if (!gnuplot) throw PlotError("cannot start gnuplot");
-  const std::string script = g.str();
-  std::fwrite(script.data(), 1, script.size(), gnuplot);
-  const int code = pclose(gnuplot);
-  if (code != 0)
-    throw PlotError("gnuplot failed (exit status " + std::to_string(code) + ") on " + results.string());
-  for (const std::string& f : files)
-    if (!fs::is_regular_file(f) || fs::file_size(f) == 0) throw PlotError("gnuplot wrote no " + f);
+  runGnuplot(g.str(), files, results.string());
   return files;
 }
 
