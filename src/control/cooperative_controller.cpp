@@ -296,19 +296,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     model::ArmShare& share = data.shares[i];
     model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, share.J_WC);
     model::solveMassRows(robot, arm, share.J_WC, share.JAinv);
-    // It is symmetric: 21 dot products of two contiguous rows each (half the products of the general 6 x n
-    // by n x 6, and no size dispatch).
-    model::Matrix6 LambdaInv;
-    const int nj = static_cast<int>(share.J_WC.cols());
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c <= r; ++c) {
-        const double* a = share.JAinv.data() + r * nj;
-        const double* b = share.J_WC.data() + c * nj;
-        double v = 0.0;
-        for (int k = 0; k < nj; ++k) v += a[k] * b[k];
-        LambdaInv(r, c) = LambdaInv(c, r) = v;
-      }
-    data.LambdaInv[i].compute(LambdaInv);
+    data.LambdaInv[i].compute(model::inverseInertia(share));
     if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
     // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.
     data.arm_bias[i].noalias() = share.JAinv * (arm.h - arm.g);

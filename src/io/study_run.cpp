@@ -110,7 +110,7 @@ std::map<long, std::string> readRows(const fs::path& path, const std::string& he
     if (first) {
       if (line != header)
         throw InputError(path.string(), 1, "columns",
-                         "this folder's results.csv has other columns than this study's; use another --out");
+                         "other columns than this study's (written by another version of coopmanip?)");
       first = false;
       continue;
     }
@@ -294,16 +294,10 @@ void StudyResults::add(const CaseResult& r) {
   for (const std::string& v : c.values) cells.push_back(v);
   const std::size_t first_figure = cells.size();
   cells.resize(columns_.size() - 3);
-  for (std::size_t i = first_figure, k = 0; i < cells.size(); ++i) {
-    // The figures come in the columns' order; a name the base did not have is left out.
-    const std::string& name = columns_[i];
-    if (k < r.figures.size() && r.figures[k].first == name) {
-      cells[i] = r.figures[k++].second;
-    } else {
-      const auto it =
-          std::find_if(r.figures.begin(), r.figures.end(), [&](const auto& f) { return f.first == name; });
-      if (it != r.figures.end()) cells[i] = it->second;
-    }
+  for (std::size_t i = first_figure; i < cells.size(); ++i) {  // by name; a figure the base lacks is left out
+    const auto it = std::find_if(r.figures.begin(), r.figures.end(),
+                                 [&](const auto& f) { return f.first == columns_[i]; });
+    if (it != r.figures.end()) cells[i] = it->second;
   }
   char wall[32];
   std::snprintf(wall, sizeof wall, "%.3f", r.wall_s);

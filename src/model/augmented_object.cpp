@@ -16,12 +16,25 @@ OperationalModel objectModel(const ObjectInertia& object, const ObjectState& sta
   return out;
 }
 
+Matrix6 inverseInertia(const ArmShare& share) {
+  Matrix6 out;
+  const int n = static_cast<int>(share.J_WC.cols());
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c <= r; ++c) {
+      const double* a = share.JAinv.data() + r * n;
+      const double* b = share.J_WC.data() + c * n;
+      double v = 0.0;
+      for (int k = 0; k < n; ++k) v += a[k] * b[k];
+      out(r, c) = out(c, r) = v;
+    }
+  return out;
+}
+
 bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share) {
   const int body = model.endEffectorBody();
   jacobian(model, data, body, p_WC, share.J_WC);
   solveMassRows(model, data, share.J_WC, share.JAinv);
-  const Matrix6 LambdaInv = share.JAinv * share.J_WC.transpose();
-  const Eigen::LLT<Matrix6> llt(LambdaInv);
+  const Eigen::LLT<Matrix6> llt(inverseInertia(share));
   if (llt.info() != Eigen::Success) return false;
   share.model.Lambda = llt.solve(Matrix6::Identity());
   // Jbar^T = Lambda J A^-1.

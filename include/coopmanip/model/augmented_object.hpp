@@ -43,6 +43,10 @@ struct ArmShare {
   ArmJacobian JAinv;       // J_WC A^-1 (6 x n)
 };
 
+/// Lambda_i^-1 = J A^-1 J^T from a share's J_WC and JAinv: symmetric, so its 21 entries, each a dot product
+/// of two contiguous rows. Allocates nothing.
+Matrix6 inverseInertia(const ArmShare& share);
+
 /// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T
 /// g, with J the end-effector Jacobian at p_WC, b the Coriolis/centrifugal and g the gravity torques. `data`
 /// must be up to date (update()). Returns false, leaving `share` unusable, if the arm is singular there (J
