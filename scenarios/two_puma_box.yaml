@@ -47,6 +47,10 @@ controller:
   internal_tension: -15           # N (negative: compression)
   internal_moments: [0, 0, 0, 0, 0]  # N m: twist, bending y1, z1, y2, z2
   velocity_filter: 0.005          # s, low-pass on the measured object twist
+  # The wrist force/torque sensors close the loop on the internal forces the arms make (a PI on the sensed
+  # tension) and grip harder where a pad nears sliding: the homework's -15 N is carried by the pads' friction at
+  # the edge of sliding, and open loop (false: the homework's controller) the pads slide 8 mm in 10 s.
+  internal_feedback: true
 
 stabilise:                        # the grasp-stabilising phase before cooperative control
   damping: 10                     # 1/s

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The robustness table of docs/robustness.md: the reference friction grasp under each model error, with the
-fixed and the optimal internal forces, the optimal ones with the sensed internal force feedback, with the
+fixed internal forces open loop (the homework's) and with the sensed feedback (the reference scene's), the
+optimal ones open loop and with the sensed internal force feedback, with the
 joint disturbance observer too, and with a smooth start. Runs `coopmanip run --headless` per case (10 s each) and prints the
 Markdown table. Usage: scripts/robustness.py [--bin build/bin/coopmanip] [--out DIR]"""
 
@@ -20,8 +21,9 @@ CASES = [
     ("5 N push for 0.2 s at 3 s", ["disturbance.push.force=[0,5,0]", "disturbance.push.at=3",
                                    "disturbance.push.duration=0.2"]),
 ]
-MODES = [("fixed −15 N", ["controller.internal_forces=fixed"]),
-         ("optimal", ["controller.internal_forces=optimal"]),
+MODES = [("fixed −15 N", ["controller.internal_forces=fixed", "controller.internal_feedback=false"]),
+         ("fixed −15 N + feedback", ["controller.internal_forces=fixed", "controller.internal_feedback=true"]),
+         ("optimal", ["controller.internal_forces=optimal", "controller.internal_feedback=false"]),
          ("optimal + feedback", ["controller.internal_forces=optimal", "controller.internal_feedback=true"]),
          ("optimal + feedback + observer",
           ["controller.internal_forces=optimal", "controller.internal_feedback=true",

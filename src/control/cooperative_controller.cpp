@@ -311,6 +311,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
   const double alpha = model.gains.velocity_filter > 0.0 ? dt / (model.gains.velocity_filter + dt) : 1.0;
   data.twist_filtered += alpha * (twist - data.twist_filtered);
   data.last_t = in.t;
+  const double dt_integrate = dt > 2.0 * model.gains.period ? model.gains.period : dt;
   const Eigen::Vector3d v_WC = data.twist_filtered.template head<3>();
   const Eigen::Vector3d w_WO = data.twist_filtered.template tail<3>();
   const double kp = model.gains.kp, kv = model.gains.kv;
@@ -321,7 +322,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     Vector6 e;
     e << d.p - obj.p_WC, orientationError(d.q_WO, obj.q_WO);
     const double most = model.gains.integral_limit / model.gains.ki;
-    data.pose_integral = (data.pose_integral + e * dt).cwiseMax(-most).cwiseMin(most);
+    data.pose_integral = (data.pose_integral + e * dt_integrate).cwiseMax(-most).cwiseMin(most);
     F_star += model.gains.ki * data.pose_integral;
   }
 
@@ -351,7 +352,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
       out.moments = y.segment(members, data.grasp.internalMomentCount());
       out.internal_feasible = data.internal_solution.feasible;
       // A grip rises at once and falls at the release rate: the grasp never holds less than it needs.
-      const double fall = model.gains.grip_release_rate * dt;
+      const double fall = model.gains.grip_release_rate * dt_integrate;
       for (int i = 0; i < n; ++i) out.grip[i] = std::max(data.internal_solution.grip[i], data.grip[i] - fall);
     } else {
       out.tensions = memberTensions(setpoint, members);
@@ -393,12 +394,12 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
       out.moments_sensed = data.grasp.internalMoments(out.m_sensed);
     }
     if (model.gains.internal_feedback) {
-      const double fall = model.gains.grip_release_rate * dt;
+      const double fall = model.gains.grip_release_rate * dt_integrate;
       for (int i = 0; i < n; ++i)
         out.grip[i] = std::min(std::max(out.grip[i], data.grip[i] - fall), data.contacts[i].grip_max);
     }
     if (model.gains.internal_feedback && out.sensed) {
-      internalFeedback(model.gains, data, out, members, dt);
+      internalFeedback(model.gains, data, out, members, dt_integrate);
       data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
                        out.f_cmd, out.m_cmd);
     } else {

@@ -28,6 +28,7 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   c.object = config.object;
   c.object.mass = world.believed_object_mass;  // what the scenario says, not the simulated (model errors)
   c.gains = config.gains;
+  c.gains.period = 1.0 / config.control_rate;
   c.gains.torque_limit = config.safety.torque_limit;
   if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze
   // The friction coefficient the controller believes: the scenario's.

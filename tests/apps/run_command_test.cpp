@@ -166,7 +166,9 @@ TEST(RunCommand, ATorqueTripExits3AndIsInTheSummary) {
 
 TEST(RunCommand, ADropIsReported) {
   const std::string out = freshDir("drop");
-  const CommandResult r = coopmanip("run --headless --duration 2 --set gripper.force=0 --out " + out);
+  const CommandResult r = coopmanip(
+      "run --headless --duration 2 --set gripper.force=0 --set controller.internal_feedback=false --out " +
+      out);
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(readJson(out + "/summary.json")["dropped"].get<bool>());
 }
@@ -178,7 +180,8 @@ TEST(RunCommand, RedundantArmsReportMobilityAndTheirPostureSettingsAreChecked) {
   const std::string out = freshDir("pandas");
   const CommandResult r = coopmanip("run " + panda_cell + " --headless --duration 1.5 --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("mobility: 21 DOF = 6 object + 12 internal + 3 redundant\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mobility: 21 DOF = 6 object + 12 internal + 3 redundant\n"), std::string::npos)
+      << r.out;
   const auto j = readJson(out + "/summary.json");
   EXPECT_EQ(j["mobility"]["total"], 21);
   EXPECT_EQ(j["mobility"]["redundant"], 3);
@@ -190,8 +193,10 @@ TEST(RunCommand, RedundantArmsReportMobilityAndTheirPostureSettingsAreChecked) {
            {"--set arms.left.posture_deg=[0,0,0]", "arms.left.posture_deg: expected 7 numbers"},
            {"--set controller.posture_kp=-1", "controller.posture_kp: expected a number from 0 to 10000"},
            {"--set controller.posture_kv=1e9", "controller.posture_kv: expected a number from 0 to 1000"},
-           {"--set controller.limit_zone_deg=120", "controller.limit_zone_deg: expected a number from 0 to 90"}}) {
-    const CommandResult bad = coopmanip("run " + panda_cell + " " + args + " --headless --out " + freshDir("bad"));
+           {"--set controller.limit_zone_deg=120",
+            "controller.limit_zone_deg: expected a number from 0 to 90"}}) {
+    const CommandResult bad =
+        coopmanip("run " + panda_cell + " " + args + " --headless --out " + freshDir("bad"));
     EXPECT_EQ(bad.exit_code, 2) << args << "\n" << bad.out << bad.err;
     EXPECT_NE(bad.err.find(says), std::string::npos) << args << ": " << bad.err;
     EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << args << ": " << bad.err;

@@ -67,7 +67,7 @@ TEST(CooperativeController, SwitchesAfterMoreThan40StillCycles) {
 }
 
 TEST(CooperativeController, TorquesMatchTheNaiveTwinWhileCarrying) {
-  Scene s;
+  Scene s({"controller.internal_feedback=false"});  // the twin is the homework's controller: no sensed loops
   int compared = 0;
   for (double t : {0.5, 1.1, 2.3, 3.7}) {
     s.runUntil(t);
@@ -139,8 +139,39 @@ TEST(CooperativeController, TheControlStepAndTheClosedLoopCycleAllocateNothing) 
   }
 }
 
+// A gap in the measurements (the link to the simulation lost for 0.7 s) is not time the sensed error
+// persisted: the internal force PI and the grip's release take one control period from it, not the gap. Taken
+// whole, the integral jumped by ki e 0.7 s at the first measurement after it and the pads slid off the box.
+TEST(CooperativeController, AGapInTheMeasurementsIsOneControlPeriodToTheIntegrators) {
+  // The reference scene (the sensed internal force feedback and the slip reflex on), twice: runs are
+  // deterministic, so both reach the same state; then one measurement a period later and one 0.7 s later.
+  auto corrected = [](double gap) {
+    Scene s;
+    EXPECT_TRUE(s.model.controller.gains.internal_feedback);
+    EXPECT_DOUBLE_EQ(s.model.controller.gains.period, 0.001) << "1 / control.rate";
+    s.runUntil(1.0);
+    EXPECT_EQ(s.data.controller.mode, control::Mode::kCooperative);
+    control::Measurement<sim::kN> in = s.data.measurement;
+    in.t += gap;
+    control::Setpoint setpoint = s.data.setpoint;
+    setpoint.internal_tensions.array() -= 4.0;  // 4 N more squeeze asked than the wrists sense
+    const double before = s.data.output.tension_correction[0];
+    control::ControlOutput<sim::kN> out;
+    control::step(s.model.controller, s.data.controller, in, setpoint, out);
+    return std::array<double, 3>{out.tension_correction[0] - before, out.tensions[0] - out.tensions_sensed[0],
+                                 s.model.controller.gains.feedback_ki};
+  };
+  const auto [after_one_period, error, ki] = corrected(0.001);
+  const auto [after_the_gap, error_after_gap, ki_too] = corrected(0.7);
+  ASSERT_GT(std::abs(error), 2.0) << "N: the error the PI integrates";
+  EXPECT_NEAR(after_one_period, ki * error * 0.001, 1e-4) << "N: one period of the error";
+  EXPECT_NEAR(after_the_gap, ki * error_after_gap * 0.001, 1e-4)
+      << "N, not ki e 0.7 s = " << ki * error * 0.7;
+}
+
 TEST(CooperativeController, SafeTorquesAreGravityMinusDampingClampedAndNeverNaN) {
-  Scene s;
+  Scene s(
+      {"controller.internal_feedback=false"});  // the gripper force as set, not as the slip reflex raised it
   s.runUntil(0.3);
   control::Measurement<sim::kN> in = s.data.measurement;
   in.arms[0].q[2] = std::numeric_limits<double>::quiet_NaN();  // a broken sensor

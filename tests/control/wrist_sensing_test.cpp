@@ -168,10 +168,10 @@ InternalBias internalBias(const std::vector<std::string>& settings, double durat
 }
 
 TEST(InternalFeedback, RemovesTheInternalForceErrorOfAWrongArmModel) {
-  const std::vector<std::string> lighter = {"controller.internal_forces=optimal",
-                                            "errors.arm_mass=[0.85, 1]"};
+  const std::vector<std::string> lighter = {"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]",
+                                            "controller.internal_feedback=false"};
   std::vector<std::string> with = lighter;
-  with.push_back("controller.internal_feedback=true");
+  with.back() = "controller.internal_feedback=true";
   const InternalBias open = internalBias(lighter, 4.0);
   const InternalBias closed = internalBias(with, 4.0);
   EXPECT_FALSE(open.dropped);

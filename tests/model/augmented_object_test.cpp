@@ -80,7 +80,9 @@ model::Vector6 applyAndMeasure(const sim::LoopModel& m, sim::LoopData& d, const 
 }
 
 TEST(AugmentedObject, PredictsTheWeldedObjectsAccelerationWithin2Percent) {
-  const io::Scenario scenario = test::referenceScenario({"grasp.type=weld"});
+  // The model predicts what the commanded wrenches do: no sensed loop adding corrections of its own.
+  const io::Scenario scenario =
+      test::referenceScenario({"grasp.type=weld", "controller.internal_feedback=false"});
   const sim::LoopModel m(scenario.loop);
   sim::LoopData d(m);
   d.setpoint = scenario.setpoint;

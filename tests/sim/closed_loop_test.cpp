@@ -103,7 +103,8 @@ void expectCellFigures(const LoopRun& r, const std::string& what) {
   EXPECT_LE(f.tracking_max_m, 3e-3) << what;
   EXPECT_LE(f.tension_error_max_N, 0.5) << what << ": some member's tension strayed from its command";
   EXPECT_LE(f.internal_moment_meas_max_Nm, 0.2) << what;
-  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0) << what << ": a joint came within 5 deg of its limit";
+  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0)
+      << what << ": a joint came within 5 deg of its limit";
   EXPECT_TRUE(r.finite) << what;
   std::printf("%s: %.2f mm RMS, %.2f mm max, worst member %.3f N off, moments %.3f N m, margin %.1f deg\n",
               what.c_str(), 1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.tension_error_max_N,
@@ -134,12 +135,14 @@ TEST(ClosedLoop, ThreePandasCarryTheTableInBothGrasps) {
   }
 }
 
-// The optimal internal forces on the reference box: where −15 N of fixed compression keeps the pads at the edge
-// of sliding for the whole phase, the optimiser takes the least squeeze that keeps every grasp within the
-// margin, and the measured internal forces follow what it chose.
+// The optimal internal forces on the reference box: where −15 N of fixed compression keeps the pads at the
+// edge of sliding for the whole phase, the optimiser takes the least squeeze that keeps every grasp within
+// the margin, and the measured internal forces follow what it chose.
 TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
-  const LoopRun fixed = runLoop({}, 10.0);
-  const LoopRun optimal = runLoop({"controller.internal_forces=optimal"}, 10.0);
+  // Both open loop: the homework's controller against the optimiser alone.
+  const LoopRun fixed = runLoop({"controller.internal_feedback=false"}, 10.0);
+  const LoopRun optimal =
+      runLoop({"controller.internal_forces=optimal", "controller.internal_feedback=false"}, 10.0);
   const auto& f = optimal.figures;
   const auto& w = f.whole;
   EXPECT_TRUE(optimal.events.empty()) << optimal.events.front().message;
@@ -152,10 +155,11 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
   EXPECT_LT(w.grasp_slip_max_m, fixed.figures.whole.grasp_slip_max_m / 3) << "slip over the whole phase";
   EXPECT_LE(w.tension_error_rms_N, 0.3) << "measured tension against the chosen one, whole phase";
   EXPECT_LE(f.tracking_rms_m, 1e-3);
-  std::printf("optimal: friction use %.2f max after 1 s, %ld of %ld cycles over the margin; slip %.2f mm "
-              "(fixed %.2f mm); tension error %.2f N RMS\n",
-              f.friction_use_max, w.friction_over_margin_steps, w.steps, 1e3 * w.grasp_slip_max_m,
-              1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
+  std::printf(
+      "optimal: friction use %.2f max after 1 s, %ld of %ld cycles over the margin; slip %.2f mm "
+      "(fixed %.2f mm); tension error %.2f N RMS\n",
+      f.friction_use_max, w.friction_over_margin_steps, w.steps, 1e3 * w.grasp_slip_max_m,
+      1e3 * fixed.figures.whole.grasp_slip_max_m, w.tension_error_rms_N);
 }
 
 // The sensed loops (internal force feedback with the slip reflex, the joint disturbance observer) on the
@@ -320,8 +324,10 @@ TEST(ClosedLoop, ThePostureTaskHoldsTheSelfMotion) {
       if (start < 0.0) start = s.t;
       if (std::abs(s.t - (start + next * period)) > 1e-6) continue;  // the same phase, period after period
       for (int i = 0; i < 3; ++i) {
-        if (next == 1) reference[i] = s.arms[i].q.head(7);
-        else drift = std::max(drift, (s.arms[i].q.head(7) - reference[i]).cwiseAbs().maxCoeff());
+        if (next == 1)
+          reference[i] = s.arms[i].q.head(7);
+        else
+          drift = std::max(drift, (s.arms[i].q.head(7) - reference[i]).cwiseAbs().maxCoeff());
       }
       ++next;
     }
@@ -411,10 +417,21 @@ TEST(ClosedLoop, AnArmsOwnTorqueLimitLatchesNamingTheJoint) {
 }
 
 TEST(ClosedLoop, ADropIsDetected) {
-  const LoopRun r = runLoop({"gripper.force=0"}, 3.0);
+  // No grip and no slip reflex to raise it (the reflex alone holds the box: the test below).
+  const LoopRun r = runLoop({"gripper.force=0", "controller.internal_feedback=false"}, 3.0);
   ASSERT_FALSE(r.events.empty());
   EXPECT_EQ(r.events[0].kind, control::SafetyKind::kDropped);
   EXPECT_TRUE(r.finite);
+}
+
+// The reference scene's slip reflex, given no grip force at all: the wrist sensors see the pads' friction
+// near its margin and the grippers squeeze as hard as that needs, so the box is carried, not dropped.
+TEST(ClosedLoop, TheSlipReflexGripsABoxItWasGivenNoGripFor) {
+  const LoopRun r = runLoop({"gripper.force=0"}, 3.0);
+  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LE(r.figures.friction_use_max, 0.75) << "after the first second: held at the margin (0.7)";
+  EXPECT_LE(r.figures.tracking_rms_m, 1e-3);
 }
 
 // Arms that cannot settle their grasp (here: no gripper is ever slow enough to count as still) latch no_grasp

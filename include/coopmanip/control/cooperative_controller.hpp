@@ -62,8 +62,12 @@ std::string_view modeName(Mode mode);
 
 /// Gains and constants, fixed for a run.
 struct ControllerGains {
-  double kp = 30.0;                 // 1/s^2, position and orientation
-  double kv = 10.0;                 // 1/s
+  // s: the control period, the measurements' nominal spacing. A gap of more than two periods between two
+  // measurements (a lost link to the simulation, a stalled sensor) counts as one period in the integrators
+  // (the pose integral, the internal force PI, the grip's release): it is not time an error was seen.
+  double period = 0.001;
+  double kp = 30.0;  // 1/s^2, position and orientation
+  double kv = 10.0;  // 1/s
   // The pose loop's integral (cooperative phase): F* gains ki times the integral of the pose error, the
   // integral's term bounded by integral_limit (anti-windup). It removes what the models leave steady: an
   // arm's wrong mass, joint friction. 0: off; stable for ki < kp kv.
@@ -79,8 +83,9 @@ struct ControllerGains {
   double velocity_filter =
       0.005;  // s, time constant of the low-pass filter on the measured object twist (0: off)
   // Redundant arms (more than 6 arm joints): a posture task in the null space of each arm's grasp Jacobian,
-  //   Gamma_posture = N^T A (posture_kp (q_posture - q) - posture_kv qdot + limit_kp * push away from limits),
-  //   N = I - Jbar J, Jbar = A^-1 J^T Lambda: dynamically consistent, it puts no wrench on the object.
+  //   Gamma_posture = N^T A (posture_kp (q_posture - q) - posture_kv qdot + limit_kp * push away from
+  //   limits), N = I - Jbar J, Jbar = A^-1 J^T Lambda: dynamically consistent, it puts no wrench on the
+  //   object.
   double posture_kp = 20.0;    // 1/s^2
   double posture_kv = 10.0;    // 1/s
   double limit_zone = 0.1745;  // rad (10 deg): within this of a joint's limit the push away starts
@@ -105,8 +110,8 @@ struct ControllerGains {
   bool disturbance_observer = false;
   double observer_gain = 50.0;   // 1/s: the estimate's bandwidth
   double observer_limit = 10.0;  // N m (N for slides): the most it takes off any joint
-  double safe_damping = 10.0;   // 1/s, k_d of the safe controller
-  double torque_limit = 200.0;  // N m (N for slides): the safe controller's clamp
+  double safe_damping = 10.0;    // 1/s, k_d of the safe controller
+  double torque_limit = 200.0;   // N m (N for slides): the safe controller's clamp
 };
 
 /// What the user may change while running: the trajectory and the internal force setpoints.
@@ -173,8 +178,8 @@ struct ControllerModel {
   // The virtual linkage's members, 0-based pairs of arms, in the order of the tensions; empty: the grasp
   // library's defaults (grasp::defaultMembers).
   std::vector<std::array<int, 2>> members;
-  // Per arm, the posture target of its arm joints (rad, m) for redundant arms; an arm without one (or an empty
-  // entry) holds the pose of its first measurement.
+  // Per arm, the posture target of its arm joints (rad, m) for redundant arms; an arm without one (or an
+  // empty entry) holds the pose of its first measurement.
   std::vector<model::ArmVector> postures;
 };
 
@@ -216,7 +221,7 @@ struct ControlOutput {
   // What the internal force feedback adds to them in the grasp wrenches (zero without feedback).
   typename Types::Tensions tension_correction;
   typename Types::InternalMoments moment_correction;
-  PerArm<double, N> grip{};                         // N, each gripper's commanded force
+  PerArm<double, N> grip{};       // N, each gripper's commanded force
   bool internal_feasible = true;  // false: some grasp needs more grip than its gripper has (held at its most)
   // From the wrist sensors (cooperative phase, when sensed): each grasp's wrench (world, about its grasp
   // point) and the internal forces they make.
@@ -254,16 +259,16 @@ class ControllerData {
   model::Vector6 twist_filtered = model::Vector6::Zero();  // filtered object twist [v; w], world
   double last_t = -1.0;                                    // s, time of the last cooperative cycle
   model::Vector6 pose_integral = model::Vector6::Zero();   // integral of the pose error [m s; rad s]
-  TrajectoryBlend blend;  // a trajectory change in progress (changeTrajectory)
-  PerArm<model::ArmVector, N> posture;  // each arm's posture target (arm joints); empty until known
-  PerArm<GraspContact, N> contacts;     // each gripper's contact model (from its arm model's pads)
-  InternalForceProblem internal_problem;    // kOptimal: this cycle's problem...
-  InternalForceSolution internal_solution;  // ...and its solution, the next cycle's warm start
-  PerArm<double, N> grip{};                 // N, the grip force commanded last cycle
-  InternalVector feedback_integral;         // integral of the sensed internal force error (N s, N m s)
-  PerArm<model::ArmVector, N> disturbance;  // the observer's estimate of each arm's joint disturbance
-  PerArm<model::ArmVector, N> sent;         // the torques sent last cycle...
-  PerArm<model::ArmVector, N> sent_qd;      // ...and the joint velocities they were computed from
+  TrajectoryBlend blend;                          // a trajectory change in progress (changeTrajectory)
+  PerArm<model::ArmVector, N> posture;            // each arm's posture target (arm joints); empty until known
+  PerArm<GraspContact, N> contacts;               // each gripper's contact model (from its arm model's pads)
+  InternalForceProblem internal_problem;          // kOptimal: this cycle's problem...
+  InternalForceSolution internal_solution;        // ...and its solution, the next cycle's warm start
+  PerArm<double, N> grip{};                       // N, the grip force commanded last cycle
+  InternalVector feedback_integral;               // integral of the sensed internal force error (N s, N m s)
+  PerArm<model::ArmVector, N> disturbance;        // the observer's estimate of each arm's joint disturbance
+  PerArm<model::ArmVector, N> sent;               // the torques sent last cycle...
+  PerArm<model::ArmVector, N> sent_qd;            // ...and the joint velocities they were computed from
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
 };
 
