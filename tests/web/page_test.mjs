@@ -43,8 +43,9 @@ function startRun(args, out) {
   return { child, url };
 }
 
+// Chromium's profile, a fresh folder per run, removed when the test ends (each run left 12 MB in /tmp).
+const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'coopmanip-chromium-'));
 async function launch() {
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'coopmanip-chromium-'));
   return chromium.launchPersistentContext(profile, {
     executablePath: '/usr/bin/chromium', headless: true, viewport: { width: 1600, height: 1100 },
     acceptDownloads: true,
@@ -432,6 +433,7 @@ try {
 } finally {
   await context.close();
   run.child.kill('SIGKILL');
+  fs.rmSync(profile, { recursive: true, force: true });
 }
 if (pageErrors.length) { console.log('page errors:', pageErrors); ++failures; }
 console.log(failures ? `${failures} failed` : 'all passed');
