@@ -48,7 +48,14 @@ def main():
     parser.add_argument("--only", default=None, help="run only the internal forces of this name (e.g. optimal)")
     parser.add_argument("--set", action="append", default=[], help="one more setting for every run (key=value)")
     args = parser.parse_args()
-    out = pathlib.Path(args.out or tempfile.mkdtemp(prefix="coopmanip-robustness-"))
+    if args.out:
+        table(args, pathlib.Path(args.out))
+    else:
+        with tempfile.TemporaryDirectory(prefix="coopmanip-robustness-") as out:  # removed afterwards
+            table(args, pathlib.Path(out))
+
+
+def table(args, out):
     out.mkdir(parents=True, exist_ok=True)
     number = 0
     print("| case | internal forces | tracking RMS / max, mm (after 1 s) | tension error RMS, N (whole / after 1 s) | "
