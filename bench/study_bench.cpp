@@ -19,6 +19,7 @@
 #include "io/scenario.hpp"
 #include "io/study.hpp"
 #include "io/study_run.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -26,8 +27,7 @@ namespace fs = std::filesystem;
 
 const std::string& studyFile() {
   static const std::string path = [] {
-    const fs::path p =
-        fs::temp_directory_path() / ("coopmanip_bench_study_" + std::to_string(getpid()) + ".yaml");
+    const fs::path p = coopmanip::test::scratchRoot() / "study.yaml";
     std::ofstream(p)
         << "scenario: " << COOPMANIP_SOURCE_DIR << "/scenarios/two_puma_box.yaml\nduration: 1\n"
         << "parameters:\n  controller.kp: [20, 30, 40, 50]\n  errors.object_mass: [0.9, 1.0, 1.1, 1.2]\n";

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "support/run_command.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -25,12 +26,7 @@ CommandResult coopmanip(const std::string& args) {
   return runCommand(std::string(COOPMANIP_BIN) + " " + args);
 }
 
-std::string freshDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("coopmanip_batch_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  return dir.string();
-}
+std::string freshDir(const std::string& name) { return coopmanip::test::freshDir("batch", name, false); }
 
 const std::string kScenario = std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/two_puma_box.yaml";
 

@@ -17,6 +17,7 @@
 
 #include "support/redis_server.hpp"
 #include "support/run_command.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -44,13 +45,7 @@ bool eventually(F f, double seconds) {
   return f();
 }
 
-std::string freshDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("coopmanip_redis_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string freshDir(const std::string& name) { return coopmanip::test::freshDir("redis", name, true); }
 
 std::size_t countLines(const std::string& path) {
   std::ifstream in(path);

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "support/cell_yaml.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -32,11 +33,7 @@ CommandResult coopmanip(const std::string& args) {
   return runCommand(std::string(COOPMANIP_BIN) + " " + args);
 }
 
-std::string freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("coopmanip_run_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  return dir.string();
-}
+std::string freshDir(const std::string& name) { return coopmanip::test::freshDir("run", name, false); }
 
 nlohmann::json readJson(const std::string& path) {
   std::ifstream in(path);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "support/run_command.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -24,13 +25,7 @@ CommandResult coopmanip(const std::string& args, const std::string& env = "") {
   return runCommand(env + (env.empty() ? "" : " ") + std::string(COOPMANIP_BIN) + " " + args);
 }
 
-std::string freshDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("coopmanip_video_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string freshDir(const std::string& name) { return coopmanip::test::freshDir("video", name, true); }
 
 std::vector<unsigned char> readBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -22,14 +22,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string& inputPath() {
-  static const std::string path = [] {
-    const fs::path dir = fs::temp_directory_path() / ("coopmanip_fuzz_scenario_" + std::to_string(getpid()));
+// The input's folder, removed when the fuzzer exits.
+struct InputFolder {
+  InputFolder() : dir(fs::temp_directory_path() / ("coopmanip_fuzz_scenario_" + std::to_string(getpid()))) {
     fs::create_directories(dir / "scenarios");
     std::error_code ec;
     fs::create_directory_symlink(fs::path(COOPMANIP_SOURCE_DIR) / "models", dir / "models", ec);
-    return (dir / "scenarios" / "input.yaml").string();
-  }();
+  }
+  ~InputFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);  // the link, not what it points to
+  }
+  fs::path dir;
+};
+
+const std::string& inputPath() {
+  static const InputFolder folder;
+  static const std::string path = (folder.dir / "scenarios" / "input.yaml").string();
   return path;
 }
 

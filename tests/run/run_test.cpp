@@ -12,6 +12,7 @@
 #include "io/run_record.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/gantry_cell.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -76,9 +77,7 @@ TEST(Run, RunsShareTheirModelAndHalvesMakeACycle) {
 }
 
 TEST(RunRecord, LeavesTheLogAndTheSummaryAndKeepsEarlierOnesOnStartingOver) {
-  const fs::path folder = fs::temp_directory_path() / ("coopmanip_run_record_" + std::to_string(getpid()));
-  fs::remove_all(folder);
-  fs::create_directories(folder);
+  const fs::path folder = coopmanip::test::freshDir("run_record", "three_gantries", true);
   const sim::LoopModel model(test::gantryCell(3));
   run::Run run(model, squeeze(-10.0), 0.2);
   io::RunRecord record(folder.string(), run, "three_gantries");

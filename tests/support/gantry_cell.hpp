@@ -15,14 +15,14 @@
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/cell_scene.hpp"
 #include "support/gantry_arm.hpp"
+#include "support/scratch.hpp"
 
 namespace coopmanip::test {
 
 /// The gantry cell of n arms (2 to 8), weld grasp, default gains; its object a 0.5 kg disc.
 inline sim::LoopConfig gantryCell(int n) {
   const std::string file =
-      (std::filesystem::temp_directory_path() / ("coopmanip_gantry_arm_" + std::to_string(getpid()) + ".xml"))
-          .string();
+(test::scratchRoot() / "gantry_arm.xml").string();
   std::ofstream(file) << kGantryArm;
   sim::Cell cell;
   for (int i = 0; i < n; ++i) {
