@@ -164,7 +164,7 @@ if(COOPMANIP_CLANGXX)
       -DCLANGXX=${COOPMANIP_CLANGXX})
   add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} ${fuzz_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
   set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets LABELS fuzz TIMEOUT 1500 RUN_SERIAL TRUE)
-  foreach(target grasp_problem scenario setting page_command redis_input sensor_message)
+  foreach(target grasp_problem scenario study setting page_command redis_input sensor_message)
     add_test(NAME fuzz_${target} COMMAND ${CMAKE_COMMAND} ${fuzz_args} -DTARGET=${target} -DSECONDS=20
              -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
     set_tests_properties(fuzz_${target} PROPERTIES FIXTURES_REQUIRED fuzz_targets LABELS fuzz TIMEOUT 120

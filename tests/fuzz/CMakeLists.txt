@@ -3,7 +3,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "COOPMANIP_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14)")
 endif()
-foreach(target grasp_problem scenario setting page_command redis_input sensor_message)
+foreach(target grasp_problem scenario study setting page_command redis_input sensor_message)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   if(target MATCHES "^(redis_input|sensor_message)$")
     target_link_libraries(fuzz_${target} PRIVATE coopmanip_redis)

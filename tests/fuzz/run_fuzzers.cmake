@@ -22,6 +22,7 @@ endif()
 # Seeds: the shipped inputs of that kind, and the target's own (regressions among them).
 set(seeds_grasp_problem ${SOURCE_DIR}/examples)
 set(seeds_scenario ${SOURCE_DIR}/scenarios)
+set(seeds_study ${SOURCE_DIR}/studies)
 set(seeds ${seeds_${TARGET}})
 if(EXISTS ${SOURCE_DIR}/tests/fuzz/corpus/${TARGET})
   list(APPEND seeds ${SOURCE_DIR}/tests/fuzz/corpus/${TARGET})
