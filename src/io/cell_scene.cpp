@@ -285,13 +285,7 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
     geom->SetAttribute("type", "cylinder");
     geom->SetAttribute("size", (fmt(o.size.x() / 2.0) + " " + fmt(o.size.z() / 2.0)).c_str());
   }
-  // Stiff contacts: the friction grasp needs them (docs/models.md).
-  geom->SetAttribute("solref", "0.008 1");
-  geom->SetAttribute("solimp", "0.99 0.999 0.001");
-  geom->SetAttribute("friction",
-                     ((options.friction ? fmt(*options.friction) : "0.5") + " 0.005 0.0001").c_str());
-  geom->SetAttribute("condim", "3");
-  geom->SetAttribute("rgba", "0.85 0.55 0.2 1");
+  stiff(geom);  // stiff contacts: the friction grasp needs them (docs/models.md)
 
   // The arms' own contact, tendon and equality sections, then one weld per arm.
   const auto merge = [&](const char* section, bool classed) {
