@@ -1,8 +1,8 @@
 #pragma once
 
-// Scratch space for a test process: one folder under the system's temporary folder, named with the process id,
-// removed with everything in it when the process ends. A suite run leaves nothing behind (before, every test
-// process left its folders: 2.7 GB in /tmp here after a few weeks of runs).
+// Scratch space for a test process: one folder under the system's temporary folder, named with the process
+// id, removed with everything in it when the process ends. A suite run leaves nothing behind (before, every
+// test process left its folders: 2.7 GB in /tmp here after a few weeks of runs).
 
 #include <unistd.h>
 
