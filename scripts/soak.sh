@@ -76,6 +76,7 @@ soak_run() {
   local name=$1 duration=$2 window=$3; shift 3
   local out="$dir/$name"
   rm -rf "$out"
+  : >"$dir/$name.rss"  # a SOAK_DIR used before keeps its files: this run's samples only
   "$bin" run --duration "$duration" --out "$out" "$@" >"$dir/$name.out" 2>"$dir/$name.err" &
   run_pid=$!
   watch_rss "$run_pid" "$dir/$name.rss" &
@@ -107,6 +108,7 @@ churn() {
     sleep 0.1
   done
   [[ -n "$url" ]] || { echo "soak: the run did not serve its page" >&2; exit 1; }
+  : >"$dir/churn.log"
   python3 scripts/soak_page_client.py "$url" "$churn_s" >"$dir/page_client.log" 2>&1 &
   client_pid=$!
   local every=$(( churn_s / (restarts + 1) ))

@@ -13,13 +13,11 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
     throw SimError("the closed loop runs 2 to " + std::to_string(kMaxArms) + " arms, the cell has " +
                    std::to_string(n));
   control::ControllerModel<kN> c;
-  WorldData scratch(world);
-  reset(world, scratch);
   const mjModel* m = world.mj.get();
   const Eigen::Vector3d g_W(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
   for (int i = 0; i < n; ++i) {
     const CellArm& arm = config.world.arms[i];
-    c.arms.emplace_back(arm.model_file, basePose(world, scratch, i), g_W, arm.names, arm.torque_limits);
+    c.arms.emplace_back(arm.model_file, world.arms[i].base_W, g_W, arm.names, arm.torque_limits);
     c.arm_names.push_back(arm.name);
     const model::RobotModel& robot = c.arms.back();
     const bool given = i < static_cast<int>(config.postures.size()) && config.postures[i].size() != 0;

@@ -177,9 +177,15 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
             body == arms[i].ee_body || !inSubtree(m, body, arms[i].ee_body))  // the fingers are below it
           m->dof_frictionloss[arms[i].dof[j]] += e.joint_friction;
   }
-  // Derived constants (subtree masses, ...) after the overrides.
+  // Derived constants (subtree masses, ...) after the overrides, and the mounts' poses.
   model::MjDataPtr scratch(mj_makeData(m));
   mj_setConst(m, scratch.get());
+  mj_kinematics(m, scratch.get());
+  for (ArmIndex& arm : arms) {
+    const mjtNum* q = scratch->xquat + 4 * arm.mount_body;
+    arm.base_W.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+    arm.base_W.translation() = Eigen::Map<const Eigen::Vector3d>(scratch->xpos + 3 * arm.mount_body);
+  }
   if (grasp == GraspType::kWeld) {
     // MuJoCo fixed the welds' relative poses at compile time (q = 0): take them from the initial placement.
     place(*this, scratch.get());
@@ -288,15 +294,6 @@ void objectState(const WorldModel& model, const WorldData& data, model::ObjectSt
   state.v_WC = Eigen::Vector3d(qvel[0], qvel[1], qvel[2]);
   const Eigen::Quaterniond q = state.q_WO.norm() > 0 ? state.q_WO.normalized() : state.q_WO;
   state.w_WO = q * Eigen::Vector3d(qvel[3], qvel[4], qvel[5]);  // free joint: angular velocity in body axes
-}
-
-Eigen::Isometry3d basePose(const WorldModel& model, const WorldData& data, int arm) {
-  const int b = model.arms[arm].mount_body;
-  const mjtNum* q = data.mj->xquat + 4 * b;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-  X.translation() = Eigen::Vector3d(data.mj->xpos[3 * b], data.mj->xpos[3 * b + 1], data.mj->xpos[3 * b + 2]);
-  return X;
 }
 
 namespace {

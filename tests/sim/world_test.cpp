@@ -40,6 +40,16 @@ TEST(World, ArmsAreMountedWithTheirNamesPrefixed) {
   }
   EXPECT_EQ(mj_name2id(world.mj.get(), mjOBJ_BODY, "robot2"), world.arms[1].mount_body);
   EXPECT_NEAR(world.mj->body_pos[3 * world.arms[1].mount_body + 1], 0.6, 1e-15);
+  // The mounts' poses, the controller's calibration, are where the placed world has them.
+  sim::WorldData data(world);
+  sim::reset(world, data);
+  for (const sim::ArmIndex& arm : world.arms) {
+    const Eigen::Map<const Eigen::Vector3d> p(data.mj->xpos + 3 * arm.mount_body);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(data.mj->xmat + 9 * arm.mount_body);
+    EXPECT_TRUE(arm.base_W.translation().isApprox(p, 1e-15)) << arm.prefix;
+    EXPECT_TRUE(arm.base_W.linear().isApprox(Eigen::Matrix3d(R), 1e-12)) << arm.prefix;
+  }
+  EXPECT_NEAR(world.arms[1].base_W.translation().y(), 0.6, 1e-15);
 }
 
 TEST(World, BadCellsAreClearErrors) {
@@ -95,7 +105,7 @@ bool holdStill(const sim::WorldModel& world, sim::WorldData& data, double grippe
   std::vector<model::RobotModel> arms;
   std::vector<model::RobotData> arm_data;
   for (int i = 0; i < 2; ++i)
-    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), sim::basePose(world, data, i),
+    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), world.arms[i].base_W,
                       Eigen::Vector3d(0, 0, -9.8));
   for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
   for (int k = 0; k < steps; ++k) {

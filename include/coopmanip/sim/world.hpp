@@ -83,6 +83,8 @@ struct ArmIndex {
   int wrist_force = -1, wrist_torque = -1;  // sensordata address of the wrist sensors, -1: none
   int weld = -1;        // equality constraint id (weld grasp)
   model::ArmVector q0;  // initial joint positions, one per entry of qpos (rad, m)
+  // The mount frame's pose, world (fixed): the calibration the controller gets.
+  Eigen::Isometry3d base_W = Eigen::Isometry3d::Identity();
 };
 
 /// Const part of the world (after the overrides of the config). For the weld grasp each weld holds the
@@ -131,9 +133,6 @@ bool wristReading(const WorldModel& model, const WorldData& data, int arm, contr
 
 /// Measured object state (COM, world).
 void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state);
-
-/// Pose of arm i's mount frame in world: the calibration the controller gets.
-Eigen::Isometry3d basePose(const WorldModel& model, const WorldData& data, int arm);
 
 /// What gripper i applies to the object, from the contact (friction) or weld constraint forces of the last
 /// step.
