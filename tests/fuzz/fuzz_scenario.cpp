@@ -15,7 +15,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 16384) return 0;  // scenario files are small; long inputs only slow the search down
-  static const coopmanip::fuzz::InputFile input("scenario", "scenarios", {"models"});
+  static const coopmanip::fuzz::InputFile input("scenarios", {"models"});
   input.write(data, size);
   try {
     const coopmanip::io::Scenario scenario = coopmanip::io::loadScenario(input.path(), {});

@@ -15,7 +15,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 8192) return 0;  // study files are small; long inputs only slow the search down
-  static const coopmanip::fuzz::InputFile input("study", "studies", {"scenarios", "models"});
+  static const coopmanip::fuzz::InputFile input("studies", {"scenarios", "models"});
   input.write(data, size);
   try {
     const coopmanip::io::Study study = coopmanip::io::loadStudy(input.path());

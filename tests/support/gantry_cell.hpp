@@ -5,10 +5,7 @@
 // centre, its end effector 0.15 m from the centre at z = 0.4 (every second arm 0.35: for N >= 4 a flat layout
 // cannot be braced by a 3D linkage), where a 0.3 m cylinder waits. Weld grasp.
 
-#include <unistd.h>
-
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -21,8 +18,7 @@ namespace coopmanip::test {
 
 /// The gantry cell of n arms (2 to 8), weld grasp, default gains; its object a 0.5 kg disc.
 inline sim::LoopConfig gantryCell(int n) {
-  const std::string file =
-(test::scratchRoot() / "gantry_arm.xml").string();
+  const std::string file = (scratchRoot() / "gantry_arm.xml").string();
   std::ofstream(file) << kGantryArm;
   sim::Cell cell;
   for (int i = 0; i < n; ++i) {
