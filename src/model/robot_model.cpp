@@ -39,7 +39,7 @@ std::string withoutGeoms(const std::string& mjcf_path) {
   const std::optional<std::string> text = detail::readText(mjcf_path);
   if (!text) throw ModelError("cannot read arm model " + mjcf_path);
   static const std::regex geom(R"re(<geom\b[^>]*/>)re");
-  return std::regex_replace(*text, geom, "");
+  return detail::withKinematicsSizes(std::regex_replace(*text, geom, ""));
 }
 
 // The stack (mjtNums) of the twin's data. It runs the kinematics, the inertia and the bias forces, which use
@@ -81,9 +81,11 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
   model_->nstack = twinStack(model_->nv);
   {
     // Every body must carry its own <inertial>: without geoms MuJoCo would otherwise see a massless body.
-    std::array<char, 1024> error{};
-    MjModelPtr full(mj_loadXML(mjcf_path.c_str(), nullptr, error.data(), static_cast<int>(error.size())));
-    if (!full) throw ModelError("cannot load arm model " + mjcf_path + ": " + error.data());
+    const std::optional<std::string> text = detail::readText(mjcf_path);
+    if (!text) throw ModelError("cannot read arm model " + mjcf_path);
+    std::string error;
+    MjModelPtr full = detail::loadMjcfText(mjcf_path, detail::withKinematicsSizes(*text), error);
+    if (!full) throw ModelError("cannot load arm model " + mjcf_path + ": " + error);
     for (int b = 1; b < full->nbody; ++b)
       if (std::abs(full->body_mass[b] - model_->body_mass[b]) > 1e-12 * (1.0 + full->body_mass[b]))
         throw ModelError(mjcf_path + ": body '" + mj_id2name(full.get(), mjOBJ_BODY, b) +

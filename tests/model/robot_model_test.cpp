@@ -5,12 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include <malloc.h>
+
 #include <Eigen/Dense>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "support/gantry_arm.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
@@ -85,6 +90,34 @@ TEST(RobotModel, BadFilesAndNamesAreClearErrors) {
   } catch (const model::ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("'hand'"), std::string::npos) << e.what();
   }
+}
+
+// Bytes the heap holds now (small blocks and mmapped ones).
+std::size_t heapInUse() {
+  const struct mallinfo2 info = mallinfo2();
+  return info.uordblks + info.hblkhd;
+}
+
+// An arm's model runs its kinematics and inertia, never a contact: its data is sized for that, not for
+// MuJoCo's default 1000 constraint rows (tens of MB cleared per data, what loading a cell and every study
+// case paid). A file's own <size> still applies.
+TEST(RobotModel, AnArmsDataIsSizedForItsKinematics) {
+  const model::RobotModel robot(kArm, tiltedBase(), Eigen::Vector3d(0, 0, -9.8));
+  const std::size_t before = heapInUse();
+  const model::RobotData data(robot);
+  const std::size_t bytes = heapInUse() - before;
+  EXPECT_LT(bytes, 512u * 1024u) << "an arm's data took " << bytes << " bytes";
+
+  // The same arm with a <size> of its own (the PUMA's file names no other file).
+  const std::string sized = (test::scratchRoot() / "arm_with_size.xml").string();
+  std::ifstream in(kArm);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t root = text.find('>', text.find("<mujoco"));
+  text.insert(root + 1, "<size njmax=\"50\" nconmax=\"20\"/>");
+  std::ofstream(sized) << text;
+  const model::RobotModel own(sized, tiltedBase(), Eigen::Vector3d(0, 0, -9.8));
+  EXPECT_EQ(own.mj()->njmax, 50);
+  EXPECT_EQ(own.mj()->nconmax, 20);
 }
 
 TEST(RobotModel, JacobianMatchesFiniteDifferencesOfLinkPoints) {
