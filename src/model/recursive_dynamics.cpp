@@ -106,7 +106,7 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
     const TreeBody& body = tree.bodies[b];
     const int a = body.parent;
     if (body.dof < 0) {
-      R[b] = R[a] * body.R0;
+      R[b].noalias() = R[a] * body.R0;
       p[b] = p[a] + R[a] * body.p0;
     } else {
       const double q = d->qpos[body.dof] - body.qpos0;
@@ -115,11 +115,12 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
       store3(anchor, d->xanchor + 3 * body.jnt);
       store3(axis, d->xaxis + 3 * body.jnt);
       if (body.slide) {
-        R[b] = R[a] * body.R0;
+        R[b].noalias() = R[a] * body.R0;
         p[b] = p[a] + R[a] * body.p0 + axis * q;
       } else {
         const double s = std::sin(q), c = std::cos(q);
-        R[b] = R[a] * (body.R0 + s * body.R0K + (1.0 - c) * body.R0K2);
+        const Matrix3d turned = body.R0 + s * body.R0K + (1.0 - c) * body.R0K2;
+        R[b].noalias() = R[a] * turned;
         p[b] = anchor - R[b] * body.anchor;
       }
     }
@@ -153,7 +154,7 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
 
   // Motion subspaces about c (cdof) and the bodies' inertias about c, world axes.
   std::array<Vector3d, kMaxTreeBodies> s_ang, s_lin;
-  std::array<Inertia, kMaxTreeBodies> I, crb;
+  std::array<Inertia, kMaxTreeBodies> I;
   for (int b = 1; b < nb; ++b) {
     const TreeBody& body = tree.bodies[b];
     if (body.dof >= 0) {
@@ -169,7 +170,11 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
       store3(s_ang[k], d->cdof + 6 * k);
       store3(s_lin[k], d->cdof + 6 * k + 3);
     }
-    const Matrix3d Rb = body.principal_is_body ? R[b] : Matrix3d(R[b] * body.Ri);
+    // The principal axes in world axes; read in place when they are the body's (a copy here is read back
+    // across its own stores: a store-forwarding stall per body).
+    Matrix3d rotated;
+    if (!body.principal_is_body) rotated.noalias() = R[b] * body.Ri;
+    const Matrix3d& Rb = body.principal_is_body ? R[b] : rotated;
     const Vector3d r = ci[b] - c;
     I[b].m = body.mass;
     I[b].h = body.mass * r;
@@ -183,26 +188,6 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
                          J[2] * Rb(x, 2) * Rb(y, 2) + m_b * ((x == y ? rr : 0.0) - r[x] * r[y]);
         Io(x, y) = Io(y, x) = v;
       }
-    crb[b] = I[b];
-  }
-
-  // Composite rigid bodies (mj_crb) and the mass matrix: M(i, j) = S_j . (Ic_i S_i) for j = i and each dof up
-  // the tree from i.
-  for (int b = nb - 1; b > 1; --b)
-    if (tree.bodies[b].parent > 0) crb[tree.bodies[b].parent].add(crb[b]);
-  for (int i = 0; i < nv * nv; ++i) M[i] = 0.0;
-  for (int b = 1; b < nb; ++b) {
-    const int i = tree.bodies[b].dof;
-    if (i < 0) continue;
-    Vector3d f_ang, f_lin;
-    crb[b].apply(s_ang[i], s_lin[i], f_ang, f_lin);
-    int adr = m->dof_Madr[i];
-    for (int j = i; j >= 0; j = m->dof_parentid[j]) {
-      double v = s_ang[j].dot(f_ang) + s_lin[j].dot(f_lin);
-      if (j == i) v += m->dof_armature[i];  // the rotor's inertia, on the diagonal as mj_crb adds it
-      M[i * nv + j] = M[j * nv + i] = v;
-      d->qM[adr++] = v;
-    }
   }
 
   // Velocities (mj_comVel) and the bias forces (mj_rne at qacc = 0): accelerations down the tree from the
@@ -251,6 +236,27 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
   for (int b = 1; b < nb; ++b) {
     const int k = tree.bodies[b].dof;
     if (k >= 0) bias[k] = s_ang[k].dot(f_ang[b]) + s_lin[k].dot(f_lin[b]);
+  }
+
+  // Composite rigid bodies (mj_crb), in place: the bodies' own inertias have served the bias forces above,
+  // and each now gathers its subtree's (children come after their parents). A separate copy cost a third of
+  // this pass: its reads stalled on the inertias' element-wise stores. Then the mass matrix: M(i, j) =
+  // S_j . (Ic_i S_i) for j = i and each dof up the tree from i.
+  for (int b = nb - 1; b > 1; --b)
+    if (tree.bodies[b].parent > 0) I[tree.bodies[b].parent].add(I[b]);
+  for (int i = 0; i < nv * nv; ++i) M[i] = 0.0;
+  for (int b = 1; b < nb; ++b) {
+    const int i = tree.bodies[b].dof;
+    if (i < 0) continue;
+    Vector3d f_ang, f_lin;
+    I[b].apply(s_ang[i], s_lin[i], f_ang, f_lin);
+    int adr = m->dof_Madr[i];
+    for (int j = i; j >= 0; j = m->dof_parentid[j]) {
+      double v = s_ang[j].dot(f_ang) + s_lin[j].dot(f_lin);
+      if (j == i) v += m->dof_armature[i];  // the rotor's inertia, on the diagonal as mj_crb adds it
+      M[i * nv + j] = M[j * nv + i] = v;
+      d->qM[adr++] = v;
+    }
   }
 }
 
