@@ -164,7 +164,8 @@ void postureTorques(const ControllerGains& gains, const model::RobotModel& robot
   model::multiplyMass(robot, arm, scratch, tau);
   for (int j = na; j < n; ++j) tau[j] = 0.0;  // the fingers keep their grip
   // N^T tau0 = tau0 - J^T Lambda (J A^-1 tau0): no acceleration of the grasp, so no wrench on the object.
-  const model::Vector6 task = LambdaInv.solve(share.JAinv * tau);
+  model::solveFactor(robot, arm, tau, scratch);  // J A^-1 tau0 = (J L^-T) (L^-1 tau0)
+  const model::Vector6 task = LambdaInv.solve(share.JLinvT * scratch);
   tau.noalias() -= share.J_WC.transpose() * task;
 }
 
@@ -288,18 +289,21 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
   out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
   out.desired = data.blend.apply(out.desired, in.t);
   const DesiredState& d = out.desired;
-  // Each arm at the object COM: J_i, J_i A_i^-1 (with the arm model's factor of A) and Lambda_i^-1 = J_i
-  // A_i^-1 J_i^T, factored; Lambda_i itself is never formed, only applied to vectors.
+  // Each arm at the object COM: J_i, J_i L_i^-T (with the arm model's factor A_i = L_i L_i^T) and
+  // Lambda_i^-1 = J_i A_i^-1 J_i^T = (J_i L_i^-T)(J_i L_i^-T)^T, factored; Lambda_i itself is never formed,
+  // only applied to vectors.
   for (int i = 0; i < n; ++i) {
     const model::RobotModel& robot = model.arms[i];
     const model::RobotData& arm = data.arms[i];
     model::ArmShare& share = data.shares[i];
     model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, share.J_WC);
-    model::solveMassRows(robot, arm, share.J_WC, share.JAinv);
+    model::solveFactorRows(robot, arm, share.J_WC, share.JLinvT);
     data.LambdaInv[i].compute(model::inverseInertia(share));
     if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
     // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.
-    data.arm_bias[i].noalias() = share.JAinv * (arm.h - arm.g);
+    data.bias_tau = arm.h - arm.g;
+    model::solveFactor(robot, arm, data.bias_tau, data.bias_z);
+    data.arm_bias[i].noalias() = share.JLinvT * data.bias_z;
     data.arm_bias[i] -= model::biasAcceleration(robot, arm, robot.endEffectorBody(), obj.p_WC);
   }
   // The measured twist, low-pass filtered: a friction-held object rocks in its pads at high frequency, and

@@ -18,11 +18,11 @@ OperationalModel objectModel(const ObjectInertia& object, const ObjectState& sta
 
 Matrix6 inverseInertia(const ArmShare& share) {
   Matrix6 out;
-  const int n = static_cast<int>(share.J_WC.cols());
+  const int n = static_cast<int>(share.JLinvT.cols());
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c <= r; ++c) {
-      const double* a = share.JAinv.data() + r * n;
-      const double* b = share.J_WC.data() + c * n;
+      const double* a = share.JLinvT.data() + r * n;
+      const double* b = share.JLinvT.data() + c * n;
       double v = 0.0;
       for (int k = 0; k < n; ++k) v += a[k] * b[k];
       out(r, c) = out(c, r) = v;
@@ -33,15 +33,17 @@ Matrix6 inverseInertia(const ArmShare& share) {
 bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share) {
   const int body = model.endEffectorBody();
   jacobian(model, data, body, p_WC, share.J_WC);
-  solveMassRows(model, data, share.J_WC, share.JAinv);
+  solveFactorRows(model, data, share.J_WC, share.JLinvT);
   const Eigen::LLT<Matrix6> llt(inverseInertia(share));
   if (llt.info() != Eigen::Success) return false;
   share.model.Lambda = llt.solve(Matrix6::Identity());
   // Jbar^T = Lambda J A^-1.
-  const ArmVector b = data.h - data.g;
+  ArmVector z;
+  solveFactor(model, data, data.h - data.g, z);
   const Vector6 Jdot_qdot = biasAcceleration(model, data, body, p_WC);
-  share.model.mu = share.model.Lambda * (share.JAinv * b - Jdot_qdot);
-  share.model.p = share.model.Lambda * (share.JAinv * data.g);
+  share.model.mu = share.model.Lambda * (share.JLinvT * z - Jdot_qdot);
+  solveFactor(model, data, data.g, z);
+  share.model.p = share.model.Lambda * (share.JLinvT * z);
   return true;
 }
 

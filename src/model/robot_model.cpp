@@ -303,16 +303,24 @@ Eigen::Isometry3d graspPose(const RobotModel& model, const RobotData& data) {
 void jacobian(const RobotModel& model, const RobotData& data, int body, const Eigen::Vector3d& p_W,
               ArmJacobian& J_W) {
   const mjModel* m = model.mj();
+  const mjData* d = data.mj.get();
   const int n = m->nv;
-  const Eigen::Vector3d p_B = model.X_BW() * p_W;
-  J_W.resize(6, n);
-  mj_jac(m, data.mj.get(), J_W.data(), J_W.data() + 3 * n, p_B.data(), body);
-  // Base axes to world axes, column by column (in place).
+  J_W.setZero(6, n);
+  // What mj_jac computes, straight into world axes: for each dof up the body's chain, the com-based motion
+  // subspace [s_ang; s_lin] moved from the root's subtree COM to the point, v = s_lin + s_ang x (p - c).
   const Eigen::Matrix3d& R_WB = model.X_WB().linear();
-  for (int j = 0; j < n; ++j) {
-    const Eigen::Vector3d v(J_W(0, j), J_W(1, j), J_W(2, j)), w(J_W(3, j), J_W(4, j), J_W(5, j));
-    J_W.block<3, 1>(0, j) = R_WB * v;
-    J_W.block<3, 1>(3, j) = R_WB * w;
+  const Eigen::Vector3d offset = model.X_BW() * p_W - vec3(d->subtree_com + 3 * m->body_rootid[body]);
+  while (body > 0 && m->body_dofnum[body] == 0) body = m->body_parentid[body];
+  if (body == 0) return;
+  double* J = J_W.data();  // row-major 6 x n
+  for (int k = m->body_dofadr[body] + m->body_dofnum[body] - 1; k >= 0; k = m->dof_parentid[k]) {
+    const Eigen::Vector3d s_ang = vec3(d->cdof + 6 * k);
+    const Eigen::Vector3d v = R_WB * (vec3(d->cdof + 6 * k + 3) + s_ang.cross(offset));
+    const Eigen::Vector3d w = R_WB * s_ang;
+    for (int r = 0; r < 3; ++r) {
+      J[r * n + k] = v[r];
+      J[(r + 3) * n + k] = w[r];
+    }
   }
 }
 
@@ -340,7 +348,7 @@ Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int bod
   return out;
 }
 
-void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X) {
+void solveFactorRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X) {
   const int n = model.dof();
   X.resize(6, n);
   const double* L = data.L.data();
@@ -356,6 +364,13 @@ void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJaco
     }
     for (int r = 0; r < 6; ++r) x[r * n + i] = v[r] * L[i * n + i];
   }
+}
+
+void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X) {
+  solveFactorRows(model, data, Y, X);
+  const int n = model.dof();
+  const double* L = data.L.data();
+  double* x = X.data();
   for (int i = n - 1; i >= 0; --i) {  // L^T x = z
     double v[6];
     for (int r = 0; r < 6; ++r) v[r] = x[r * n + i];
@@ -364,6 +379,17 @@ void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJaco
       for (int r = 0; r < 6; ++r) v[r] -= l * x[r * n + k];
     }
     for (int r = 0; r < 6; ++r) x[r * n + i] = v[r] * L[i * n + i];
+  }
+}
+
+void solveFactor(const RobotModel& model, const RobotData& data, const ArmVector& b, ArmVector& x) {
+  const int n = model.dof();
+  const double* L = data.L.data();
+  x.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double v = b[i];
+    for (int k = 0; k < i; ++k) v -= L[i * n + k] * x[k];
+    x[i] = v * L[i * n + i];
   }
 }
 

@@ -63,8 +63,11 @@ TEST(RedundantArms, PostureTorquesPutNoWrenchOnTheObject) {
   model::update(robot, arm, in.arms[0].q, in.arms[0].qd);
   model::ArmShare share;
   model::jacobian(robot, arm, robot.endEffectorBody(), in.object.p_WC, share.J_WC);
-  model::solveMassRows(robot, arm, share.J_WC, share.JAinv);
-  const Eigen::LLT<model::Matrix6> LambdaInv(model::Matrix6(share.JAinv * share.J_WC.transpose()));
+  model::solveFactorRows(robot, arm, share.J_WC, share.JLinvT);
+  // The test's own J A^-1 (both substitutions), independent of the L^-T form the controller uses.
+  model::ArmJacobian JAinv;
+  model::solveMassRows(robot, arm, share.J_WC, JAinv);
+  const Eigen::LLT<model::Matrix6> LambdaInv(model::Matrix6(JAinv * share.J_WC.transpose()));
   model::ArmVector target = in.arms[0].q.head(7);
   target[0] += 0.3;
   target[3] -= 0.2;
@@ -75,7 +78,7 @@ TEST(RedundantArms, PostureTorquesPutNoWrenchOnTheObject) {
   ASSERT_GT(tau.norm(), 1.0) << "the posture task pushes";
   EXPECT_EQ(tau[7], 0.0);
   EXPECT_EQ(tau[8], 0.0);
-  const model::Vector6 wrench = LambdaInv.solve(model::Vector6(share.JAinv * tau));
+  const model::Vector6 wrench = LambdaInv.solve(model::Vector6(JAinv * tau));
   EXPECT_LT(wrench.norm(), 1e-9 * tau.norm()) << wrench.transpose();
 }
 

@@ -198,6 +198,17 @@ TEST(RobotModel, MassSolveMatchesADenseSolve) {
     model::solveMassRows(robot, data, Y, X);
     const Eigen::MatrixXd expected = M.ldlt().solve(Eigen::MatrixXd(Y.transpose())).transpose();
     EXPECT_LT((Eigen::MatrixXd(X) - expected).cwiseAbs().maxCoeff(), 1e-9);
+    // The factor's half: with Z = Y L^-T and z = L^-1 b, Z Z^T = Y A^-1 Y^T and Z z = Y A^-1 b.
+    ArmJacobian Z;
+    model::solveFactorRows(robot, data, Y, Z);
+    const Eigen::MatrixXd YAY = Eigen::MatrixXd(Y) * M.ldlt().solve(Eigen::MatrixXd(Y.transpose()));
+    EXPECT_LT((Eigen::MatrixXd(Z) * Eigen::MatrixXd(Z).transpose() - YAY).cwiseAbs().maxCoeff(),
+              1e-9 * (1.0 + YAY.norm()));
+    const ArmVector b = randomState(rng, n, 1.0);
+    ArmVector z;
+    model::solveFactor(robot, data, b, z);
+    const Eigen::VectorXd YAb = Eigen::MatrixXd(Y) * M.ldlt().solve(Eigen::VectorXd(b));
+    EXPECT_LT((Eigen::MatrixXd(Z) * Eigen::VectorXd(z) - YAb).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + YAb.norm()));
     ArmVector x = randomState(rng, n, 1.0), Mx;
     model::multiplyMass(robot, data, x, Mx);
     EXPECT_LT((Eigen::VectorXd(Mx) - M * Eigen::VectorXd(x)).cwiseAbs().maxCoeff(), 1e-10);

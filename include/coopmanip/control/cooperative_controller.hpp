@@ -270,6 +270,7 @@ class ControllerData {
   PerArm<model::ArmVector, N> sent;               // the torques sent last cycle...
   PerArm<model::ArmVector, N> sent_qd;            // ...and the joint velocities they were computed from
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
+  model::ArmVector bias_tau, bias_z;               // scratch: b_i and L_i^-1 b_i
 };
 
 /// The posture torques for arm i of a redundant arm (more arm joints than 6) at its current model state,

@@ -40,11 +40,11 @@ OperationalModel objectModel(const ObjectInertia& object, const ObjectState& sta
 struct ArmShare {
   OperationalModel model;  // Lambda_i, mu_i, p_i
   ArmJacobian J_WC;        // basic Jacobian of the end effector at the object COM, world (6 x n)
-  ArmJacobian JAinv;       // J_WC A^-1 (6 x n)
+  ArmJacobian JLinvT;      // J_WC L^-T, A = L L^T the arm's joint-space inertia: J A^-1 x = JLinvT (L^-1 x)
 };
 
-/// Lambda_i^-1 = J A^-1 J^T from a share's J_WC and JAinv: symmetric, so its 21 entries, each a dot product
-/// of two contiguous rows. Allocates nothing.
+/// Lambda_i^-1 = J A^-1 J^T = (J L^-T)(J L^-T)^T from a share's JLinvT: symmetric, so its 21 entries, each a
+/// dot product of two contiguous rows. Allocates nothing.
 Matrix6 inverseInertia(const ArmShare& share);
 
 /// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T

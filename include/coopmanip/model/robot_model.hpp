@@ -181,8 +181,15 @@ void jacobian(const RobotModel& model, const RobotData& data, int body, const Ei
 Vector6 biasAcceleration(const RobotModel& model, const RobotData& data, int body,
                          const Eigen::Vector3d& p_W);
 
-/// X = Y A^-1: each of the 6 rows of Y (a Jacobian) solved with MuJoCo's factor of the mass matrix A.
+/// X = Y A^-1: each of the 6 rows of Y (a Jacobian) solved with the arm model's factor A = L L^T.
 void solveMassRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X);
+
+/// X = Y L^-T with A = L L^T: half of solveMassRows (its forward substitutions). Then J A^-1 J^T = X X^T and
+/// J A^-1 x = X (L^-1 x), which is all the operational-space terms need.
+void solveFactorRows(const RobotModel& model, const RobotData& data, const ArmJacobian& Y, ArmJacobian& X);
+
+/// x = L^-1 b with A = L L^T.
+void solveFactor(const RobotModel& model, const RobotData& data, const ArmVector& b, ArmVector& x);
 
 /// A x (mass matrix times a joint vector).
 void multiplyMass(const RobotModel& model, const RobotData& data, const ArmVector& x, ArmVector& out);
