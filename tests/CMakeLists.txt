@@ -55,6 +55,7 @@ coopmanip_add_test_binary(coopmanip_model_tests CORE
     model/panda_model_test.cpp
     model/augmented_object_test.cpp
     model/recursive_dynamics_test.cpp
+    model/cholesky6_test.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
 

@@ -148,7 +148,7 @@ void observeDisturbance(const ControllerGains& gains, const model::RobotModel& r
 }  // namespace
 
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
-                    const model::ArmShare& share, const Eigen::LLT<model::Matrix6>& LambdaInv,
+                    const model::ArmShare& share, const model::Cholesky6& LambdaInv,
                     const ArmVector& posture, ArmVector& scratch, ArmVector& tau) {
   const int n = robot.dof(), na = robot.armDof();
   // The posture acceleration: PD to the target, and a push back from any limit the joint is within the zone

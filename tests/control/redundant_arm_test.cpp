@@ -67,7 +67,7 @@ TEST(RedundantArms, PostureTorquesPutNoWrenchOnTheObject) {
   // The test's own J A^-1 (both substitutions), independent of the L^-T form the controller uses.
   model::ArmJacobian JAinv;
   model::solveMassRows(robot, arm, share.J_WC, JAinv);
-  const Eigen::LLT<model::Matrix6> LambdaInv(model::Matrix6(JAinv * share.J_WC.transpose()));
+  const model::Cholesky6 LambdaInv(model::Matrix6(JAinv * share.J_WC.transpose()));
   model::ArmVector target = in.arms[0].q.head(7);
   target[0] += 0.3;
   target[3] -= 0.2;

@@ -31,6 +31,7 @@
 #include "coopmanip/control/wrist_sensing.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/augmented_object.hpp"
+#include "coopmanip/model/cholesky6.hpp"
 #include "coopmanip/model/robot_model.hpp"
 
 namespace coopmanip::control {
@@ -247,7 +248,7 @@ class ControllerData {
 
   std::vector<model::RobotData> arms;
   PerArm<model::ArmShare, N> shares;  // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
-  PerArm<Eigen::LLT<model::Matrix6>, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
+  PerArm<model::Cholesky6, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
   PerArm<model::Vector6, N> arm_bias;               // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
   PerArm<model::Vector6, N> F_arm;  // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
   grasp::GraspMatrix<N> grasp;
@@ -277,7 +278,7 @@ class ControllerData {
 /// given its share (J at the object COM, J A^-1) and factored Lambda^-1: N^T A (posture acceleration), with
 /// zero on the fingers. Exposed for tests: the grasp wrench they make is zero.
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
-                    const model::ArmShare& share, const Eigen::LLT<model::Matrix6>& LambdaInv,
+                    const model::ArmShare& share, const model::Cholesky6& LambdaInv,
                     const model::ArmVector& posture, model::ArmVector& scratch, model::ArmVector& tau);
 
 /// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and
