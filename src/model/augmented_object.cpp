@@ -17,16 +17,16 @@ OperationalModel objectModel(const ObjectInertia& object, const ObjectState& sta
 }
 
 Matrix6 inverseInertia(const ArmShare& share) {
-  Matrix6 out;
+  // A sum of outer products of Y's columns (Y = JLinvT): fixed 6 x 6 updates the compiler unrolls, where 21
+  // dot products of run-time length went through the vectoriser's loop and remainder code.
   const int n = static_cast<int>(share.JLinvT.cols());
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c <= r; ++c) {
-      const double* a = share.JLinvT.data() + r * n;
-      const double* b = share.JLinvT.data() + c * n;
-      double v = 0.0;
-      for (int k = 0; k < n; ++k) v += a[k] * b[k];
-      out(r, c) = out(c, r) = v;
-    }
+  const double* y = share.JLinvT.data();  // row-major 6 x n
+  Matrix6 out = Matrix6::Zero();
+  for (int k = 0; k < n; ++k) {
+    Vector6 c;
+    for (int r = 0; r < 6; ++r) c[r] = y[r * n + k];
+    out.noalias() += c * c.transpose();
+  }
   return out;
 }
 

@@ -43,8 +43,7 @@ struct ArmShare {
   ArmJacobian JLinvT;      // J_WC L^-T, A = L L^T the arm's joint-space inertia: J A^-1 x = JLinvT (L^-1 x)
 };
 
-/// Lambda_i^-1 = J A^-1 J^T = (J L^-T)(J L^-T)^T from a share's JLinvT: symmetric, so its 21 entries, each a
-/// dot product of two contiguous rows. Allocates nothing.
+/// Lambda_i^-1 = J A^-1 J^T = (J L^-T)(J L^-T)^T from a share's JLinvT. Allocates nothing.
 Matrix6 inverseInertia(const ArmShare& share);
 
 /// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T
