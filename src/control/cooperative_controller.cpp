@@ -301,8 +301,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     data.LambdaInv[i].compute(model::inverseInertia(share));
     if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
     // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.
-    data.bias_tau = arm.h - arm.g;
-    model::solveFactor(robot, arm, data.bias_tau, data.bias_z);
+    model::solveFactor(robot, arm, arm.h - arm.g, data.bias_z);
     data.arm_bias[i].noalias() = share.JLinvT * data.bias_z;
     data.arm_bias[i] -= model::biasAcceleration(robot, arm, robot.endEffectorBody(), obj.p_WC);
   }

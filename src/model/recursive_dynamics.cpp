@@ -239,8 +239,8 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
   }
 
   // Composite rigid bodies (mj_crb), in place: the bodies' own inertias have served the bias forces above,
-  // and each now gathers its subtree's (children come after their parents). A separate copy cost a third of
-  // this pass: its reads stalled on the inertias' element-wise stores. Then the mass matrix: M(i, j) =
+  // and each now gathers its subtree's (children come after their parents). A separate copy was read back
+  // right after the inertias' element-wise stores, a stall per body (perf). Then the mass matrix: M(i, j) =
   // S_j . (Ic_i S_i) for j = i and each dof up the tree from i.
   for (int b = nb - 1; b > 1; --b)
     if (tree.bodies[b].parent > 0) I[tree.bodies[b].parent].add(I[b]);

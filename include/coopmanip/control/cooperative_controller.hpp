@@ -247,7 +247,7 @@ class ControllerData {
   explicit ControllerData(const ControllerModel<N>& model);
 
   std::vector<model::RobotData> arms;
-  PerArm<model::ArmShare, N> shares;  // J_i at the object COM and J_i A_i^-1 (Lambda_i not formed)
+  PerArm<model::ArmShare, N> shares;  // J_i at the object COM and J_i L_i^-T (Lambda_i not formed)
   PerArm<model::Cholesky6, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
   PerArm<model::Vector6, N> arm_bias;               // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
   PerArm<model::Vector6, N> F_arm;  // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
@@ -271,11 +271,11 @@ class ControllerData {
   PerArm<model::ArmVector, N> sent;               // the torques sent last cycle...
   PerArm<model::ArmVector, N> sent_qd;            // ...and the joint velocities they were computed from
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
-  model::ArmVector bias_tau, bias_z;               // scratch: b_i and L_i^-1 b_i
+  model::ArmVector bias_z;                         // scratch: L_i^-1 b_i
 };
 
 /// The posture torques for arm i of a redundant arm (more arm joints than 6) at its current model state,
-/// given its share (J at the object COM, J A^-1) and factored Lambda^-1: N^T A (posture acceleration), with
+/// given its share (J at the object COM, J L^-T) and factored Lambda^-1: N^T A (posture acceleration), with
 /// zero on the fingers. Exposed for tests: the grasp wrench they make is zero.
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
                     const model::ArmShare& share, const model::Cholesky6& LambdaInv,
