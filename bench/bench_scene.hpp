@@ -33,6 +33,7 @@ struct Scene {
     while (data->world.mj->time < 1.2) sim::cycle(*model, *data);
     snapshot = mj_makeData(model->world.mj.get());
     mj_copyData(snapshot, model->world.mj.get(), data->world.mj.get());
+    stick = StickState(data->world);
     // The torques the closed loop sends over the next kRestoreEvery cycles: BM_BareStep replays them, so both
     // benchmarks simulate the same motion with the same contacts.
     for (int k = 0; k < kRestoreEvery; ++k) {
@@ -42,7 +43,10 @@ struct Scene {
     restore();
   }
   ~Scene() { mj_deleteData(snapshot); }
-  void restore() { mj_copyData(data->world.mj.get(), model->world.mj.get(), snapshot); }
+  void restore() {
+    mj_copyData(data->world.mj.get(), model->world.mj.get(), snapshot);
+    stick.restore(data->world);
+  }
   // Counts cycles; after kRestoreEvery, goes back to the snapshot, untimed. Returns this cycle's index.
   int next(benchmark::State& state) {
     if (cycle_ == kRestoreEvery) {
@@ -54,7 +58,30 @@ struct Scene {
     return cycle_++;
   }
 
+  // Which grasps stick and where (the friction grasp's run-owned model copy), restored with the data.
+  struct StickState {
+    StickState() = default;
+    explicit StickState(const sim::WorldData& w) : sticking(w.sticking), p_OG_last(w.p_OG_last) {
+      if (!w.stick_model) return;
+      const mjModel* m = w.stick_model.get();
+      eq_active.assign(m->eq_active, m->eq_active + m->neq);
+      eq_data.assign(m->eq_data, m->eq_data + mjNEQDATA * m->neq);
+    }
+    void restore(sim::WorldData& w) const {
+      w.sticking = sticking;
+      w.p_OG_last = p_OG_last;
+      if (!w.stick_model) return;
+      std::copy(eq_active.begin(), eq_active.end(), w.stick_model->eq_active);
+      std::copy(eq_data.begin(), eq_data.end(), w.stick_model->eq_data);
+    }
+    std::array<bool, sim::kMaxArms> sticking{};
+    std::array<Eigen::Vector3d, sim::kMaxArms> p_OG_last;
+    std::vector<mjtByte> eq_active;
+    std::vector<mjtNum> eq_data;
+  };
+
   io::Scenario scenario;
+  StickState stick;
   std::unique_ptr<sim::LoopModel> model;
   std::unique_ptr<sim::LoopData> data;
   mjData* snapshot = nullptr;

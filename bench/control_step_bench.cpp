@@ -3,7 +3,7 @@
 // step for cells of N gantry arms against the naive baseline for each (BM_ControlStepArms/N,
 // BM_ControlStepArmsNaive/N), the three-Panda table with its posture task (BM_ControlStepPandas, ...Naive),
 // and the closed-loop cycle (sim step + control + logging) against a bare mj_step of the same scene
-// (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp. The state is restored every
+// (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp (loopScene has the rest). The state is restored every
 // kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
 
 #include <benchmark/benchmark.h>
@@ -183,10 +183,12 @@ void BM_ControlStepPandasNaive(benchmark::State& state) {
 }
 
 // Arg 0: the friction grasp at the homework's fixed -15 N, 1: the weld grasp, 2: the friction grasp with the
-// optimal internal forces.
+// optimal internal forces, 3: Arg 0 with MuJoCo's soft friction alone (contact.stick=false: the grasps'
+// static friction is what 0 costs more).
 Scene loopScene(benchmark::State& state) {
   const int arg = static_cast<int>(state.range(0));
   if (arg == 2) return Scene(false, {"controller.internal_forces=optimal"});
+  if (arg == 3) return Scene(false, {"contact.stick=false"});
   return Scene(arg == 1);
 }
 
@@ -208,7 +210,8 @@ void BM_ClosedLoopCycle(benchmark::State& state) {
 // mj_step alone on the same motion: the recorded torques written to qfrc_applied, then one step per cycle.
 void BM_BareStep(benchmark::State& state) {
   Scene s = loopScene(state);
-  const mjModel* m = s.model->world.mj.get();
+  // The model the world steps: a sticking friction grasp's own copy, with its welds as they were engaged.
+  const mjModel* m = s.data->world.stick_model ? s.data->world.stick_model.get() : s.model->world.mj.get();
   mjData* d = s.data->world.mj.get();
   for (auto _ : state) {
     const int k = s.next(state);
@@ -267,6 +270,6 @@ BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics
 BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
-BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->ComputeStatistics("max", worst);
-BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->Arg(2)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
+BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_StepStages)->Arg(0)->Arg(1)->Arg(2)->Iterations(3000);

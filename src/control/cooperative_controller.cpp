@@ -378,7 +378,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
         out.m_sensed.template segment<3>(3 * i) = w.tail<3>();
         // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its
         // tilting moment, past the margin) gets the grip that brings it back within.
-        if (model.gains.internal_feedback && data.contacts[i].has_pads) {
+        if (model.gains.internal_feedback && model.gains.slip_reflex && data.contacts[i].has_pads) {
           const Eigen::Vector3d n_W =
               model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
               data.contacts[i].n_E;

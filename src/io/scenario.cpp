@@ -306,6 +306,9 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.world.friction = v; }));
     f.push_back(numberField("contact.impratio", 0.1, 100, "friction-to-normal impedance ratio of the solver",
                             [](Scenario& s, double v) { s.loop.world.impratio = v; }));
+    f.push_back(choiceField("contact.stick", {"true", "false"}, [](Scenario& s, const std::string& v) {
+      s.loop.world.stick.enabled = v == "true";
+    }));
     // Model errors: the simulation departs from the scenario, the controller keeps the scenario's values.
     f.push_back(numberField("errors.object_mass", 0.1, 10, "factor on the simulated object's mass",
                             [](Scenario& s, double v) { s.loop.world.errors.object_mass = v; }));

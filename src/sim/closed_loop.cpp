@@ -28,7 +28,10 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   c.gains = config.gains;
   c.gains.period = 1.0 / config.control_rate;
   c.gains.torque_limit = config.safety.torque_limit;
-  if (world.grasp == GraspType::kWeld) c.gains.gripper_force = 0.0;  // the welds hold; nothing to squeeze
+  if (world.grasp == GraspType::kWeld) {  // the welds hold: nothing to squeeze, nothing to slip
+    c.gains.gripper_force = 0.0;
+    c.gains.slip_reflex = false;
+  }
   // The friction coefficient the controller believes: the scenario's.
   if (config.world.friction) c.gains.optimiser.friction = *config.world.friction;
   c.g_W = g_W;

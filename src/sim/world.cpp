@@ -46,6 +46,19 @@ bool inSubtree(const mjModel* m, int body, int root) {
 
 namespace {
 
+// Sets weld `eq` of m to hold its two bodies as they are in d: anchored at body2's origin, body2's position
+// and orientation in body1's frame.
+void holdRelativePose(mjModel* m, const mjData* d, int eq) {
+  const int b1 = m->eq_obj1id[eq], b2 = m->eq_obj2id[eq];
+  mjtNum* data = m->eq_data + mjNEQDATA * eq;
+  mjtNum dp[3], q1inv[4];
+  mju_sub3(dp, d->xpos + 3 * b2, d->xpos + 3 * b1);
+  mju_rotVecMatT(data + 3, dp, d->xmat + 9 * b1);
+  mju_negQuat(q1inv, d->xquat + 4 * b1);
+  mju_mulQuat(data + 6, q1inv, d->xquat + 4 * b2);
+  mju_zero3(data);
+}
+
 // Places every arm at its initial joint positions at rest (the object where the model put it) and runs the
 // forward dynamics.
 void place(const WorldModel& model, mjData* d) {
@@ -91,6 +104,7 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
     // Wrist sensing: a force and a torque sensor on the wrist site (both, or the arm has none).
     if (!names.wrist_site.empty()) {
       const int site = mj_name2id(m, mjOBJ_SITE, (prefix + "_" + names.wrist_site).c_str());
+      arm.wrist_site = site;
       for (int k = 0; site >= 0 && k < m->nsensor; ++k) {
         if (m->sensor_objtype[k] != mjOBJ_SITE || m->sensor_objid[k] != site) continue;
         if (m->sensor_type[k] == mjSENS_FORCE) arm.wrist_force = m->sensor_adr[k];
@@ -147,6 +161,12 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   if (config.impratio) m->opt.impratio = *config.impratio;
   believed_object_mass = m->body_mass[object_body];
   push = config.push;
+  stick = config.stick;
+  stick.enabled = stick.enabled && grasp == GraspType::kFriction &&
+                  std::all_of(arms.begin(), arms.end(), [&](const ArmIndex& a) {
+                    return a.weld >= 0 && m->eq_type[a.weld] == mjEQ_WELD &&
+                           m->eq_obj1id[a.weld] == a.ee_body && m->eq_obj2id[a.weld] == object_body;
+                  });
   // The model errors: the simulated world departs from the scenario here, after every override.
   const ModelErrors& e = config.errors;
   if (!e.arm_mass.empty() && e.arm_mass.size() != 1 && e.arm_mass.size() != arms.size())
@@ -190,16 +210,7 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
     // MuJoCo fixed the welds' relative poses at compile time (q = 0): take them from the initial placement.
     place(*this, scratch.get());
     const mjData* d = scratch.get();
-    for (const ArmIndex& arm : arms) {
-      const int b1 = arm.ee_body, b2 = object_body;
-      mjtNum* eq = m->eq_data + mjNEQDATA * arm.weld;
-      mjtNum dp[3], q1inv[4];
-      mju_sub3(dp, d->xpos + 3 * b2, d->xpos + 3 * b1);
-      mju_rotVecMatT(eq + 3, dp, d->xmat + 9 * b1);  // body2 position in body1 axes
-      mju_negQuat(q1inv, d->xquat + 4 * b1);
-      mju_mulQuat(eq + 6, q1inv, d->xquat + 4 * b2);  // body2 orientation relative to body1
-      mju_zero3(eq);                                  // anchor at body2's origin
-    }
+    for (const ArmIndex& arm : arms) holdRelativePose(m, d, arm.weld);
   }
 }
 
@@ -211,17 +222,49 @@ void weldPose(const WorldModel& model, int arm, Eigen::Vector3d& p_EO, Eigen::Qu
 
 WorldData::WorldData(const WorldModel& model) : mj(mj_makeData(model.mj.get())) {
   if (!mj) throw SimError("MuJoCo could not allocate the world's data");
+  if (model.stick.enabled) {
+    stick_model.reset(mj_copyModel(nullptr, model.mj.get()));
+    if (!stick_model) throw SimError("MuJoCo could not copy the world's model for sticking friction");
+    for (const ArmIndex& arm : model.arms) {
+      mju_copy(stick_model->eq_solref + mjNREF * arm.weld, model.stick.solref, mjNREF);
+      mju_copy(stick_model->eq_solimp + mjNIMP * arm.weld, model.stick.solimp, 3);
+    }
+  }
+  p_OG_last.fill(Eigen::Vector3d::Zero());
 }
+
+namespace {
+
+// Each grasp point in the object's axes (m).
+Eigen::Vector3d graspPointOnObject(const WorldModel& model, const mjData* d, int arm) {
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
+  const Eigen::Map<const Eigen::Vector3d> p_WG(d->site_xpos + 3 * model.arms[arm].grasp_site);
+  const Eigen::Map<const Eigen::Vector3d> p_WO(d->xpos + 3 * model.object_body);
+  return R_WO.transpose() * (p_WG - p_WO);
+}
+
+}  // namespace
 
 void reset(const WorldModel& model, WorldData& data) {
   place(model, data.mj.get());
   data.warnings_seen.fill(0);
+  if (data.stick_model) {
+    for (const ArmIndex& arm : model.arms) data.stick_model->eq_active[arm.weld] = 0;
+    data.sticking.fill(false);
+    for (std::size_t i = 0; i < model.arms.size(); ++i)
+      data.p_OG_last[i] = graspPointOnObject(model, data.mj.get(), static_cast<int>(i));
+    data.stick_engagements = data.stick_releases = 0;
+  }
 }
 
 void setTorques(const WorldModel& model, WorldData& data, int arm, const model::ArmVector& tau) {
   const ArmIndex& a = model.arms[arm];
   for (std::size_t j = 0; j < a.dof.size(); ++j) data.mj->qfrc_applied[a.dof[j]] = tau[static_cast<int>(j)];
 }
+
+namespace {
+void updateSticking(const WorldModel& model, WorldData& data);
+}  // namespace
 
 std::string_view step(const WorldModel& model, WorldData& data) {
   mjData* d = data.mj.get();
@@ -230,7 +273,8 @@ std::string_view step(const WorldModel& model, WorldData& data) {
     const bool on = d->time >= push.at - 1e-12 && d->time < push.at + push.duration - 1e-12;
     for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * model.object_body + k] = on ? push.force[k] : 0.0;
   }
-  mj_step(model.mj.get(), d);
+  mj_step(data.stick_model ? data.stick_model.get() : model.mj.get(), d);
+  if (data.stick_model) updateSticking(model, data);
   std::string_view warning;
   for (int k = 0; k < mjNWARNING; ++k) {
     if (d->warning[k].number == data.warnings_seen[k]) continue;
@@ -276,15 +320,6 @@ void armState(const WorldModel& model, const WorldData& data, int arm, control::
   }
 }
 
-bool wristReading(const WorldModel& model, const WorldData& data, int arm, control::WristReading& reading) {
-  const ArmIndex& a = model.arms[arm];
-  if (a.wrist_force < 0) return false;
-  const mjtNum* f = data.mj->sensordata + a.wrist_force;
-  const mjtNum* t = data.mj->sensordata + a.wrist_torque;
-  reading.force = Eigen::Vector3d(f[0], f[1], f[2]);
-  reading.torque = Eigen::Vector3d(t[0], t[1], t[2]);
-  return true;
-}
 
 void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state) {
   const mjtNum* qpos = data.mj->qpos + model.object_qpos;
@@ -307,80 +342,270 @@ int armOfBody(const WorldModel& model, int body) {
 
 Eigen::Map<const Eigen::Vector3d> vec3(const mjtNum* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
 
+// What one gripper's contacts apply to the object, summed.
+struct ContactSum {
+  Eigen::Vector3d f_W = Eigen::Vector3d::Zero();         // force on the object, world (N)
+  Eigen::Vector3d m_W = Eigen::Vector3d::Zero();         // moment on the object about the grasp point (N m)
+  Eigen::Vector3d tangential = Eigen::Vector3d::Zero();  // the forces' parts along the contact planes (N)
+  double capacity = 0.0;          // sum of mu * normal force (N): the most friction the contacts can give
+  double normal = 0.0;            // sum of normal forces (N)
+  double lever = 0.0;             // sum of normal force * distance from the grasp point in the contact plane (N m)
+  double torsion_capacity = 0.0;  // the same with mu: the most twist about the normal friction can give (N m)
+  double reach = 0.0;             // m: the farthest contact from the grasp point
+  // The contacts of the end-effector body itself (the palm, where a sticking weld attaches; not the fingers):
+  Eigen::Vector3d face_push = Eigen::Vector3d::Zero();  // sum of their normal forces on the object, world (N)
+  double face_mu = 0.0;                                 // their mean friction coefficient (by normal force)
+  int contacts = 0;
+};
+
+// Sums every arm's contacts with the object (sums[i] for arm i, grasp points p_WG[i]).
+void sumContacts(const WorldModel& model, const mjData* d, const std::array<Eigen::Vector3d, kMaxArms>& p_WG,
+                 std::array<ContactSum, kMaxArms>& sums) {
+  const mjModel* m = model.mj.get();
+  std::array<double, kMaxArms> face_normal{};
+  for (std::size_t i = 0; i < model.arms.size(); ++i) sums[i] = ContactSum{};
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+    double sign;  // MuJoCo's contact force acts on geom2, along the normal from geom1 to geom2
+    int arm, hand_body;
+    if (b2 == model.object_body) {
+      sign = 1.0;
+      hand_body = b1;
+    } else if (b1 == model.object_body) {
+      sign = -1.0;
+      hand_body = b2;
+    } else {
+      continue;
+    }
+    arm = armOfBody(model, hand_body);
+    if (arm < 0) continue;
+    mjtNum local[6];
+    mj_contactForce(m, d, c, local);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);  // rows: n, t1, t2
+    const Eigen::Vector3d f_W = sign * (frame.transpose() * Eigen::Vector3d(local[0], local[1], local[2]));
+    const Eigen::Vector3d n_W(con.frame[0], con.frame[1], con.frame[2]);
+    const Eigen::Vector3d r = vec3(con.pos) - p_WG[arm];
+    ContactSum& sum = sums[arm];
+    sum.f_W += f_W;
+    sum.m_W += r.cross(f_W);
+    sum.tangential += f_W - f_W.dot(n_W) * n_W;
+    const double normal = std::max(local[0], 0.0);
+    sum.capacity += con.friction[0] * normal;
+    sum.normal += normal;
+    const double distance = (r - r.dot(n_W) * n_W).norm();
+    sum.lever += normal * distance;
+    sum.torsion_capacity += con.friction[0] * normal * distance;
+    sum.reach = std::max(sum.reach, r.norm());
+    if (hand_body == model.arms[arm].ee_body) {
+      sum.face_push += sign * normal * n_W;
+      sum.face_mu += con.friction[0] * normal;
+      face_normal[arm] += normal;
+    }
+    ++sum.contacts;
+  }
+  for (std::size_t i = 0; i < model.arms.size(); ++i)
+    sums[i].face_mu = face_normal[i] > 0.0 ? sums[i].face_mu / face_normal[i] : 0.0;
+}
+
+// A sticking weld's load on its grasp, as static friction. Its force splits into a push along the palm's
+// contact normal (carried as more, or less, palm pressure) and the rest, which adds to the contacts' friction.
+// The grasp's whole moment splits into a twist about that normal, which friction carries, and a tilt, which
+// the pads' pressure carries by shifting toward an edge.
+struct StickLoad {
+  double use = 0.0;                // |friction| / what the pressure (with the weld's push) allows
+  double twist_use = 0.0;          // |twist| / the pads' torsional friction
+  double tilt_use = 0.0;           // |tilt| / (pressure * the farthest contact's distance)
+  double face_normal = 0.0;        // N: the palm's pressure with the weld's push (negative: it would pull)
+};
+
+StickLoad stickLoad(const ContactSum& c, const Eigen::Vector3d& f_weld, const Eigen::Vector3d& m_weld,
+                    const Eigen::Vector3d& z_W) {
+  StickLoad load;
+  const double face = c.face_push.norm();
+  // Without palm contacts the weld's whole force counts as friction.
+  const Eigen::Vector3d n = face > 1e-9 ? Eigen::Vector3d(c.face_push / face) : z_W;
+  const double push = face > 1e-9 ? f_weld.dot(n) : 0.0;
+  const double capacity = c.capacity + c.face_mu * push;
+  const double normal = c.normal + push;
+  const auto ratio = [](double demand, double limit) {
+    return limit > 1e-12 ? demand / limit : demand > 1e-12 ? 1e9 : 0.0;
+  };
+  load.use = ratio((c.tangential + f_weld - push * n).norm(), capacity);
+  const Eigen::Vector3d moment = c.m_W + m_weld;
+  load.twist_use = ratio(std::abs(moment.dot(n)), c.torsion_capacity * (c.normal > 0 ? normal / c.normal : 0));
+  load.tilt_use = ratio((moment - moment.dot(n) * n).norm(), normal * c.reach);
+  load.face_normal = face + push;
+  return load;
+}
+
+// Weld `eq`'s constraint rows in d: their generalized force on the object's free joint (linear world,
+// angular body axes), all six rows and the three rotational ones alone, and the rotational rows' raw forces.
+// No rows (an inactive weld): zeros.
+struct WeldRows {
+  double all[6] = {0, 0, 0, 0, 0, 0};
+  double rotational[6] = {0, 0, 0, 0, 0, 0};
+  Eigen::Vector3d raw_rotational = Eigen::Vector3d::Zero();
+};
+
+WeldRows weldRows(const WorldModel& model, const mjData* d, int eq) {
+  const mjModel* m = model.mj.get();
+  WeldRows rows;
+  const bool sparse = mj_isSparse(m);
+  int k_row = 0;  // a weld's rows come in order: 3 translational, 3 rotational
+  for (int r = 0; r < d->nefc; ++r) {
+    if (d->efc_type[r] != mjCNSTR_EQUALITY || d->efc_id[r] != eq) continue;
+    const bool rot = k_row++ >= 3;
+    if (rot) rows.raw_rotational[k_row - 4] = d->efc_force[r];
+    const auto add = [&](int col, double J) {
+      rows.all[col] += J * d->efc_force[r];
+      if (rot) rows.rotational[col] += J * d->efc_force[r];
+    };
+    if (sparse) {
+      for (int k = 0; k < d->efc_J_rownnz[r]; ++k) {
+        const int col = d->efc_J_colind[d->efc_J_rowadr[r] + k] - model.object_dof;
+        if (col >= 0 && col < 6) add(col, d->efc_J[d->efc_J_rowadr[r] + k]);
+      }
+    } else {
+      for (int k = 0; k < 6; ++k) add(k, d->efc_J[r * m->nv + model.object_dof + k]);
+    }
+  }
+  return rows;
+}
+
+// What weld `eq` applies to the object, as a force (world) and a moment about p_WG (world).
+void weldWrench(const WorldModel& model, const mjData* d, int eq, const Eigen::Vector3d& p_WG,
+                Eigen::Vector3d& f_W, Eigen::Vector3d& m_W) {
+  const WeldRows rows = weldRows(model, d, eq);
+  const Eigen::Vector3d p_WO = vec3(d->xpos + 3 * model.object_body);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
+  f_W = Eigen::Vector3d(rows.all[0], rows.all[1], rows.all[2]);
+  const Eigen::Vector3d m_O = R_WO * Eigen::Vector3d(rows.all[3], rows.all[4], rows.all[5]);  // about the origin
+  m_W = m_O + (p_WO - p_WG).cross(f_W);
+}
+
+// The grasp frame's z axis, world: the squeeze's axis.
+Eigen::Vector3d graspAxis(const WorldModel& model, const mjData* d, int arm) {
+  const mjtNum* R = d->site_xmat + 9 * model.arms[arm].grasp_site;
+  return Eigen::Vector3d(R[2], R[5], R[8]);
+}
+
+std::array<Eigen::Vector3d, kMaxArms> graspPoints(const WorldModel& model, const mjData* d) {
+  std::array<Eigen::Vector3d, kMaxArms> p;
+  for (std::size_t i = 0; i < model.arms.size(); ++i) p[i] = vec3(d->site_xpos + 3 * model.arms[i].grasp_site);
+  return p;
+}
+
+// After a step: releases each sticking grasp whose weld, with its contacts' friction, asks for more than the
+// contacts can give; engages each grasp whose contacts stick, at the pose it has now. The forces are those
+// of the step's forward pass, the poses its kinematics (before the integration).
+void updateSticking(const WorldModel& model, WorldData& data) {
+  mjModel* m = data.stick_model.get();
+  const mjData* d = data.mj.get();
+  const StickConfig& cfg = model.stick;
+  const std::array<Eigen::Vector3d, kMaxArms> p_WG = graspPoints(model, d);
+  std::array<ContactSum, kMaxArms> sums;
+  sumContacts(model, d, p_WG, sums);
+  const double dt = m->opt.timestep;
+  for (std::size_t i = 0; i < model.arms.size(); ++i) {
+    const ArmIndex& arm = model.arms[i];
+    const ContactSum& c = sums[i];
+    const Eigen::Vector3d p_OG = graspPointOnObject(model, d, static_cast<int>(i));
+    const double speed = (p_OG - data.p_OG_last[i]).norm() / dt;
+    data.p_OG_last[i] = p_OG;
+    if (data.sticking[i]) {
+      // Static friction holds while the palm is still pressed, the friction and the twist inside the limit
+      // surface of the pressure left (its ellipsoidal approximation) and the tilt within what shifting the
+      // pressure to the farthest contact could carry.
+      Eigen::Vector3d f_weld, m_weld;
+      weldWrench(model, d, arm.weld, p_WG[i], f_weld, m_weld);
+      const StickLoad load = stickLoad(c, f_weld, m_weld, graspAxis(model, d, static_cast<int>(i)));
+      const bool holds = c.normal >= 0.5 * cfg.min_normal && load.face_normal >= 0.0 &&
+                         load.use * load.use + load.twist_use * load.twist_use <= 1.0 && load.tilt_use <= 1.0;
+      if (!holds) {
+        m->eq_active[arm.weld] = 0;
+        data.sticking[i] = false;
+        ++data.stick_releases;
+      }
+    } else if (c.normal >= cfg.min_normal && c.tangential.norm() < cfg.engage_use * c.capacity &&
+               speed < cfg.engage_speed) {
+      holdRelativePose(m, d, arm.weld);  // stick where the hand is now
+      m->eq_active[arm.weld] = 1;
+      data.sticking[i] = true;
+      ++data.stick_engagements;
+    }
+  }
+}
+
 }  // namespace
 
 void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<GraspWrench>& wrenches) {
-  const mjModel* m = model.mj.get();
   const mjData* d = data.mj.get();
+  const std::array<Eigen::Vector3d, kMaxArms> p_WG = graspPoints(model, d);
   for (std::size_t i = 0; i < model.arms.size(); ++i) {
     GraspWrench& w = wrenches[i];
     w = GraspWrench{};
-    w.p_WG = vec3(d->site_xpos + 3 * model.arms[i].grasp_site);
+    w.p_WG = p_WG[i];
     const mjtNum* R = d->site_xmat + 9 * model.arms[i].grasp_site;
     w.z_W = Eigen::Vector3d(R[2], R[5], R[8]);
   }
   if (model.grasp == GraspType::kFriction) {
-    std::array<Eigen::Vector3d, kMaxArms> tangential;  // per arm, world (N)
-    for (auto& t : tangential) t.setZero();
-    for (int c = 0; c < d->ncon; ++c) {
-      const mjContact& con = d->contact[c];
-      const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
-      double sign;  // MuJoCo's contact force acts on geom2, along the normal from geom1 to geom2
-      int arm;
-      if (b2 == model.object_body) {
-        sign = 1.0;
-        arm = armOfBody(model, b1);
-      } else if (b1 == model.object_body) {
-        sign = -1.0;
-        arm = armOfBody(model, b2);
-      } else {
-        continue;
-      }
-      if (arm < 0) continue;
-      mjtNum local[6];
-      mj_contactForce(m, d, c, local);
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(
-          con.frame);  // rows: n, t1, t2
-      const Eigen::Vector3d f_W = sign * (frame.transpose() * Eigen::Vector3d(local[0], local[1], local[2]));
-      GraspWrench& w = wrenches[arm];
-      w.f_W += f_W;
-      w.m_W += (vec3(con.pos) - w.p_WG).cross(f_W);
-      ++w.contacts;
-      // Friction use, aggregated per grasp: |sum of tangential forces| / sum of mu * normal force. Per
-      // contact point it means little: box-box contacts split their load among 2 to 8 points arbitrarily.
-      const Eigen::Vector3d n_W(con.frame[0], con.frame[1], con.frame[2]);
-      w.friction_use += con.friction[0] * std::max(local[0], 0.0);  // capacity, summed (finished below)
-      tangential[arm] += f_W - f_W.dot(n_W) * n_W;
-    }
+    std::array<ContactSum, kMaxArms> sums;
+    sumContacts(model, d, p_WG, sums);
     for (std::size_t i = 0; i < model.arms.size(); ++i) {
       GraspWrench& w = wrenches[i];
-      w.friction_use = w.friction_use > 1e-9 ? tangential[i].norm() / w.friction_use : 0.0;
+      const ContactSum& c = sums[i];
+      w.f_W = c.f_W;
+      w.m_W = c.m_W;
+      w.contacts = c.contacts;
+      // Friction use, aggregated per grasp: |sum of tangential forces| / sum of mu * normal force. Per
+      // contact point it means little: box-box contacts split their load among 2 to 8 points arbitrarily.
+      w.friction_use = c.capacity > 1e-9 ? c.tangential.norm() / c.capacity : 0.0;
+      // A sticking grasp's weld is its static friction: part of what the gripper applies. Its rows are those
+      // of the step's forward pass, whether or not the weld engaged or released after it.
+      if (data.stick_model) {
+        Eigen::Vector3d f_weld, m_weld;
+        weldWrench(model, d, model.arms[i].weld, p_WG[i], f_weld, m_weld);
+        if (f_weld.squaredNorm() + m_weld.squaredNorm() > 0.0) {
+          w.f_W += f_weld;
+          w.m_W += m_weld;
+          w.friction_use = stickLoad(c, f_weld, m_weld, w.z_W).use;
+        }
+        w.sticking = data.sticking[i];
+      }
     }
     return;
   }
-  // Weld: the constraint rows' generalized force on the object's free joint, per weld.
-  const Eigen::Vector3d p_WO = vec3(d->xpos + 3 * model.object_body);
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
-  const bool sparse = mj_isSparse(m);
   for (std::size_t i = 0; i < model.arms.size(); ++i) {
-    double qf[6] = {0, 0, 0, 0, 0, 0};
-    for (int r = 0; r < d->nefc; ++r) {
-      if (d->efc_type[r] != mjCNSTR_EQUALITY || d->efc_id[r] != model.arms[i].weld) continue;
-      if (sparse) {
-        for (int k = 0; k < d->efc_J_rownnz[r]; ++k) {
-          const int col = d->efc_J_colind[d->efc_J_rowadr[r] + k] - model.object_dof;
-          if (col >= 0 && col < 6) qf[col] += d->efc_J[d->efc_J_rowadr[r] + k] * d->efc_force[r];
-        }
-      } else {
-        for (int k = 0; k < 6; ++k) qf[k] += d->efc_J[r * m->nv + model.object_dof + k] * d->efc_force[r];
-      }
-    }
     GraspWrench& w = wrenches[i];
-    w.f_W = Eigen::Vector3d(qf[0], qf[1], qf[2]);
-    const Eigen::Vector3d m_O = R_WO * Eigen::Vector3d(qf[3], qf[4], qf[5]);  // about the body origin
-    w.m_W = m_O + (p_WO - w.p_WG).cross(w.f_W);
+    weldWrench(model, d, model.arms[i].weld, w.p_WG, w.f_W, w.m_W);
     w.contacts = 0;
   }
+}
+
+bool wristReading(const WorldModel& model, const WorldData& data, int arm, control::WristReading& reading) {
+  const ArmIndex& a = model.arms[arm];
+  if (a.wrist_force < 0) return false;
+  const mjData* d = data.mj.get();
+  const mjtNum* f = d->sensordata + a.wrist_force;
+  const mjtNum* t = d->sensordata + a.wrist_torque;
+  reading.force = Eigen::Vector3d(f[0], f[1], f[2]);
+  reading.torque = Eigen::Vector3d(t[0], t[1], t[2]);
+  // MuJoCo 2.2.2's force and torque sensors take an active weld's rotational rows' raw forces for a torque on
+  // its first body (world axes) instead of the torque those rows apply (measured: docs/models.md). What a
+  // real sensor reads, for a weld on this hand: that torque put right.
+  const bool weld_rows = a.weld >= 0 && (model.grasp == GraspType::kWeld || data.stick_model);
+  if (weld_rows) {
+    const WeldRows rows = weldRows(model, d, a.weld);
+    if (rows.raw_rotational.squaredNorm() > 0.0) {
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WS(d->site_xmat + 9 * a.wrist_site);
+      const Eigen::Vector3d tau_W =
+          R_WO * Eigen::Vector3d(rows.rotational[3], rows.rotational[4], rows.rotational[5]);  // on the object
+      reading.torque += R_WS.transpose() * (rows.raw_rotational + tau_W);
+    }
+  }
+  return true;
 }
 
 }  // namespace coopmanip::sim

@@ -186,7 +186,7 @@ TEST(InternalFeedback, RemovesTheInternalForceErrorOfAWrongArmModel) {
 
 TEST(InternalFeedback, ItsCorrectionStaysWithinItsBound) {
   const InternalBias b =
-      internalBias({"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]",
+      internalBias({"controller.internal_forces=optimal", "errors.arm_mass=[0.8, 1]",
                     "controller.internal_feedback=true", "controller.feedback_force_limit=0.1"},
                    3.0);
   EXPECT_FALSE(b.dropped);
@@ -229,3 +229,12 @@ TEST(InternalFeedback, TheSlipReflexGripsHarderUntilTheFrictionUseIsAtTheMargin)
 }
 
 }  // namespace
+// The weld grasp's wrist torques: MuJoCo 2.2.2's sensors misread an active weld's rotational rows, which the
+// simulated wrist puts right (docs/models.md); without that the internal moments read ~0.5 N m off.
+TEST(WristSensing, TheWeldGraspsSensorsSeeTheMomentsItsWeldsCarry) {
+  const SensingError e = sensingError(test::referenceScenario({"grasp.type=weld"}), 2.5);
+  EXPECT_GT(e.cycles, 1000);
+  EXPECT_LE(e.tension_rms, 0.01) << "N";
+  EXPECT_LE(e.moment_rms, 0.01) << "N m";
+  EXPECT_LE(e.moment_max, 0.05) << "N m";
+}

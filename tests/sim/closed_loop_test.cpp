@@ -87,6 +87,61 @@ TEST(ClosedLoop, FrictionGraspCarriesTheBoxAsAsked) {
   EXPECT_LT(r.figures.grasp_slip_max_m, 5e-3);
 }
 
+// MuJoCo's soft friction alone lets a loaded grasp creep along the box (it dropped the box after 74 to 143 s);
+// with static friction's memory the grasps stay where they stuck.
+TEST(ClosedLoop, AFrictionGraspCarriedForAMinuteStaysWhereItStuck) {
+  const LoopRun stuck = runLoop({}, 60.0);
+  const LoopRun soft = runLoop({"contact.stick=false"}, 60.0);
+  EXPECT_TRUE(stuck.events.empty()) << stuck.events.front().message;
+  EXPECT_LE(stuck.figures.whole.grasp_slip_max_m, 0.2e-3) << "m in 60 s";
+  EXPECT_GT(soft.figures.whole.grasp_slip_max_m, 5e-3) << "m in 60 s: the soft friction's creep";
+  EXPECT_NEAR(stuck.figures.tension_meas_mean_N, -15.0, 0.05);
+  std::printf("slip in 60 s: %.3f mm sticking, %.2f mm with the soft friction alone\n",
+              1e3 * stuck.figures.whole.grasp_slip_max_m, 1e3 * soft.figures.whole.grasp_slip_max_m);
+}
+
+// A stick holds no more than friction could: where the pads cannot carry the -15 N (mu x 0.6, open loop) the
+// sticks let go and the box drops, as it does with the soft friction alone.
+TEST(ClosedLoop, AStickLetsGoWhereFrictionCannotCarryTheLoad) {
+  long releases = 0;
+  const LoopRun r = runLoop({"errors.friction=0.6", "controller.internal_feedback=false"}, 2.0, {},
+                            [&](const sim::LoopData& d) { releases = d.world.stick_releases; });
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events[0].kind, control::SafetyKind::kDropped);
+  EXPECT_GT(releases, 0);
+  const LoopRun soft = runLoop({"errors.friction=0.6", "controller.internal_feedback=false", "contact.stick=false"}, 2.0);
+  ASSERT_FALSE(soft.events.empty());
+  EXPECT_EQ(soft.events[0].kind, control::SafetyKind::kDropped);
+}
+
+// Runs sharing one model (a study's cases) each stick in their own copy: a run that started earlier and sticks
+// already changes nothing in one that starts later, and a reset run repeats itself exactly.
+TEST(ClosedLoop, RunsSharingAModelDoNotSeeEachOthersSticking) {
+  const io::Scenario scenario = test::referenceScenario();
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData early(model), late(model);
+  early.setpoint = late.setpoint = scenario.setpoint;
+  sim::reset(model, early);
+  sim::reset(model, late);
+  constexpr int kCycles = 600;
+  std::vector<Eigen::Vector3d> first;
+  for (int k = 0; k < kCycles; ++k) {
+    sim::cycle(model, early);
+    first.push_back(early.sample.object.p_WC);
+  }
+  ASSERT_TRUE(early.world.sticking[0] && early.world.sticking[1]);
+  for (int k = 0; k < kCycles; ++k) {
+    sim::cycle(model, early);
+    sim::cycle(model, late);
+    ASSERT_EQ(late.sample.object.p_WC, first[k]) << "cycle " << k;
+  }
+  sim::reset(model, early);
+  for (int k = 0; k < kCycles; ++k) {
+    sim::cycle(model, early);
+    ASSERT_EQ(early.sample.object.p_WC, first[k]) << "after the reset, cycle " << k;
+  }
+}
+
 TEST(ClosedLoop, WeldGraspCarriesTheBoxAsAsked) {
   const LoopRun r = runLoop({"grasp.type=weld"}, 10.0);
   expectTheReferenceFigures(r);
@@ -152,7 +207,7 @@ TEST(ClosedLoop, OptimalInternalForcesKeepTheBoxFarFromSliding) {
   EXPECT_GT(fixed.figures.whole.friction_over_margin_steps, w.steps * 9 / 10)
       << "the fixed -15 N runs at the edge the whole phase";
   EXPECT_LE(f.grasp_slip_max_m, 1e-3) << "slip over the last 9 s";
-  EXPECT_LT(w.grasp_slip_max_m, fixed.figures.whole.grasp_slip_max_m / 3) << "slip over the whole phase";
+  EXPECT_LE(w.grasp_slip_max_m, 0.1e-3) << "slip over the whole phase: the pads stick from the first cycle";
   EXPECT_LE(w.tension_error_rms_N, 0.3) << "measured tension against the chosen one, whole phase";
   EXPECT_LE(f.tracking_rms_m, 1e-3);
   std::printf(
@@ -193,7 +248,7 @@ TEST(ClosedLoop, WithTheSensedLoopsTheNominalGraspStaysWithinItsMargin) {
 
 // Every model error of docs/robustness.md, the controller keeping its beliefs: with the sensed loops none
 // drops the box, tracking stays within 3 mm (after the first second) and the internal forces within 0.5 N RMS
-// (the whole phase). Joint friction, which the optimal forces alone let slide, is where the observer shows.
+// (the whole phase). Joint friction, which the optimal forces alone let lag, is where the observer shows.
 TEST(ClosedLoop, WithTheSensedLoopsEveryModelErrorIsHeld) {
   const std::vector<std::vector<std::string>> errors = {
       {"errors.object_mass=1.3", "errors.object_com=[0, 0.02, 0]"},
@@ -213,9 +268,7 @@ TEST(ClosedLoop, WithTheSensedLoopsEveryModelErrorIsHeld) {
                 f.whole.friction_use_max, 1e3 * f.whole.grasp_slip_max_m);
     if (error[0] == "errors.joint_friction=1") {
       const LoopRun open = runLoop({"controller.internal_forces=optimal", "errors.joint_friction=1"}, 10.0);
-      EXPECT_GT(open.figures.tracking_max_m, 10e-3) << "the optimal forces alone lag the friction...";
-      EXPECT_GE(open.figures.whole.friction_use_max, 0.99) << "...and let the pads slide";
-      EXPECT_GT(open.figures.whole.grasp_slip_max_m, 3 * f.whole.grasp_slip_max_m);
+      EXPECT_GT(open.figures.tracking_max_m, 3 * f.tracking_max_m) << "the optimal forces alone lag the friction";
     }
   }
 }

@@ -143,6 +143,50 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
   }
 }
 
+TEST(World, AGraspSticksWhereItGripsInItsRunsOwnCopyOfTheModel) {
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  const std::vector<mjtNum> eq(world.mj->eq_data, world.mj->eq_data + mjNEQDATA * world.mj->neq);
+  sim::WorldData a(world), b(world);
+  ASSERT_TRUE(a.stick_model);
+  sim::reset(world, a);
+  sim::reset(world, b);
+  ASSERT_TRUE(holdStill(world, a, 15.0, 300));
+  for (int i = 0; i < 2; ++i) {
+    const int weld = world.arms[i].weld;
+    EXPECT_TRUE(a.sticking[i]) << "squeezed and still, grasp " << i << " sticks";
+    EXPECT_EQ(a.stick_model->eq_active[weld], 1);
+    EXPECT_EQ(world.mj->eq_active[weld], 0) << "the shared model is not written";
+    EXPECT_FALSE(b.sticking[i]);
+    EXPECT_EQ(b.stick_model->eq_active[weld], 0) << "nor is another run's copy";
+  }
+  EXPECT_EQ(std::vector<mjtNum>(world.mj->eq_data, world.mj->eq_data + mjNEQDATA * world.mj->neq), eq);
+  EXPECT_GE(a.stick_engagements, 2);
+  EXPECT_EQ(a.stick_releases, 0);
+  // What the grasps apply counts the sticks: together they still carry the weight, nothing else.
+  std::vector<sim::GraspWrench> w(2);
+  sim::graspWrenches(world, a, w);
+  const double m = world.mj->body_mass[world.object_body];
+  const Eigen::Vector3d total = w[0].f_W + w[1].f_W;
+  EXPECT_NEAR(total.z(), m * 9.8, 0.02 * m * 9.8);
+  EXPECT_LT(total.head<2>().norm(), 0.05);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_TRUE(w[i].sticking);
+    EXPECT_LT(w[i].friction_use, 0.5);
+  }
+  // A reset lets go.
+  sim::reset(world, a);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_FALSE(a.sticking[i]);
+    EXPECT_EQ(a.stick_model->eq_active[world.arms[i].weld], 0);
+  }
+  // Switched off, or for the weld grasp, there is no copy.
+  sim::WorldConfig soft = referenceWorld(sim::GraspType::kFriction);
+  soft.stick.enabled = false;
+  EXPECT_FALSE(sim::WorldData(sim::WorldModel(soft)).stick_model);
+  const sim::WorldModel welded(referenceWorld(sim::GraspType::kWeld));
+  EXPECT_FALSE(sim::WorldData(welded).stick_model);
+}
+
 TEST(World, WeldGraspKeepsThePlacedPoseAndMeasuresTheConstraintWrench) {
   const sim::WorldModel world(referenceWorld(sim::GraspType::kWeld));
   sim::WorldData data(world);

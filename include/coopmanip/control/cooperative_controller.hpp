@@ -100,6 +100,7 @@ struct ControllerGains {
   // wrench needs more grip than it has (its friction or its tilting moment past the margin) gets that grip,
   // within the gripper's limit.
   bool internal_feedback = false;
+  bool slip_reflex = true;             // with internal_feedback; off where nothing slips (rigid grasps)
   double feedback_kp = 0.0;            // N per N (N m per N m)
   double feedback_ki = 2.0;            // 1/s (faster loops ring with the pads' compliance: 10 drops the box)
   double feedback_force_limit = 10.0;  // N: the most the correction changes any tension

@@ -56,6 +56,23 @@ struct Push {
   double at = 0.0, duration = 0.0;  // s
 };
 
+/// Static friction's memory, for the friction grasp. MuJoCo's soft friction makes a sticking contact a stiff
+/// damper: under a steady tangential load it slides slowly and nothing pulls it back, so a grasp held by
+/// friction creeps along the object (0.1 mm/s in the reference scene, docs/reliability.md). A real pad's
+/// static friction has a memory (its pre-sliding deflection springs back). Here, while a grasp sticks, its
+/// weld holds the hand where it stuck, inside MuJoCo's solver (stable at any stiffness), and is released the
+/// step its force, counted with the contacts' friction, would leave the grasp's friction cone: the grasp then
+/// slides on MuJoCo's contacts alone until they stick again.
+struct StickConfig {
+  bool enabled = true;
+  double engage_use = 0.9;      // a grasp sticks when its contacts' own friction use is below this...
+  double engage_speed = 0.002;  // m/s: ...and its grasp point moves slower than this on the object
+  double min_normal = 1.0;      // N: ...and its contacts press with at least this much (sum of normals)
+  // The weld's stiffness while it sticks: MuJoCo's solref (time constant s, damping ratio) and solimp.
+  double solref[2] = {0.008, 1.0};
+  double solimp[3] = {0.99, 0.999, 0.001};
+};
+
 struct WorldConfig {
   std::string scene_xml;                // the world's MJCF text (io::composeScene)
   std::string scene_name = "cell.xml";  // its name in errors and in MuJoCo's virtual file system
@@ -68,6 +85,7 @@ struct WorldConfig {
   std::optional<double> impratio;     // override: frictional-to-normal constraint impedance ratio
   ModelErrors errors;                 // applied after the overrides
   Push push;
+  StickConfig stick;                  // friction grasp only
 };
 
 /// Indices of one arm in the world model.
@@ -81,6 +99,7 @@ struct ArmIndex {
   int gripper = -1;       // index into qpos/dof of the gripper joint, -1 if none
   std::vector<int> pad_geoms;
   int wrist_force = -1, wrist_torque = -1;  // sensordata address of the wrist sensors, -1: none
+  int wrist_site = -1;                      // the site they are on
   int weld = -1;        // equality constraint id (weld grasp)
   model::ArmVector q0;  // initial joint positions, one per entry of qpos (rad, m)
   // The mount frame's pose, world (fixed): the calibration the controller gets.
@@ -101,14 +120,21 @@ struct WorldModel {
   GraspType grasp = GraspType::kFriction;
   double believed_object_mass = 0.0;  // kg, the object's mass before the model errors (the controller's)
   Push push;
+  StickConfig stick;  // enabled only for a friction grasp whose arms all have a weld
 };
 
-/// Per-run part: MuJoCo data and the warning counters seen so far.
+/// Per-run part: MuJoCo data, the warning counters seen so far, and which grasps stick.
 struct WorldData {
   explicit WorldData(const WorldModel& model);
 
   model::MjDataPtr mj;
   std::array<int, mjNWARNING> warnings_seen{};
+  // Sticking friction: MuJoCo 2.2.2 keeps a weld's activation and relative pose in mjModel (3.x moved them to
+  // mjData), so each run steps its own copy of the world model, in which only those change. Null: no sticking.
+  model::MjModelPtr stick_model;
+  std::array<bool, kMaxArms> sticking{};
+  std::array<Eigen::Vector3d, kMaxArms> p_OG_last;  // each grasp point in object axes, the step before (m)
+  long stick_engagements = 0, stick_releases = 0;   // since the last reset
 };
 
 /// Puts every arm at its initial joint positions at rest and the object where the scene put it.
@@ -143,6 +169,7 @@ struct GraspWrench {
   Eigen::Vector3d m_W = Eigen::Vector3d::Zero();   // moment on the object about p_WG, world (N m)
   double friction_use = 0.0;  // |sum of tangential forces| / sum of mu * normal forces; 0 for welds
   int contacts = 0;           // contacts between this gripper and the object
+  bool sticking = false;      // friction grasp: held by static friction (its weld engaged) this step
 };
 
 /// Fills one GraspWrench per arm (wrenches.size() must equal the arm count). Allocates nothing.
