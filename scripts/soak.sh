@@ -7,7 +7,7 @@
 # docs/reliability.md.
 #
 #   scripts/soak.sh [--short] [--duration S] [BUILD_DIR]     (default: build)
-#     --short: 200 s (weld, paced) and 60 s (friction, headless) of sim time, 3 Redis restarts; --duration: sim
+#     --short: 200 s (friction, paced) and 60 s (weld, headless) of sim time, 3 Redis restarts; --duration: sim
 #     time of each run.
 #
 # Needs redis-server and python3 (both installed by scripts/setup.sh). Leaves its runs in $SOAK_DIR
@@ -28,11 +28,10 @@ bin="$build/bin/coopmanip"
 
 # The paced run goes at 5x real time (the page's normal use is real time), so that its hour of sim time takes
 # 12 minutes of wall, every one of them with the page client and the Redis restarts going on.
-# --short: the paced run is the weld grasp for 200 s (the friction grasp creeps and latches after 74 s of sim
-# time, see docs/reliability.md), the headless one the friction grasp for 60 s.
+# --short: the same runs, 200 s of the friction grasp paced and 60 s of the weld grasp headless.
 # The page keeps 120 s of sim time of history: memory is flat once that is full (24 s of wall at 5x).
 if (( short )); then
-  paced=(weld 200 30) headless=(friction 60 10) restarts=3 churn_s=30
+  paced=(friction 200 30) headless=(weld 60 10) restarts=3 churn_s=30
 else
   paced=(friction 3600 600) headless=(weld 3600 600) restarts=10 churn_s=660
 fi
