@@ -75,14 +75,19 @@ SensingError sensingError(const io::Scenario& scenario, double duration) {
   return e;
 }
 
-TEST(WristSensing, ThePumasSensorsSeeTheInternalForcesTheContactsMake) {
-  const SensingError e = sensingError(test::referenceScenario({"controller.internal_forces=optimal"}), 2.5);
-  EXPECT_GT(e.cycles, 1000);
-  EXPECT_LE(e.tension_rms, 0.02) << "N";
-  EXPECT_LE(e.tension_max, 0.1) << "N";
-  // Single steps where the box-box collider moves a pad's contact points read up to ~0.15 N m.
-  EXPECT_LE(e.moment_rms, 0.01) << "N m";
-  EXPECT_LE(e.moment_max, 0.2) << "N m";
+// Both grasps hold through welds (the friction grasp's sticking pads, the weld grasp's), whose rotational rows
+// MuJoCo 2.2.2's sensors misread; the simulated wrist puts that right (docs/models.md). Without it the
+// internal moments read 0.26 N m RMS off with the pads sticking.
+TEST(WristSensing, ThePumasSensorsSeeTheInternalForcesTheGraspsMake) {
+  for (const std::string grasp : {"friction", "weld"}) {
+    const SensingError e =
+        sensingError(test::referenceScenario({"controller.internal_forces=optimal", "grasp.type=" + grasp}), 2.5);
+    EXPECT_GT(e.cycles, 1000) << grasp;
+    EXPECT_LE(e.tension_rms, 0.02) << grasp << ": N";
+    EXPECT_LE(e.tension_max, 0.1) << grasp << ": N";
+    EXPECT_LE(e.moment_rms, 0.01) << grasp << ": N m";
+    EXPECT_LE(e.moment_max, 0.05) << grasp << ": N m";
+  }
 }
 
 TEST(WristSensing, ThePandasHeavierHandsAreWeighedToo) {
@@ -229,12 +234,3 @@ TEST(InternalFeedback, TheSlipReflexGripsHarderUntilTheFrictionUseIsAtTheMargin)
 }
 
 }  // namespace
-// The weld grasp's wrist torques: MuJoCo 2.2.2's sensors misread an active weld's rotational rows, which the
-// simulated wrist puts right (docs/models.md); without that the internal moments read ~0.5 N m off.
-TEST(WristSensing, TheWeldGraspsSensorsSeeTheMomentsItsWeldsCarry) {
-  const SensingError e = sensingError(test::referenceScenario({"grasp.type=weld"}), 2.5);
-  EXPECT_GT(e.cycles, 1000);
-  EXPECT_LE(e.tension_rms, 0.01) << "N";
-  EXPECT_LE(e.moment_rms, 0.01) << "N m";
-  EXPECT_LE(e.moment_max, 0.05) << "N m";
-}
