@@ -161,13 +161,15 @@ bool wristReading(const WorldModel& model, const WorldData& data, int arm, contr
 void objectState(const WorldModel& model, const WorldData& data, model::ObjectState& state);
 
 /// What gripper i applies to the object, from the contact (friction) or weld constraint forces of the last
-/// step.
+/// step; a sticking friction grasp's is its contacts' and its weld's.
 struct GraspWrench {
   Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();  // grasp point, world (m)
   Eigen::Vector3d z_W = Eigen::Vector3d::UnitZ();  // the grasp frame's z axis, world: the squeeze's axis
   Eigen::Vector3d f_W = Eigen::Vector3d::Zero();   // force on the object, world (N)
   Eigen::Vector3d m_W = Eigen::Vector3d::Zero();   // moment on the object about p_WG, world (N m)
-  double friction_use = 0.0;  // |sum of tangential forces| / sum of mu * normal forces; 0 for welds
+  // |sum of tangential forces| / sum of mu * normal forces; 0 for welds. A sticking grasp's counts what its
+  // weld holds (and may read above 1 in the step it lets go).
+  double friction_use = 0.0;
   int contacts = 0;           // contacts between this gripper and the object
   bool sticking = false;      // friction grasp: held by static friction (its weld engaged) this step
 };
