@@ -349,8 +349,8 @@ struct ContactSum {
   Eigen::Vector3d tangential = Eigen::Vector3d::Zero();  // the forces' parts along the contact planes (N)
   double capacity = 0.0;          // sum of mu * normal force (N): the most friction the contacts can give
   double normal = 0.0;            // sum of normal forces (N)
-  double lever = 0.0;             // sum of normal force * distance from the grasp point in the contact plane (N m)
-  double torsion_capacity = 0.0;  // the same with mu: the most twist about the normal friction can give (N m)
+  double torsion_capacity = 0.0;  // sum of mu * normal force * distance from the grasp point in the contact
+                                  // plane (N m): the most twist about the normal friction can give
   double reach = 0.0;             // m: the farthest contact from the grasp point
   // The contacts of the end-effector body itself (the palm, where a sticking weld attaches; not the fingers):
   Eigen::Vector3d face_push = Eigen::Vector3d::Zero();  // sum of their normal forces on the object, world (N)
@@ -393,9 +393,7 @@ void sumContacts(const WorldModel& model, const mjData* d, const std::array<Eige
     const double normal = std::max(local[0], 0.0);
     sum.capacity += con.friction[0] * normal;
     sum.normal += normal;
-    const double distance = (r - r.dot(n_W) * n_W).norm();
-    sum.lever += normal * distance;
-    sum.torsion_capacity += con.friction[0] * normal * distance;
+    sum.torsion_capacity += con.friction[0] * normal * (r - r.dot(n_W) * n_W).norm();
     sum.reach = std::max(sum.reach, r.norm());
     if (hand_body == model.arms[arm].ee_body) {
       sum.face_push += sign * normal * n_W;
@@ -440,11 +438,11 @@ StickLoad stickLoad(const ContactSum& c, const Eigen::Vector3d& f_weld, const Ei
 }
 
 // Weld `eq`'s constraint rows in d: their generalized force on the object's free joint (linear world,
-// angular body axes), all six rows and the three rotational ones alone, and the rotational rows' raw forces.
-// No rows (an inactive weld): zeros.
+// angular body axes), the moment of the three rotational ones alone, and their raw forces. No rows (an
+// inactive weld): zeros.
 struct WeldRows {
   double all[6] = {0, 0, 0, 0, 0, 0};
-  double rotational[6] = {0, 0, 0, 0, 0, 0};
+  Eigen::Vector3d rotational_moment = Eigen::Vector3d::Zero();  // on the object, body axes (N m)
   Eigen::Vector3d raw_rotational = Eigen::Vector3d::Zero();
 };
 
@@ -459,7 +457,7 @@ WeldRows weldRows(const WorldModel& model, const mjData* d, int eq) {
     if (rot) rows.raw_rotational[k_row - 4] = d->efc_force[r];
     const auto add = [&](int col, double J) {
       rows.all[col] += J * d->efc_force[r];
-      if (rot) rows.rotational[col] += J * d->efc_force[r];
+      if (rot && col >= 3) rows.rotational_moment[col - 3] += J * d->efc_force[r];
     };
     if (sparse) {
       for (int k = 0; k < d->efc_J_rownnz[r]; ++k) {
@@ -514,9 +512,10 @@ void updateSticking(const WorldModel& model, WorldData& data) {
     const double speed = (p_OG - data.p_OG_last[i]).norm() / dt;
     data.p_OG_last[i] = p_OG;
     if (data.sticking[i]) {
-      // Static friction holds while the palm is still pressed, the friction and the twist inside the limit
-      // surface of the pressure left (its ellipsoidal approximation) and the tilt within what shifting the
-      // pressure to the farthest contact could carry.
+      // Static friction holds while the contacts still press (half the engaging pressure: a margin against
+      // chatter), the palm is pressed, the friction and the twist are inside the limit surface of the pressure
+      // left (its ellipsoidal approximation) and the tilt within what shifting the pressure to the farthest
+      // contact could carry.
       Eigen::Vector3d f_weld, m_weld;
       weldWrench(model, d, arm.weld, p_WG[i], f_weld, m_weld);
       const StickLoad load = stickLoad(c, f_weld, m_weld, graspAxis(model, d, static_cast<int>(i)));
@@ -546,8 +545,7 @@ void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<G
     GraspWrench& w = wrenches[i];
     w = GraspWrench{};
     w.p_WG = p_WG[i];
-    const mjtNum* R = d->site_xmat + 9 * model.arms[i].grasp_site;
-    w.z_W = Eigen::Vector3d(R[2], R[5], R[8]);
+    w.z_W = graspAxis(model, d, static_cast<int>(i));
   }
   if (model.grasp == GraspType::kFriction) {
     std::array<ContactSum, kMaxArms> sums;
@@ -600,9 +598,7 @@ bool wristReading(const WorldModel& model, const WorldData& data, int arm, contr
     if (rows.raw_rotational.squaredNorm() > 0.0) {
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WO(d->xmat + 9 * model.object_body);
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WS(d->site_xmat + 9 * a.wrist_site);
-      const Eigen::Vector3d tau_W =
-          R_WO * Eigen::Vector3d(rows.rotational[3], rows.rotational[4], rows.rotational[5]);  // on the object
-      reading.torque += R_WS.transpose() * (rows.raw_rotational + tau_W);
+      reading.torque += R_WS.transpose() * (rows.raw_rotational + R_WO * rows.rotational_moment);
     }
   }
   return true;
