@@ -40,6 +40,7 @@ add_library(coopmanip
   src/model/recursive_dynamics.cpp
   src/model/augmented_object.cpp
   src/control/trajectory.cpp
+  src/control/pose_path.cpp
   src/control/cooperative_controller.cpp
   src/control/internal_forces.cpp
   src/control/wrist_sensing.cpp

@@ -62,6 +62,7 @@ coopmanip_add_test_binary(coopmanip_model_tests CORE
 coopmanip_add_test_binary(coopmanip_control_tests CORE
   SOURCES
     control/trajectory_test.cpp
+    control/pose_path_test.cpp
     control/cooperative_controller_test.cpp
     control/safety_monitor_test.cpp
     control/redundant_arm_test.cpp

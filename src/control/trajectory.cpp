@@ -9,12 +9,14 @@
 namespace coopmanip::control {
 
 namespace {
-constexpr std::array<std::pair<TrajectoryType, std::string_view>, 5> kNames{{
+constexpr std::array<std::pair<TrajectoryType, std::string_view>, 7> kNames{{
     {TrajectoryType::kSine, "sine"},
     {TrajectoryType::kHold, "hold"},
     {TrajectoryType::kCircleXY, "circle_xy"},
     {TrajectoryType::kCircleYZ, "circle_yz"},
     {TrajectoryType::kPointToPoint, "point_to_point"},
+    {TrajectoryType::kWaypoints, "waypoints"},
+    {TrajectoryType::kFile, "file"},
 }};
 }  // namespace
 
@@ -52,6 +54,10 @@ DesiredState sample(const TrajectoryConfig& c, double t) {
       d.a.y() = -A * w * w * s;
       break;
     case TrajectoryType::kHold:
+      break;
+    case TrajectoryType::kWaypoints:
+    case TrajectoryType::kFile:
+      if (c.path) c.path->evaluate(t, d);
       break;
     case TrajectoryType::kCircleXY:  // center of the circle at center - A x
       d.p += A * Eigen::Vector3d(co - 1.0, s, 0.0);

@@ -37,6 +37,7 @@ void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double 
   sq_sum += err * err;
   max_err = std::max(max_err, err);
   const double angle = s.desired.q_WO.angularDistance(s.object.q_WO.normalized()) * 180.0 / std::numbers::pi;
+  angle_sq_sum += angle * angle;
   max_angle = std::max(max_angle, angle);
   for (int k = 0; k < members && k < s.tension_meas.size(); ++k) {
     const double delta = s.tension_meas[k] - t_mean[k];  // Welford
@@ -76,6 +77,7 @@ RunSummary::PhaseFigures RunSummary::Phase::figures(int members) const {
   f.tension_error_rms_N = std::sqrt(t_err_sq / static_cast<double>(n * std::max(members, 1)));
   f.tracking_rms_m = std::sqrt(sq_sum / static_cast<double>(n));
   f.tracking_max_m = max_err;
+  f.orientation_rms_deg = std::sqrt(angle_sq_sum / static_cast<double>(n));
   f.orientation_max_deg = max_angle;
   f.tension_meas_mean_N = t_mean[0];
   f.tension_meas_std_N = n > 1 ? std::sqrt(t_m2[0] / static_cast<double>(n - 1)) : 0.0;
@@ -123,6 +125,7 @@ RunSummary::Figures RunSummary::figures() const {
     f.friction_over_margin_steps = w.friction_over_margin_steps;
     f.tracking_rms_m = w.tracking_rms_m;
     f.tracking_max_m = w.tracking_max_m;
+    f.orientation_rms_deg = w.orientation_rms_deg;
     f.orientation_max_deg = w.orientation_max_deg;
     f.tension_meas_mean_N = w.tension_meas_mean_N;
     f.tension_meas_std_N = w.tension_meas_std_N;
@@ -157,6 +160,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   auto orNull = [](bool ok, double v) { return ok ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
   j["tracking_rms_m"] = orNull(window, f.tracking_rms_m);
   j["tracking_max_m"] = orNull(window, f.tracking_max_m);
+  j["orientation_rms_deg"] = orNull(window, f.orientation_rms_deg);
   j["orientation_max_deg"] = orNull(window, f.orientation_max_deg);
   j["tension_cmd_N"] = f.tension_cmd_N;
   j["tension_meas_mean_N"] = orNull(window, f.tension_meas_mean_N);
@@ -183,6 +187,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
                             {"steps", w.steps},
                             {"tracking_rms_m", orNull(any, w.tracking_rms_m)},
                             {"tracking_max_m", orNull(any, w.tracking_max_m)},
+                            {"orientation_rms_deg", orNull(any, w.orientation_rms_deg)},
                             {"orientation_max_deg", orNull(any, w.orientation_max_deg)},
                             {"tension_meas_mean_N", orNull(any, w.tension_meas_mean_N)},
                             {"tension_meas_std_N", orNull(any, w.tension_meas_std_N)},

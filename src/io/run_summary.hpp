@@ -34,7 +34,7 @@ class RunSummary {
   struct PhaseFigures {
     long steps = 0;          // cycles they are over (0: none, and every figure below is 0)
     double start_s = -1.0;   // its first cycle (-1: none)
-    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
+    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_rms_deg = 0.0, orientation_max_deg = 0.0;
     double tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
@@ -49,7 +49,7 @@ class RunSummary {
     long control_steps = 0;
     double cooperative_start_s = -1.0;  // -1: never cooperative
     long window_steps = 0;              // cycles the figures below are over
-    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_max_deg = 0.0;
+    double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_rms_deg = 0.0, orientation_max_deg = 0.0;
     double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
@@ -81,7 +81,7 @@ class RunSummary {
   struct Phase {
     long n = 0;
     double start = -1.0;
-    double sq_sum = 0.0, max_err = 0.0, max_angle = 0.0, t_err_sq = 0.0;
+    double sq_sum = 0.0, max_err = 0.0, angle_sq_sum = 0.0, max_angle = 0.0, t_err_sq = 0.0;
     std::array<double, kMaxMembers> t_mean{}, t_m2{};  // per member (Welford)
     std::array<double, kMaxMembers> t_error_max{};     // per member, |meas - cmd|
     double moment_max = 0.0, friction_max = 0.0, slip_max = 0.0;

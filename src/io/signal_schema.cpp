@@ -32,6 +32,7 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
   add("object.position", "m", Scope::kRun, -1, xyz("obj"));
   add("object.orientation", "", Scope::kRun, -1, {"obj_qw", "obj_qx", "obj_qy", "obj_qz"});
   add("object.desired_position", "m", Scope::kRun, -1, xyz("des"));
+  add("object.desired_orientation", "", Scope::kRun, -1, {"des_qw", "des_qx", "des_qy", "des_qz"});
   for (int i = 0; i < n; ++i) add("grasp.position", "m", Scope::kGrasp, i, xyz("g" + std::to_string(i + 1)));
   for (int i = 0; i < n; ++i) {
     const std::string g = std::to_string(i + 1);
@@ -130,6 +131,10 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   *v++ = s.object.q_WO.y();
   *v++ = s.object.q_WO.z();
   for (int a = 0; a < 3; ++a) *v++ = s.desired.p[a];
+  *v++ = s.desired.q_WO.w();
+  *v++ = s.desired.q_WO.x();
+  *v++ = s.desired.q_WO.y();
+  *v++ = s.desired.q_WO.z();
   for (int i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) *v++ = s.grasp[i].p_WG[a];
   for (int i = 0; i < n; ++i) {

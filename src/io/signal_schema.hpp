@@ -4,7 +4,7 @@
 // arm, a grasp, a member of the virtual linkage) and its columns. log.csv's header and rows come from it;
 // consumers find a signal by name, never by position.
 //
-// Column names (log.csv): t, mode, obj_x ... obj_qz, des_x ... des_z; per grasp i = 1 ... N: g{i}_x ...
+// Column names (log.csv): t, mode, obj_x ... obj_qz, des_x ... des_z, des_qw ... des_qz; per grasp i = 1 ... N: g{i}_x ...
 // g{i}_z, f{i}_x ... f{i}_z, m{i}_x ... m{i}_z (world, about the grasp point); tension_cmd, tension_meas for
 // two arms, tension_cmd_{k}, tension_meas_{k} for member k = 1 ... 3N - 6 otherwise; moment_cmd_{k},
 // moment_meas_{k} for k = 1 ... 5 (two arms) or 3N; per arm i and joint j of that arm: tau{i}_{j}, q{i}_{j};

@@ -59,6 +59,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_NEAR(f.tracking_rms_m, std::sqrt(sq / n), 1e-12);
   EXPECT_NEAR(f.tracking_max_m, mx, 1e-9);  // the object also tilts: the COM error is the y offset only
   EXPECT_NEAR(f.orientation_max_deg, 0.1, 1e-9);
+  EXPECT_NEAR(f.orientation_rms_deg, 0.1, 1e-9);
   const double mean = tsum / n;
   EXPECT_NEAR(f.tension_meas_mean_N, mean, 1e-9);
   EXPECT_NEAR(f.tension_meas_std_N, std::sqrt((tsq - n * mean * mean) / (n - 1)), 1e-6);
@@ -75,6 +76,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_NEAR(w.tracking_max_m, 0.05, 1e-12);
   EXPECT_NEAR(w.tracking_rms_m, std::sqrt((1000 * 0.05 * 0.05 + sq) / 3000), 1e-12);
   EXPECT_NEAR(w.orientation_max_deg, 3.0, 1e-9);
+  EXPECT_NEAR(w.orientation_rms_deg, std::sqrt((1000 * 9.0 + 2000 * 0.01) / 3000), 1e-9);
   EXPECT_NEAR(w.tension_error_max_N, 5.0, 1e-9);
   EXPECT_DOUBLE_EQ(w.friction_use_max, 1.0);
 }
@@ -92,7 +94,7 @@ TEST(RunSummary, ARunThatEndsBeforeTheWindowSaysSoWithNulls) {
   EXPECT_EQ(f.window_steps, 0);
   EXPECT_EQ(f.whole.steps, 400);
   const auto j = nlohmann::json::parse(summary.json(0.1, "two_puma_box", "friction"));
-  for (const char* key : {"window_start_s", "tracking_rms_m", "tracking_max_m", "orientation_max_deg",
+  for (const char* key : {"window_start_s", "tracking_rms_m", "tracking_max_m", "orientation_rms_deg", "orientation_max_deg",
                           "tension_meas_mean_N", "tension_meas_std_N", "tension_error_max_N",
                           "tension_error_rms_N", "internal_moment_meas_max_Nm", "friction_use_max",
                           "grasp_slip_max_m", "joint_limit_margin_min_deg"})

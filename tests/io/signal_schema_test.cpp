@@ -18,9 +18,11 @@ std::string col(const std::string& prefix, int i, const std::string& suffix = ""
 }
 
 TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
-  // The names log.csv has always had for two seven-joint arms, in their order.
-  std::vector<std::string> expected = {"t",      "mode",   "obj_x",  "obj_y", "obj_z", "obj_qw",
-                                       "obj_qx", "obj_qy", "obj_qz", "des_x", "des_y", "des_z"};
+  // The names log.csv has for two seven-joint arms, in their order (the desired orientation since the paths
+  // took full poses).
+  std::vector<std::string> expected = {"t",      "mode",   "obj_x",  "obj_y",  "obj_z",  "obj_qw",
+                                       "obj_qx", "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",
+                                       "des_qw", "des_qx", "des_qy", "des_qz"};
   for (int i = 1; i <= 2; ++i)
     for (const char* a : {"_x", "_y", "_z"}) expected.push_back(col("g", i, a));
   for (int i = 1; i <= 2; ++i) {

@@ -5,7 +5,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <string_view>
+
+#include "coopmanip/control/pose_path.hpp"
 
 namespace coopmanip::control {
 
@@ -15,9 +18,11 @@ enum class TrajectoryType {
   kCircleXY,      // circle of radius `amplitude` in the world xy plane, starting at center, moving along +y
   kCircleYZ,      // circle in the world yz plane, starting at center, moving along +y, then up
   kPointToPoint,  // minimum-jerk move from center to target in `period` seconds, then hold
+  kWaypoints,     // the full pose through timed waypoints, minimum jerk between them (`path`)
+  kFile,          // the full pose through evenly spaced samples (a CSV), a C^2 spline (`path`)
 };
 
-/// "sine", "hold", "circle_xy", "circle_yz", "point_to_point".
+/// "sine", "hold", "circle_xy", "circle_yz", "point_to_point", "waypoints", "file".
 std::string_view trajectoryName(TrajectoryType type);
 /// The inverse of trajectoryName; false if `name` is none of them.
 bool parseTrajectoryType(std::string_view name, TrajectoryType& type);
@@ -29,6 +34,9 @@ struct TrajectoryConfig {
   double period = 3.0;                     // s (sine and circle period, point-to-point duration)
   Eigen::Vector3d target{0.0, 0.1, 0.45};  // m, world (point_to_point)
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // desired object axes in world, held
+  // kWaypoints, kFile: the pose path (shared and never changed, so copying a config allocates nothing);
+  // null: hold center and orientation.
+  std::shared_ptr<const PosePath> path;
 };
 
 /// Desired state at one time: [linear; angular], world axes.
