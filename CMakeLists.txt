@@ -39,6 +39,7 @@ add_library(coopmanip
   src/model/robot_model.cpp
   src/model/recursive_dynamics.cpp
   src/model/augmented_object.cpp
+  src/model/inverse_kinematics.cpp
   src/control/trajectory.cpp
   src/control/pose_path.cpp
   src/control/cooperative_controller.cpp
@@ -47,6 +48,7 @@ add_library(coopmanip
   src/control/safety_monitor.cpp
   src/sim/cell.cpp
   src/sim/world.cpp
+  src/sim/pose_collisions.cpp
   src/sim/closed_loop.cpp
   src/run/run.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
@@ -67,6 +69,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
   add_library(coopmanip_io STATIC
+    src/io/cell_poses.cpp
     src/io/cell_scene.cpp
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
@@ -75,6 +78,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/live_command.cpp
     src/io/live_setting.cpp
     src/io/plots.cpp
+    src/io/pose_samples_file.cpp
     src/io/run_log.cpp
     src/io/run_record.cpp
     src/io/run_summary.cpp

@@ -44,8 +44,8 @@
               <body name="end_effector" pos="-0.07 0 0" euler="1.5707963267948966 0 0">
                 <joint name="wrist_roll2" type="hinge" axis="1 0 0" armature="0.19"/>
                 <inertial pos="0 0 0.032" mass="0.09" diaginertia="1.5e-4 1.5e-4 4e-5"/>
-                <!-- The grasp frame: end-effector axes, origin midway between the pads when they squeeze a 5 cm object. -->
-                <site name="grasp" pos="-0.025 0 -0.005" size="0.01" group="3"/>
+                <!-- The grasp frame, origin midway between the pads when they squeeze a 5 cm object: x along the approach (into the object, the end effector's -x), z along the squeeze (the end effector's z, down onto the finger), as every arm's (docs/models.md). -->
+                <site name="grasp" pos="-0.025 0 -0.005" quat="0 0 0 1" size="0.01" group="3"/>
                 <!-- Wrist force/torque sensing: the wrench the wrist applies to the hand, at the last joint. -->
                 <site name="wrist_ft" pos="0 0 0" size="0.01" group="3"/>
                 <!-- The palm pad: four 5 mm spheres at the corners of a 7 x 7 cm face (z = 0.020), 6 cm apart, on a visual plate. Spheres against the box keep one steady contact each, where box-on-box contacts jump between aligned faces (docs/models.md). -->

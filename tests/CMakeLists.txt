@@ -38,6 +38,7 @@ coopmanip_add_test_binary(coopmanip_grasp_tests CORE
 coopmanip_add_test_binary(coopmanip_io_tests CORE
   SOURCES
     io/cell_scene_test.cpp
+    io/cell_poses_test.cpp
     io/grasp_problem_test.cpp
     io/grasp_report_test.cpp
     io/run_log_test.cpp
@@ -56,6 +57,7 @@ coopmanip_add_test_binary(coopmanip_model_tests CORE
     model/augmented_object_test.cpp
     model/recursive_dynamics_test.cpp
     model/cholesky6_test.cpp
+    model/inverse_kinematics_test.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
 

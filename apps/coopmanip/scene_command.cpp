@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/cell_poses.hpp"
 #include "io/cell_scene.hpp"
 #include "run_command.hpp"
 
@@ -18,14 +19,10 @@ struct SceneOptions {
   std::string scenario;
   std::vector<std::string> settings;
   std::string export_file;
+  bool ik = false;
 };
 
-int showScene(const SceneOptions& options) {
-  io::Scenario scenario;
-  std::unique_ptr<sim::LoopModel> model;
-  if (!loadScenarioAndModel("coopmanip scene", options.scenario, options.settings, -1.0, scenario, model))
-    return 2;
-  const sim::WorldModel& world = model->world;
+void printCell(const io::Scenario& scenario, const sim::WorldModel& world) {
   const mjModel* m = world.mj.get();
   std::printf("%s: %zu arms, %s grasp; the world has %d bodies, %d joints (%d DOF), %d geoms\n",
               scenario.name.c_str(), world.arms.size(), std::string(sim::graspTypeName(world.grasp)).c_str(),
@@ -41,8 +38,9 @@ int showScene(const SceneOptions& options) {
   std::printf("  object     %s %g x %g x %g m, %g kg, at (%g, %g, %g) m\n",
               std::string(sim::objectShapeName(o.shape)).c_str(), o.size.x(), o.size.y(), o.size.z(), o.mass,
               o.p_WO.x(), o.p_WO.y(), o.p_WO.z());
-  if (options.export_file.empty()) return 0;
+}
 
+int exportScene(const io::Scenario& scenario, const sim::WorldModel& world, const std::string& path) {
   // The run's world, standalone: the welds state the relative pose the world fixed for them.
   io::SceneOptions scene = io::sceneOptions(scenario);
   for (std::size_t i = 0; i < world.arms.size(); ++i) {
@@ -51,14 +49,30 @@ int showScene(const SceneOptions& options) {
     scene.welds.push_back(pose);
   }
   if (world.grasp != sim::GraspType::kWeld) scene.welds.clear();  // MuJoCo's compile-time pose is not used
-  std::ofstream file(options.export_file);
+  std::ofstream file(path);
   file << io::composeScene(scenario.cell, scenario.name, scene);
   if (!file.flush()) {
-    std::cerr << "coopmanip scene: --export: cannot write " << options.export_file << "\n";
+    std::cerr << "coopmanip scene: --export: cannot write " << path << "\n";
     return 2;
   }
-  std::printf("wrote %s\n", options.export_file.c_str());
+  std::printf("wrote %s\n", path.c_str());
   return 0;
+}
+
+int showScene(const SceneOptions& options) {
+  io::Scenario scenario;
+  std::unique_ptr<sim::LoopModel> model;
+  if (!loadScenarioAndModel("coopmanip scene", options.scenario, options.settings, -1.0, scenario, model))
+    return 2;
+  if (options.ik) {
+    if (scenario.solved.empty())
+      std::printf("# every arm's initial_q_deg is given: nothing to solve (declare object.grasps and leave them out)\n");
+    else
+      std::fputs(io::solvedPosesYaml(scenario).c_str(), stdout);
+  } else {
+    printCell(scenario, model->world);
+  }
+  return options.export_file.empty() ? 0 : exportScene(scenario, model->world, options.export_file);
 }
 
 }  // namespace
@@ -74,6 +88,9 @@ void addSceneCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--export", options->export_file,
                   "Write the composed world here (MJCF that mujoco-compile, mujoco-simulate and "
                   "mujoco-testspeed open)");
+  cmd->add_flag("--ik", options->ik,
+                "Print the initial poses coopmanip solved onto object.grasps (the arms without initial_q_deg) "
+                "as YAML ready to paste, with each arm's residual, joint-limit margin and manipulability");
   cmd->callback([options, &exit_code] { exit_code = showScene(*options); });
 }
 

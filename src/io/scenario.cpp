@@ -15,8 +15,10 @@
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/model/robot_model.hpp"
+#include "io/cell_poses.hpp"
 #include "io/cell_scene.hpp"
 #include "io/input_error.hpp"
+#include "io/pose_samples_file.hpp"
 
 namespace coopmanip::io {
 
@@ -259,6 +261,115 @@ const std::vector<ArmField>& armFields() {
   return table;
 }
 
+std::string armNames(const Scenario& s) {
+  std::string out;
+  for (const sim::CellArm& arm : s.cell.arms) out += (out.empty() ? "" : ", ") + arm.name;
+  return out.empty() ? "none" : out;
+}
+
+// object.grasps: {<arm>: {face: +x, offset: [...]} | {position: [...], rpy_deg: [...] | quaternion: [...]}}.
+void readGrasps(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+  const std::string expected =
+      "a map from arm name to {face: +x|-x|+y|-y|+z|-z, offset: [x, y, z]} or {position: [x, y, z], rpy_deg: "
+      "[r, p, y]}";
+  if (!n.IsMap()) fail(at, n, f, "expected " + expected + ", got " + describe(n));
+  s.grasps.clear();
+  for (const auto& kv : n) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    const std::string here = f + "." + name;
+    if (std::none_of(s.cell.arms.begin(), s.cell.arms.end(), [&](const sim::CellArm& a) { return a.name == name; }))
+      fail(at, kv.first, here, "no arm named '" + name + "' (the arms: " + armNames(s) + ")");
+    if (std::any_of(s.grasps.begin(), s.grasps.end(), [&](const GraspDeclaration& g) { return g.arm == name; }))
+      fail(at, kv.first, here, "the arm '" + name + "' is named twice");
+    const YAML::Node& g = kv.second;
+    if (!g.IsMap()) fail(at, g, here, "expected {face: ...} or {position: ..., rpy_deg: ...}, got " + describe(g));
+    for (const auto& key : g)
+      if (!key.first.IsScalar() || (key.first.Scalar() != "face" && key.first.Scalar() != "offset" &&
+                                    key.first.Scalar() != "position" && key.first.Scalar() != "rpy_deg" &&
+                                    key.first.Scalar() != "quaternion"))
+        fail(at, key.first, here,
+             "unknown key " + describe(key.first) + "; a grasp has face and offset, or position and rpy_deg (or quaternion)");
+    GraspDeclaration d;
+    d.arm = name;
+    d.line = at.lines && g.Mark().line >= 0 ? g.Mark().line + 1 : 0;
+    if (g["face"]) {
+      if (g["position"] || g["rpy_deg"] || g["quaternion"])
+        fail(at, g, here, "give face (and offset) or position (and rpy_deg), not both");
+      sim::ObjectFace face;
+      if (!g["face"].IsScalar() || !sim::parseObjectFace(g["face"].Scalar(), face))
+        fail(at, g["face"], here + ".face", "expected one of: +x, -x, +y, -y, +z, -z, got " + describe(g["face"]));
+      d.face = face;
+      if (g["offset"])
+        d.offset = numbers(at, g["offset"], here + ".offset", 3, -10, 10, "3 numbers [x, y, z] (m, object axes)");
+    } else {
+      if (!g["position"]) fail(at, g, here, "expected {face: ...} or {position: [x, y, z], rpy_deg: [r, p, y]}");
+      if (g["offset"]) fail(at, g["offset"], here + ".offset", "an offset moves a face's grasp; give the position itself");
+      if (g["rpy_deg"] && g["quaternion"]) fail(at, g, here, "give rpy_deg or quaternion, not both");
+      d.X_OG.translation() =
+          numbers(at, g["position"], here + ".position", 3, -10, 10, "3 numbers [x, y, z] (m, object axes)");
+      if (g["rpy_deg"])
+        d.X_OG.linear() = fromRpyDeg(numbers(at, g["rpy_deg"], here + ".rpy_deg", 3, -360, 360,
+                                             "3 numbers [roll, pitch, yaw] (deg, object axes)"))
+                              .toRotationMatrix();
+      if (g["quaternion"])
+        d.X_OG.linear() = unitQuaternion(at, g["quaternion"], here + ".quaternion", "4 numbers [w, x, y, z]")
+                              .toRotationMatrix();
+    }
+    s.grasps.push_back(d);
+  }
+}
+
+// trajectory.waypoints: each {t, position, rpy_deg | quaternion}; an orientation not given is the previous
+// waypoint's (the first's: none).
+void readWaypoints(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+  const std::string expected = "a list of 1 to 10000 waypoints {t, position, rpy_deg}";
+  if (!n.IsSequence() || n.size() < 1 || n.size() > 10000)
+    fail(at, n, f, "expected " + expected + ", got " + describe(n));
+  std::vector<control::PoseSample> waypoints;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const YAML::Node& w = n[k];
+    const std::string here = f + "[" + std::to_string(k + 1) + "]";
+    if (!w.IsMap() || !w["t"] || !w["position"])
+      fail(at, w, here, "expected {t: s, position: [x, y, z], rpy_deg: [r, p, y]}, got " + describe(w));
+    for (const auto& kv : w)
+      if (!kv.first.IsScalar() || (kv.first.Scalar() != "t" && kv.first.Scalar() != "position" &&
+                                   kv.first.Scalar() != "rpy_deg" && kv.first.Scalar() != "quaternion"))
+        fail(at, kv.first, here, "unknown key " + describe(kv.first) + "; a waypoint has t, position, rpy_deg or quaternion");
+    if (w["rpy_deg"] && w["quaternion"]) fail(at, w, here, "give rpy_deg or quaternion, not both");
+    control::PoseSample pose;
+    pose.t = number(at, w["t"], here + ".t", 0, 86400, "a time from 0 to 86400 (s)");
+    pose.p_WO = numbers(at, w["position"], here + ".position", 3, -10, 10, "3 numbers [x, y, z] (m, world)");
+    pose.q_WO = waypoints.empty() ? Eigen::Quaterniond::Identity() : waypoints.back().q_WO;
+    if (w["rpy_deg"])
+      pose.q_WO = fromRpyDeg(numbers(at, w["rpy_deg"], here + ".rpy_deg", 3, -360, 360, "3 numbers [roll, pitch, yaw] (deg)"));
+    if (w["quaternion"]) {
+      const Eigen::VectorXd q = numbers(at, w["quaternion"], here + ".quaternion", 4, -1e6, 1e6, "4 numbers [w, x, y, z]");
+      if (q.norm() < 1e-9) fail(at, w["quaternion"], here + ".quaternion", "expected a quaternion of nonzero length, got 0");
+      pose.q_WO = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+    }
+    if (!waypoints.empty() && !(pose.t > waypoints.back().t))
+      fail(at, w["t"], here + ".t",
+           "expected a time after the previous waypoint's (" + num(waypoints.back().t) + " s), got " + describe(w["t"]));
+    waypoints.push_back(pose);
+  }
+  s.setpoint.trajectory.path = std::make_shared<const control::PosePath>(control::PosePath::throughWaypoints(waypoints));
+  s.setpoint.trajectory.type = control::TrajectoryType::kWaypoints;
+}
+
+void readPathFile(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+  if (!n.IsScalar() || n.Scalar().empty()) fail(at, n, f, "expected a path to a CSV file, got " + describe(n));
+  fs::path p(n.Scalar());
+  if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
+  std::vector<control::PoseSample> samples = readPoseSamples(p.string(), f);
+  try {
+    s.setpoint.trajectory.path =
+        std::make_shared<const control::PosePath>(control::PosePath::throughSamples(std::move(samples)));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(p.string(), 0, f, e.what());
+  }
+  s.setpoint.trajectory.type = control::TrajectoryType::kFile;
+}
+
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = [] {
     std::vector<Field> f;
@@ -294,6 +405,10 @@ const std::vector<Field>& fields() {
              s.cell.object.parts.push_back(part);
            }
          }});
+    f.push_back({{"object.grasps",
+                  "a map from arm name to its grasp frame on the object: {face: +x|-x|+y|-y|+z|-z, offset: [x, y, "
+                  "z]} or {position: [x, y, z] (m, object axes), rpy_deg: [r, p, y]}"},
+                 readGrasps});
     f.push_back(vectorField("object.position", 3, -10, 10, "[x, y, z] (m, world; its centre at the start)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.cell.object.p_WO = v; }));
     f.push_back(
@@ -452,7 +567,8 @@ const std::vector<Field>& fields() {
     f.push_back(integerField("stabilise.cycles", 0, 1000000, [](Scenario& s, long v) {
       s.loop.gains.stabilise_cycles = static_cast<int>(v);
     }));
-    f.push_back(choiceField("trajectory.type", {"sine", "hold", "circle_xy", "circle_yz", "point_to_point"},
+    f.push_back(choiceField("trajectory.type",
+                            {"sine", "hold", "circle_xy", "circle_yz", "point_to_point", "waypoints", "file"},
                             [](Scenario& s, const std::string& v) {
                               control::parseTrajectoryType(v, s.setpoint.trajectory.type);
                             }));
@@ -469,6 +585,19 @@ const std::vector<Field>& fields() {
                     [](Scenario& s, double v) { s.loop.gains.start_ramp = v; }));
     f.push_back(vectorField("trajectory.target", 3, -5, 5, "[x, y, z] (m, world; point_to_point)",
                             [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.target = v; }));
+    f.push_back(vectorField(
+        "trajectory.rpy_deg", 3, -360, 360,
+        "[roll, pitch, yaw] (deg, fixed axes): the object's orientation, held (every type but waypoints and file)",
+        [](Scenario& s, const Eigen::VectorXd& v) { s.setpoint.trajectory.orientation = fromRpyDeg(v); }));
+    f.push_back({{"trajectory.waypoints",
+                  "a list of poses {t: s, position: [x, y, z], rpy_deg: [r, p, y]} (or quaternion: [w, x, y, z]) "
+                  "of the object frame in the world, times increasing; minimum jerk between them (sets "
+                  "trajectory.type to waypoints)"},
+                 readWaypoints});
+    f.push_back({{"trajectory.file",
+                  "a CSV file (relative to the scenario file) with the columns t, x, y, z, qw, qx, qy, qz, "
+                  "evenly spaced in time; a C^2 spline through them (sets trajectory.type to file)"},
+                 readPathFile});
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",
                             [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
     f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",
@@ -500,7 +629,7 @@ const Field* findField(const std::string& path) {
 // Every leaf of a YAML map (a scalar or a list), with its dotted path.
 void leaves(const YAML::Node& node, const std::string& prefix,
             std::vector<std::pair<std::string, YAML::Node>>& out, const Origin& at) {
-  if (node.IsMap()) {
+  if (node.IsMap() && prefix != "object.grasps") {  // a map is a level of paths, but for a field that takes one
     for (const auto& kv : node) {
       if (!kv.first.IsScalar()) fail(at, kv.first, prefix, "expected a key, got " + describe(kv.first));
       leaves(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), out, at);
@@ -508,12 +637,6 @@ void leaves(const YAML::Node& node, const std::string& prefix,
     return;
   }
   out.emplace_back(prefix, node);
-}
-
-std::string armNames(const Scenario& s) {
-  std::string out;
-  for (const sim::CellArm& arm : s.cell.arms) out += (out.empty() ? "" : ", ") + arm.name;
-  return out.empty() ? "none" : out;
 }
 
 // Sets "arms.<name>.<key>" (path) to node. False if path is not an arm's.
@@ -610,6 +733,8 @@ void checkMembers(const Scenario& s) {
 // joint count), its q0 in the model's joint order, the world composed.
 void finish(Scenario& s) {
   const std::string& source = s.source;
+  declareGrasps(s);
+  std::vector<int> to_solve;  // arms with a declared grasp and no initial pose
   for (std::size_t i = 0; i < s.cell.arms.size(); ++i) {
     sim::CellArm& arm = s.cell.arms[i];
     const ArmSettings& x = s.arm_settings[i];
@@ -628,14 +753,17 @@ void finish(Scenario& s) {
                            fs::path(arm.model_file).filename().string() + ", the gripper's last), got " +
                            std::to_string(arm.torque_limits.size()));
     const int arm_joints = robot->armDof();
-    if (x.initial_q_deg.size() != arm_joints)
+    const bool solve = x.initial_q_deg.size() == 0 && sim::graspOf(s.cell.object, arm.name);
+    if (solve) to_solve.push_back(static_cast<int>(i));
+    if (x.initial_q_deg.size() != arm_joints && !solve)
       throw InputError(
           source, 0, field + ".initial_q_deg",
           "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
               fs::path(arm.model_file).filename().string() + "), got " +
-              (x.initial_q_deg.size() == 0 ? std::string("none") : std::to_string(x.initial_q_deg.size())));
+              (x.initial_q_deg.size() == 0 ? std::string("none (or declare its grasp in object.grasps)")
+                                           : std::to_string(x.initial_q_deg.size())));
     arm.q0.resize(robot->dof());
-    for (int j = 0, k = 0; j < robot->dof(); ++j) {
+    for (int j = 0, k = 0; j < robot->dof() && !solve; ++j) {
       if (robot->isFinger(j)) {
         arm.q0[j] = x.initial_gripper;
         continue;
@@ -677,6 +805,16 @@ void finish(Scenario& s) {
                      "expected one number or " + std::to_string(memberCount(s)) + " (one per member) for " +
                          std::to_string(s.cell.arms.size()) + " arms, got " + std::to_string(tensions));
   if (!s.loop.members.empty()) checkMembers(s);
+  const control::TrajectoryConfig& path = s.setpoint.trajectory;
+  if (path.type == control::TrajectoryType::kWaypoints &&
+      (!path.path || path.path->kind() != control::PosePath::Kind::kWaypoints))
+    throw InputError(source, 0, "trajectory.waypoints", "trajectory.type waypoints needs a list of waypoints");
+  if (path.type == control::TrajectoryType::kFile &&
+      (!path.path || path.path->kind() != control::PosePath::Kind::kSamples))
+    throw InputError(source, 0, "trajectory.file", "trajectory.type file needs a CSV file of poses");
+  s.solved.clear();
+  for (int i : to_solve) solveArmPose(s, i, sceneOptions(s));
+  resolveCollisions(s, sceneOptions(s));
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));

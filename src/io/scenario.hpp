@@ -4,8 +4,11 @@
 // path. Every settable value is one field of a table (scenario.cpp) with its type, range and unit; files, the
 // command line and (later) the web page and Redis all go through the same checks.
 
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "coopmanip/model/inverse_kinematics.hpp"
 
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/cell_scene.hpp"
@@ -20,6 +23,25 @@ struct ArmSettings {
   Eigen::VectorXd posture_deg;   // the posture target of a redundant arm (deg; m for slides); empty: initial
 };
 
+/// A grasp as the scenario declares it (object.grasps), made into the object's grasp frame once the object's
+/// size is known.
+struct GraspDeclaration {
+  std::string arm;
+  std::optional<sim::ObjectFace> face;                     // face: its centre, moved by offset...
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();        // m, object axes
+  Eigen::Isometry3d X_OG = Eigen::Isometry3d::Identity();  // ...else position and rpy_deg as given
+  int line = 0;                                            // in the scenario file (0: --set)
+};
+
+/// An arm pose coopmanip solved (no initial_q_deg given): the best of its inverse kinematics' solutions.
+struct SolvedPose {
+  int arm = -1;
+  std::vector<model::IkSolution> candidates;  // the distinct converged solutions, best first
+  int chosen = 0;                             // the one the cell takes (the first free of collisions)
+  int seeds = 0;                              // how many seeds were tried
+  const model::IkSolution& solution() const { return candidates[chosen]; }
+};
+
 struct Scenario {
   std::string name = "two_puma_box";      // the file's stem
   std::string source;                     // the file it came from
@@ -28,6 +50,8 @@ struct Scenario {
   sim::LoopConfig loop;  // made from the cell by loadScenario (the composed world), gains, safety
   control::Setpoint<sim::kN> setpoint;
   double duration = 10.0;  // s of sim time
+  std::vector<GraspDeclaration> grasps;  // object.grasps, as declared
+  std::vector<SolvedPose> solved;        // the arms whose initial pose was solved, in arm order
 };
 
 /// One settable field: its dotted path, what it takes, and its unit.

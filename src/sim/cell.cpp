@@ -1,5 +1,6 @@
 #include "coopmanip/sim/cell.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace coopmanip::sim {
@@ -16,6 +17,60 @@ bool parseObjectShape(std::string_view name, ObjectShape& shape) {
   else
     return false;
   return true;
+}
+
+namespace {
+constexpr std::array<std::string_view, 6> kFaceNames{"+x", "-x", "+y", "-y", "+z", "-z"};
+}  // namespace
+
+std::string_view objectFaceName(ObjectFace face) { return kFaceNames[static_cast<int>(face)]; }
+
+bool parseObjectFace(std::string_view name, ObjectFace& face) {
+  for (std::size_t k = 0; k < kFaceNames.size(); ++k)
+    if (kFaceNames[k] == name) {
+      face = static_cast<ObjectFace>(k);
+      return true;
+    }
+  return false;
+}
+
+Eigen::Isometry3d faceGraspFrame(const CellObject& object, ObjectFace face, const Eigen::Vector3d& offset) {
+  const int axis = static_cast<int>(face) / 2;
+  const double sign = static_cast<int>(face) % 2 == 0 ? 1.0 : -1.0;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();  // outward normal, object axes
+  n[axis] = sign;
+  const Eigen::Vector3d x = -n;
+  const Eigen::Vector3d z = axis == 2 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+  Eigen::Isometry3d X_OG = Eigen::Isometry3d::Identity();
+  X_OG.linear().col(0) = x;
+  X_OG.linear().col(1) = z.cross(x);
+  X_OG.linear().col(2) = z;
+  X_OG.translation() = 0.5 * object.size[axis] * n + offset;
+  return X_OG;
+}
+
+bool onOrInside(const CellObject& object, const Eigen::Vector3d& p, double tolerance) {
+  const Eigen::Vector3d half = 0.5 * object.size + Eigen::Vector3d::Constant(tolerance);
+  const bool in_main = object.shape == ObjectShape::kBox
+                           ? (p.cwiseAbs().array() <= half.array()).all()
+                           : p.head<2>().norm() <= half.x() && std::abs(p.z()) <= half.z();
+  if (in_main) return true;
+  for (const ObjectPart& part : object.parts)
+    if (((p - part.position).cwiseAbs().array() <= (0.5 * part.size).array() + tolerance).all()) return true;
+  return false;
+}
+
+Eigen::Isometry3d objectPose(const CellObject& object) {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = object.q_WO.normalized().toRotationMatrix();
+  X_WO.translation() = object.p_WO;
+  return X_WO;
+}
+
+const ObjectGrasp* graspOf(const CellObject& object, const std::string& name) {
+  for (const ObjectGrasp& g : object.grasps)
+    if (g.arm == name) return &g;
+  return nullptr;
 }
 
 Eigen::Vector3d objectInertia(const CellObject& object) {

@@ -87,6 +87,27 @@ TEST(ClosedLoop, FrictionGraspCarriesTheBoxAsAsked) {
   EXPECT_LT(r.figures.grasp_slip_max_m, 5e-3);
 }
 
+// The cell from its task: the box's grasps declared on its side faces, no joint angles; the solved cell
+// carries the box as the homework's angles do.
+TEST(ClosedLoop, TheBoxCellSolvedFromItsGraspsCarriesItAsTheHomeworksAngles) {
+  const LoopRun given = runLoop({}, 10.0);
+  const LoopRun solved =
+      runScenario(io::loadScenario(test::writeTempFile("box_from_grasps.yaml", test::referenceBoxFromGrasps()), {}),
+                  10.0);
+  expectTheReferenceFigures(solved);
+  const auto& a = given.figures;
+  const auto& b = solved.figures;
+  EXPECT_NEAR(b.tracking_rms_m, a.tracking_rms_m, 0.1e-3);
+  EXPECT_NEAR(b.tracking_max_m, a.tracking_max_m, 0.1e-3);
+  EXPECT_NEAR(b.tension_meas_mean_N, a.tension_meas_mean_N, 0.05);
+  EXPECT_NEAR(b.tension_meas_std_N, a.tension_meas_std_N, 0.05);
+  EXPECT_NEAR(b.tension_error_max_N, a.tension_error_max_N, 0.05);
+  EXPECT_NEAR(b.grasp_slip_max_m, a.grasp_slip_max_m, 0.1e-3);
+  std::printf("given angles: %.3f mm RMS, %.3f mm max, %.3f N; solved: %.3f mm RMS, %.3f mm max, %.3f N\n",
+              1e3 * a.tracking_rms_m, 1e3 * a.tracking_max_m, a.tension_meas_mean_N, 1e3 * b.tracking_rms_m,
+              1e3 * b.tracking_max_m, b.tension_meas_mean_N);
+}
+
 // MuJoCo's soft friction alone lets a loaded grasp creep along the box (it dropped the box after 74 to 143 s);
 // with static friction's memory the grasps stay where they stuck.
 TEST(ClosedLoop, AFrictionGraspCarriedForAMinuteStaysWhereItStuck) {

@@ -39,6 +39,21 @@ struct ObjectPart {
   Eigen::Vector3d size{0.05, 0.05, 0.05};              // full extents (m)
 };
 
+/// Where an arm grasps the object: the pose its grasp site is to take, in the object's axes from the object's
+/// frame (the main shape's centre, as object.position places it). Its x axis is the approach (into the object),
+/// its z axis the squeeze (docs/models.md, "Grasp frames").
+struct ObjectGrasp {
+  std::string arm;  // the arm's name
+  Eigen::Isometry3d X_OG = Eigen::Isometry3d::Identity();
+};
+
+/// A face of the object's main shape, by its outward normal in object axes.
+enum class ObjectFace { kPlusX, kMinusX, kPlusY, kMinusY, kPlusZ, kMinusZ };
+
+/// "+x", "-x", "+y", "-y", "+z", "-z"; parse returns false for anything else.
+std::string_view objectFaceName(ObjectFace face);
+bool parseObjectFace(std::string_view name, ObjectFace& face);
+
 /// The carried object: one rigid body with a free joint, its main shape and any box parts, all colliding. Its
 /// mass is spread over them by volume; its frame's origin (the position the controller and the log use) is the
 /// centre of mass of the whole, which is the main shape's centre when there are no parts.
@@ -50,7 +65,25 @@ struct CellObject {
   Eigen::Vector3d p_WO{0.0, 0.005, 0.405};                   // position of its centre, world (m)
   Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();  // orientation, world
   std::vector<ObjectPart> parts;
+  std::vector<ObjectGrasp> grasps;  // declared grasp frames, at most one per arm (none: the arms' poses say)
 };
+
+/// The grasp frame at the centre of one face of the object's main shape, moved by `offset` (m, object axes):
+/// x (the approach) along the face's inward normal; z (the squeeze) along the object's -z for a side face
+/// (+-x, +-y: the pads pinch across the thickness, as every reference cell grasps), along the object's +x
+/// for a +-z face; y = z x x.
+Eigen::Isometry3d faceGraspFrame(const CellObject& object, ObjectFace face,
+                                 const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
+
+/// Whether p_O (object axes, from the object's frame) lies on or inside the object (its main shape or a part),
+/// within `tolerance` (m).
+bool onOrInside(const CellObject& object, const Eigen::Vector3d& p_O, double tolerance = 1e-3);
+
+/// The object frame's pose in the world at the start (object.position, object.rpy_deg).
+Eigen::Isometry3d objectPose(const CellObject& object);
+
+/// The grasp declared for arm `name`, or null.
+const ObjectGrasp* graspOf(const CellObject& object, const std::string& name);
 
 /// The principal moments of inertia the object's main shape has: the given ones, else a solid of its shape
 /// and mass.

@@ -1,0 +1,23 @@
+#pragma once
+
+// What a cell's pose must not touch: MuJoCo's contacts in the composed world at its current joint positions,
+// between two arms, or between an arm and the object through anything but the arm's pads.
+
+#include <string>
+#include <vector>
+
+#include "coopmanip/sim/world.hpp"
+
+namespace coopmanip::sim {
+
+struct PoseCollision {
+  int arm = -1;        // the arm (index in the world's arms)
+  int other_arm = -1;  // the other arm, or -1: the object
+  std::string geom, other_geom;  // the geoms' names in the world ("left_link4_capsule")
+  double depth = 0.0;            // m, how far they overlap (positive)
+};
+
+/// The world's collisions at data's qpos (MuJoCo's position stages only; velocities untouched).
+std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& data);
+
+}  // namespace coopmanip::sim

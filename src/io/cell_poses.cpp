@@ -1,0 +1,155 @@
+#include "io/cell_poses.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include "coopmanip/sim/pose_collisions.hpp"
+#include "io/cell_scene.hpp"
+#include "io/input_error.hpp"
+
+namespace coopmanip::io {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr int kSeeds = 32;
+
+std::string fixed(double v, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+std::string point(const Eigen::Vector3d& p) {
+  return "(" + fixed(p.x(), 3) + ", " + fixed(p.y(), 3) + ", " + fixed(p.z(), 3) + ")";
+}
+
+int declarationLine(const Scenario& s, const std::string& arm) {
+  for (const GraspDeclaration& d : s.grasps)
+    if (d.arm == arm) return d.line;
+  return 0;
+}
+
+bool isHinge(const model::RobotModel& robot, int j) {
+  return robot.mj()->jnt_type[robot.mj()->dof_jntid[j]] == mjJNT_HINGE;
+}
+
+// A joint value as a scenario writes it: deg for a hinge, m for a slide.
+double asWritten(const model::RobotModel& robot, int j, double q) { return isHinge(robot, j) ? q / kDeg : q; }
+
+}  // namespace
+
+void declareGrasps(Scenario& s) {
+  sim::CellObject& object = s.cell.object;
+  object.grasps.clear();
+  for (const GraspDeclaration& d : s.grasps) {
+    sim::ObjectGrasp g{d.arm, d.face ? sim::faceGraspFrame(object, *d.face, d.offset) : d.X_OG};
+    if (!sim::onOrInside(object, g.X_OG.translation()))
+      throw InputError(s.source, d.line, "object.grasps." + d.arm,
+                       "the grasp point " + point(g.X_OG.translation()) +
+                           " m (object axes) is off the object: expected a point on or inside it");
+    object.grasps.push_back(g);
+  }
+}
+
+void solveArmPose(Scenario& s, int i, const SceneOptions&) {
+  sim::CellArm& arm = s.cell.arms[i];
+  const ArmSettings& x = s.arm_settings[i];
+  const std::string field = "object.grasps." + arm.name;
+  const sim::ObjectGrasp* grasp = sim::graspOf(s.cell.object, arm.name);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = arm.q_WB.normalized().toRotationMatrix();
+  X_WB.translation() = arm.p_WB;
+  const model::RobotModel robot(arm.model_file, X_WB, Eigen::Vector3d(0, 0, -9.8), arm.names);
+  model::RobotData data(robot);
+  const Eigen::Isometry3d target = sim::objectPose(s.cell.object) * grasp->X_OG;
+  model::ArmVector posture;
+  if (x.posture_deg.size() == robot.armDof()) {
+    posture.resize(robot.armDof());
+    for (int j = 0; j < robot.armDof(); ++j) posture[j] = isHinge(robot, j) ? x.posture_deg[j] * kDeg : x.posture_deg[j];
+  }
+  std::vector<model::IkSolution> solutions;
+  const std::vector<model::ArmVector> seeds = model::ikSeeds(robot, kSeeds, posture, x.initial_gripper);
+  for (const model::ArmVector& seed : seeds) solutions.push_back(model::solveIk(robot, data, target, seed, posture));
+  solutions = model::rankSolutions(std::move(solutions), seeds.front());  // ties: nearer the posture
+  const model::IkSolution& best = solutions.front();
+  if (!best.converged)
+    throw InputError(s.source, declarationLine(s, arm.name), field,
+                     "'" + arm.name + "' cannot reach its grasp frame at " + point(target.translation()) +
+                         " m (world): out of reach by " + fixed(1e3 * best.position_error, 1) + " mm and " +
+                         fixed(best.angle_error / kDeg, 1) + " deg (the best of " + std::to_string(kSeeds) +
+                         " seeds)");
+  SolvedPose solved;
+  solved.arm = i;
+  solved.seeds = kSeeds;
+  for (const model::IkSolution& c : solutions)
+    if (c.converged) solved.candidates.push_back(c);
+  arm.q0 = solved.solution().q;
+  s.solved.push_back(std::move(solved));
+}
+
+void resolveCollisions(Scenario& s, const SceneOptions& options) {
+  if (s.solved.empty()) return;
+  SceneOptions check = options;
+  check.grasp = sim::GraspType::kFriction;  // every collision on (the weld grasp turns the pads' off)
+  check.welds.clear();
+  for (int round = 0;; ++round) {
+    sim::WorldConfig config;
+    config.scene_xml = composeScene(s.cell, s.name, check);
+    config.scene_name = s.name + ".xml";
+    config.arms = s.cell.arms;
+    const sim::WorldModel world(config);
+    sim::WorldData data(world);
+    sim::reset(world, data);
+    const std::vector<sim::PoseCollision> hits = sim::poseCollisions(world, data);
+    SolvedPose* moved = nullptr;
+    const sim::PoseCollision* blocking = nullptr;
+    for (const sim::PoseCollision& hit : hits) {
+      for (int a : {hit.arm, hit.other_arm})
+        for (SolvedPose& p : s.solved)
+          if (p.arm == a && !moved) {
+            moved = &p;
+            blocking = &hit;
+          }
+    }
+    if (!moved) return;  // free, or only between arms whose angles were given
+    const std::string& name = s.cell.arms[moved->arm].name;
+    if (moved->chosen + 1 >= static_cast<int>(moved->candidates.size()))
+      throw InputError(s.source, declarationLine(s, name), "object.grasps." + name,
+                       "every pose that reaches the grasp collides: " + blocking->geom + " touches " +
+                           blocking->other_geom + " by " + fixed(1e3 * blocking->depth, 1) + " mm (" +
+                           std::to_string(moved->candidates.size()) + " solutions tried)");
+    ++moved->chosen;
+    s.cell.arms[moved->arm].q0 = moved->solution().q;
+  }
+}
+
+std::string solvedPosesYaml(const Scenario& s) {
+  std::ostringstream out;
+  out << "# Initial poses solved onto the grasps of object.grasps (coopmanip scene --ik): paste each arm's\n"
+      << "# initial_q_deg into its entry of the arms list.\n"
+      << "arms:\n";
+  for (const SolvedPose& p : s.solved) {
+    const sim::CellArm& arm = s.cell.arms[p.arm];
+    const model::RobotModel robot(arm.model_file, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8),
+                                  arm.names);
+    const model::IkSolution& q = p.solution();
+    out << "  - name: " << arm.name << "\n    initial_q_deg: [";
+    for (int j = 0; j < robot.armDof(); ++j) out << (j ? ", " : "") << fixed(asWritten(robot, j, q.q[j]), 3);
+    out << "]\n    # residual " << fixed(1e3 * q.position_error, 3) << " mm, " << fixed(q.angle_error / kDeg, 3)
+        << " deg; joint-limit margin ";
+    if (q.limit_joint >= 0)
+      out << fixed(asWritten(robot, q.limit_joint, q.limit_margin), 1) << (isHinge(robot, q.limit_joint) ? " deg" : " m")
+          << " (joint " << q.limit_joint + 1 << ", " << robot.jointName(q.limit_joint) << ")";
+    else
+      out << "none (no joint has a range)";
+    out << "; manipulability " << fixed(q.manipulability, 3) << "; solution " << p.chosen + 1 << " of "
+        << p.candidates.size() << " from " << p.seeds << " seeds\n";
+  }
+  return out.str();
+}
+
+}  // namespace coopmanip::io

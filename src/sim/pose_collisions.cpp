@@ -1,0 +1,55 @@
+#include "coopmanip/sim/pose_collisions.hpp"
+
+#include <utility>
+
+namespace coopmanip::sim {
+
+namespace {
+
+// The arm whose mount body `body` hangs from, or -1 (the object, the floor).
+int armOfBody(const WorldModel& model, int body) {
+  const mjModel* m = model.mj.get();
+  for (; body > 0; body = m->body_parentid[body])
+    for (std::size_t i = 0; i < model.arms.size(); ++i)
+      if (model.arms[i].mount_body == body) return static_cast<int>(i);
+  return -1;
+}
+
+std::string geomName(const mjModel* m, int geom) {
+  const char* name = mj_id2name(m, mjOBJ_GEOM, geom);
+  return name ? name : "geom " + std::to_string(geom);
+}
+
+}  // namespace
+
+std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& data) {
+  const mjModel* m = data.stick_model ? data.stick_model.get() : model.mj.get();
+  mjData* d = data.mj.get();
+  mj_fwdPosition(m, d);
+  std::vector<PoseCollision> found;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& contact = d->contact[c];
+    if (contact.dist >= 0.0) continue;  // within the margin, not touching
+    int g[2] = {contact.geom1, contact.geom2};
+    int arm[2] = {armOfBody(model, m->geom_bodyid[g[0]]), armOfBody(model, m->geom_bodyid[g[1]])};
+    const bool object[2] = {m->geom_bodyid[g[0]] == model.object_body, m->geom_bodyid[g[1]] == model.object_body};
+    if (arm[0] < 0) {
+      std::swap(g[0], g[1]);
+      std::swap(arm[0], arm[1]);
+    }
+    if (arm[0] < 0) continue;  // the object on the floor, or nothing of an arm
+    PoseCollision hit{arm[0], arm[1], geomName(m, g[0]), geomName(m, g[1]), -contact.dist};
+    if (arm[1] >= 0 && arm[1] != arm[0]) {
+      found.push_back(hit);
+      continue;
+    }
+    if (object[0] || object[1]) {  // an arm on the object: only its hand (its pads) may touch it
+      int body = m->geom_bodyid[g[0]];
+      while (body > 0 && body != model.arms[arm[0]].ee_body) body = m->body_parentid[body];
+      if (body <= 0) found.push_back(hit);
+    }
+  }
+  return found;
+}
+
+}  // namespace coopmanip::sim
