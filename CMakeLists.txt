@@ -49,6 +49,7 @@ add_library(coopmanip
   src/sim/cell.cpp
   src/sim/world.cpp
   src/sim/pose_collisions.cpp
+  src/sim/feasibility.cpp
   src/sim/closed_loop.cpp
   src/run/run.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
@@ -71,6 +72,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   add_library(coopmanip_io STATIC
     src/io/cell_poses.cpp
     src/io/cell_scene.cpp
+    src/io/feasibility_report.cpp
     src/io/grasp_problem.cpp
     src/io/grasp_report.cpp
     src/io/input_error.cpp
@@ -136,6 +138,7 @@ if(COOPMANIP_BUILD_APPS)
   add_executable(coopmanip_app
     apps/coopmanip/main.cpp
     apps/coopmanip/batch_command.cpp
+    apps/coopmanip/check_command.cpp
     apps/coopmanip/data_dir.cpp
     apps/coopmanip/grasp_command.cpp
     apps/coopmanip/plot_command.cpp

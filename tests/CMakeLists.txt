@@ -80,6 +80,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests CORE
   SOURCES
     sim/world_test.cpp
     sim/closed_loop_test.cpp
+    sim/feasibility_test.cpp
     support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
@@ -103,7 +104,7 @@ coopmanip_add_test_binary(coopmanip_redis_tests
 if(TARGET coopmanip_app)
   # The simulation and the controller as two processes pace themselves in real time: alone, not beside others.
   coopmanip_add_test_binary(coopmanip_app_tests SERIAL "SimAndControl.*"
-    SOURCES apps/batch_command_test.cpp apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
+    SOURCES apps/batch_command_test.cpp apps/check_command_test.cpp apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
       apps/redis_run_test.cpp
       support/run_command.cpp support/redis_server.cpp
     LIBS nlohmann_json::nlohmann_json coopmanip::coopmanip)

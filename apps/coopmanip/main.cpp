@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "batch_command.hpp"
+#include "check_command.hpp"
 #include "grasp_command.hpp"
 #include "plot_command.hpp"
 #include "remote_commands.hpp"
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   coopmanip::app::addRunCommand(app, exit_code);
   coopmanip::app::addBatchCommand(app, exit_code);
   coopmanip::app::addSceneCommand(app, exit_code);
+  coopmanip::app::addCheckCommand(app, exit_code);
   coopmanip::app::addPlotCommand(app, exit_code);
   coopmanip::app::addRemoteCommands(app, exit_code);
   try {

@@ -1,5 +1,6 @@
 #include "run_command.hpp"
 
+
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "coopmanip/model/robot_model.hpp"
 #include "coopmanip/run/run.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
+#include "check_command.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
 #include "io/live_channel.hpp"
@@ -139,6 +141,7 @@ int runScenario(const RunOptions& options) {
   if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
                             model))
     return 2;
+  if (!checkBeforeRun(scenario, *model)) return 2;
   const io::SignalSchema schema = io::SignalSchema::of(*model);
 
   const fs::path out =

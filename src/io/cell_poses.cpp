@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "coopmanip/sim/feasibility.hpp"
 #include "coopmanip/sim/pose_collisions.hpp"
 #include "io/cell_scene.hpp"
 #include "io/input_error.hpp"
@@ -39,6 +40,30 @@ bool isHinge(const model::RobotModel& robot, int j) {
 
 // A joint value as a scenario writes it: deg for a hinge, m for a slide.
 double asWritten(const model::RobotModel& robot, int j, double q) { return isHinge(robot, j) ? q / kDeg : q; }
+
+// Puts first the candidates from which the arm can keep its grasp along the whole trajectory (reach, joint
+// margins, manipulability, no jump: sim::followGrasp), each group in its rank order.
+void preferThoseThatFollowThePath(const Scenario& s, const model::RobotModel& robot, const sim::ObjectGrasp& grasp,
+                                  SolvedPose& solved) {
+  sim::FeasibilityOptions options;
+  options.duration = s.duration;
+  const std::vector<control::DesiredState> path = sim::samplePath(s.setpoint.trajectory, options);
+  const Eigen::Isometry3d X_CG = Eigen::Translation3d(-sim::objectMassProperties(s.cell.object).com) * grasp.X_OG;
+  std::vector<int> failures;
+  for (const model::IkSolution& c : solved.candidates) {
+    std::vector<sim::FeasibilityFailure> found;
+    sim::judgeArm(robot, grasp.arm, solved.arm, sim::followGrasp(robot, c.q, X_CG, path, options), options, found);
+    failures.push_back(static_cast<int>(found.size()));
+  }
+  std::vector<int> order(solved.candidates.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return (failures[a] == 0) > (failures[b] == 0); });
+  std::vector<model::IkSolution> sorted;
+  for (int k : order) sorted.push_back(solved.candidates[k]);
+  solved.candidates = std::move(sorted);
+  solved.follows_path.clear();
+  for (int k : order) solved.follows_path.push_back(failures[k] == 0);
+}
 
 }  // namespace
 
@@ -87,6 +112,7 @@ void solveArmPose(Scenario& s, int i, const SceneOptions&) {
   solved.seeds = kSeeds;
   for (const model::IkSolution& c : solutions)
     if (c.converged) solved.candidates.push_back(c);
+  preferThoseThatFollowThePath(s, robot, *grasp, solved);
   arm.q0 = solved.solution().q;
   s.solved.push_back(std::move(solved));
 }
@@ -147,7 +173,9 @@ std::string solvedPosesYaml(const Scenario& s) {
     else
       out << "none (no joint has a range)";
     out << "; manipulability " << fixed(q.manipulability, 3) << "; solution " << p.chosen + 1 << " of "
-        << p.candidates.size() << " from " << p.seeds << " seeds\n";
+        << p.candidates.size() << " from " << p.seeds << " seeds"
+        << (p.follows_path[p.chosen] ? "" : "; it cannot follow the whole trajectory (coopmanip check says where)")
+        << "\n";
   }
   return out.str();
 }

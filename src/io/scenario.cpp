@@ -598,6 +598,9 @@ const std::vector<Field>& fields() {
                   "a CSV file (relative to the scenario file) with the columns t, x, y, z, qw, qx, qy, qz, "
                   "evenly spaced in time; a C^2 spline through them (sets trajectory.type to file)"},
                  readPathFile});
+    f.push_back(choiceField("run.check", {"off", "warn", "strict"}, [](Scenario& s, const std::string& v) {
+      s.check = v == "off" ? TaskCheck::kOff : v == "strict" ? TaskCheck::kStrict : TaskCheck::kWarn;
+    }));
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",
                             [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
     f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",

@@ -37,10 +37,14 @@ struct GraspDeclaration {
 struct SolvedPose {
   int arm = -1;
   std::vector<model::IkSolution> candidates;  // the distinct converged solutions, best first
+  std::vector<bool> follows_path;             // per candidate: the arm keeps its grasp along the trajectory
   int chosen = 0;                             // the one the cell takes (the first free of collisions)
   int seeds = 0;                              // how many seeds were tried
   const model::IkSolution& solution() const { return candidates[chosen]; }
 };
+
+/// What `coopmanip run` does with the feasibility check before it simulates (run.check).
+enum class TaskCheck { kOff, kWarn, kStrict };
 
 struct Scenario {
   std::string name = "two_puma_box";      // the file's stem
@@ -52,6 +56,7 @@ struct Scenario {
   double duration = 10.0;  // s of sim time
   std::vector<GraspDeclaration> grasps;  // object.grasps, as declared
   std::vector<SolvedPose> solved;        // the arms whose initial pose was solved, in arm order
+  TaskCheck check = TaskCheck::kWarn;    // run.check
 };
 
 /// One settable field: its dotted path, what it takes, and its unit.

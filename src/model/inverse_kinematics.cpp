@@ -111,7 +111,7 @@ IkSolution solveIk(const RobotModel& model, RobotData& data, const Eigen::Isomet
     const bool on_target =
         e.head<3>().norm() < options.position_tolerance && e.tail<3>().norm() < options.angle_tolerance;
     if (on_target) s.converged = true;
-    if (on_target && self_motion < 1e-5) break;
+    if (on_target && (self_motion < 1e-5 || !options.settle_posture)) break;
     jacobian(model, data, model.endEffectorBody(), graspPose(model, data).translation(), J);
     for (int j = na; j < n; ++j) J.col(j).setZero();  // the fingers stay as they are
     J.bottomRows<3>() *= kAngleWeight;

@@ -6,6 +6,10 @@ namespace coopmanip::sim {
 
 namespace {
 
+// m: an overlap shallower than this is two surfaces at rest on each other (the pads on the object), not a
+// collision.
+constexpr double kTouching = 5e-4;
+
 // The arm whose mount body `body` hangs from, or -1 (the object, the floor).
 int armOfBody(const WorldModel& model, int body) {
   const mjModel* m = model.mj.get();
@@ -29,7 +33,7 @@ std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& da
   std::vector<PoseCollision> found;
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& contact = d->contact[c];
-    if (contact.dist >= 0.0) continue;  // within the margin, not touching
+    if (contact.dist > -kTouching) continue;  // within the margin, or grazing
     int g[2] = {contact.geom1, contact.geom2};
     int arm[2] = {armOfBody(model, m->geom_bodyid[g[0]]), armOfBody(model, m->geom_bodyid[g[1]])};
     const bool object[2] = {m->geom_bodyid[g[0]] == model.object_body, m->geom_bodyid[g[1]] == model.object_body};
@@ -39,7 +43,7 @@ std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& da
     }
     if (arm[0] < 0) continue;  // the object on the floor, or nothing of an arm
     PoseCollision hit{arm[0], arm[1], geomName(m, g[0]), geomName(m, g[1]), -contact.dist};
-    if (arm[1] >= 0 && arm[1] != arm[0]) {
+    if (arm[1] >= 0) {  // two arms, or one arm with itself (MuJoCo already leaves out parent and child)
       found.push_back(hit);
       continue;
     }

@@ -55,7 +55,7 @@ TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
   EXPECT_NE(r.out.find("results: " + out), std::string::npos) << r.out;
   const auto rows = lines(out + "/log.csv");
   ASSERT_EQ(rows.size(), 2001u) << "a header and one row per 1 kHz control cycle";
-  EXPECT_EQ(rows[0].rfind("t,mode,obj_x,obj_y,obj_z,obj_qw,obj_qx,obj_qy,obj_qz,des_x,des_y,des_z,g1_x", 0),
+  EXPECT_EQ(rows[0].rfind("t,mode,obj_x,obj_y,obj_z,obj_qw,obj_qx,obj_qy,obj_qz,des_x,des_y,des_z,des_qw,des_qx,des_qy,des_qz,g1_x", 0),
             0u);
   const auto j = readJson(out + "/summary.json");
   EXPECT_EQ(j["control_steps"], 2000);

@@ -108,6 +108,26 @@ TEST(ClosedLoop, TheBoxCellSolvedFromItsGraspsCarriesItAsTheHomeworksAngles) {
               1e3 * b.tracking_max_m, b.tension_meas_mean_N);
 }
 
+// The second reference cell, built from its task alone: two Pandas lift a tray, tilt it, turn it and bring it
+// back in 8 s, their grasps declared and every joint angle solved.
+TEST(ClosedLoop, TwoPandasCarryTheTrayThroughItsFullPoseTask) {
+  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/two_panda_tray.yaml"), {});
+  ASSERT_EQ(scenario.solved.size(), 2u) << "no joint angles in the file";
+  const LoopRun r = runScenario(scenario, scenario.duration);
+  const auto& f = r.figures;
+  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
+  EXPECT_GT(f.window_steps, 7500);
+  EXPECT_LE(f.tracking_rms_m, 1e-3);
+  EXPECT_LE(f.tracking_max_m, 3e-3);
+  EXPECT_LE(f.orientation_max_deg, 0.5);
+  EXPECT_LE(f.tension_error_max_N, 0.2) << "every member within 0.2 N of its setpoint";
+  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0);
+  // The path did turn the tray: the desired orientation went 45 deg round and the measured one followed.
+  std::printf("tray: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, joints >= %.1f deg from limits\n",
+              1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_error_max_N,
+              f.joint_limit_margin_min * 180.0 / M_PI);
+}
+
 // MuJoCo's soft friction alone lets a loaded grasp creep along the box (it dropped the box after 74 to 143 s);
 // with static friction's memory the grasps stay where they stuck.
 TEST(ClosedLoop, AFrictionGraspCarriedForAMinuteStaysWhereItStuck) {

@@ -25,6 +25,9 @@ struct IkOptions {
   double angle_tolerance = 1e-6;     // rad
   double damping = 1e-3;            // lambda at the start (grows where a step does not help)
   double posture_gain = 0.3;        // per iteration, the null-space pull toward the posture (n > 6)
+  // n > 6: go on until the self-motion has settled at the posture too; false: stop once on target (a path
+  // followed sample by sample, the pull carrying on from sample to sample).
+  bool settle_posture = true;
 };
 
 /// One solution: every joint of the arm (fingers as given), how close it came, and how good a pose it is.

@@ -1,7 +1,8 @@
 #pragma once
 
 // What a cell's pose must not touch: MuJoCo's contacts in the composed world at its current joint positions,
-// between two arms, or between an arm and the object through anything but the arm's pads.
+// between two arms, between two links of one arm (MuJoCo leaves out a parent and its child), or between an arm
+// and the object through anything but its hand.
 
 #include <string>
 #include <vector>
@@ -12,7 +13,7 @@ namespace coopmanip::sim {
 
 struct PoseCollision {
   int arm = -1;        // the arm (index in the world's arms)
-  int other_arm = -1;  // the other arm, or -1: the object
+  int other_arm = -1;  // the other arm (the same one: a self-collision), or -1: the object
   std::string geom, other_geom;  // the geoms' names in the world ("left_link4_capsule")
   double depth = 0.0;            // m, how far they overlap (positive)
 };
