@@ -107,6 +107,7 @@ IkSolution solveIk(const RobotModel& model, RobotData& data, const Eigen::Isomet
   ArmVector dq(n), trial(n);
   const bool redundant = na > 6;
   double self_motion = redundant ? 1.0 : 0.0;  // rad: the last null-space step (a redundant arm's)
+  int rejected = 0;                             // steps in a row that did not lower the error
   for (s.iterations = 0; s.iterations < options.max_iterations; ++s.iterations) {
     const bool on_target =
         e.head<3>().norm() < options.position_tolerance && e.tail<3>().norm() < options.angle_tolerance;
@@ -140,9 +141,11 @@ IkSolution solveIk(const RobotModel& model, RobotData& data, const Eigen::Isomet
       e = e_trial;
       size = trial_size;
       lambda = std::max(0.5 * lambda, 1e-6);
+      rejected = 0;
     } else {
       kinematics(model, data, s.q);
       lambda = std::min(4.0 * lambda, 10.0);
+      if (++rejected == 10) break;  // no step helps, even short ones: a local minimum (or out of reach)
     }
   }
   s.converged = e.head<3>().norm() < options.position_tolerance && e.tail<3>().norm() < options.angle_tolerance;

@@ -42,8 +42,8 @@ struct Track {
 };
 
 // The grasp frames in the COM frame: the given ones, else where the grasp sites are at the initial pose.
-std::vector<Eigen::Isometry3d> graspFrames(const LoopModel& model, const std::vector<std::optional<Eigen::Isometry3d>>& X_CG) {
-  WorldData world(model.world);
+std::vector<Eigen::Isometry3d> graspFrames(const LoopModel& model, const std::vector<std::optional<Eigen::Isometry3d>>& X_CG,
+                                           WorldData& world) {
   reset(model.world, world);
   model::ObjectState object;
   objectState(model.world, world, object);
@@ -175,9 +175,9 @@ void predictTorques(const LoopModel& model, const control::Setpoint<kN>& setpoin
 }
 
 void findCollisions(const LoopModel& model, const std::vector<control::DesiredState>& path,
-                    const FeasibilityOptions& options, const Track& track, FeasibilityReport& report) {
-  WorldData world(model.world);
-  reset(model.world, world);
+                    const FeasibilityOptions& options, const Track& track, WorldData& world, FeasibilityReport& report) {
+  // The world as graspFrames reset it (a reset clears megabytes): each sample sets every arm's and the
+  // object's positions, all the collision stages read.
   mjData* d = world.mj.get();
   std::vector<bool> reported(model.world.arms.size(), false);
   for (std::size_t k = 0; k < path.size(); k += static_cast<std::size_t>(std::max(options.collision_every, 1))) {
@@ -234,7 +234,8 @@ FeasibilityReport checkFeasibility(const LoopModel& model, const control::Setpoi
   const int n = static_cast<int>(model.world.arms.size());
   const std::vector<control::DesiredState> path = samplePath(setpoint.trajectory, options);
   const long K = static_cast<long>(path.size());
-  const std::vector<Eigen::Isometry3d> frames = graspFrames(model, X_CG);
+  WorldData world(model.world);  // one: a world's data is megabytes to clear
+  const std::vector<Eigen::Isometry3d> frames = graspFrames(model, X_CG, world);
   FeasibilityReport report;
   report.samples = static_cast<int>(K);
   report.arms.resize(n);
@@ -245,7 +246,7 @@ FeasibilityReport checkFeasibility(const LoopModel& model, const control::Setpoi
   for (int i = 0; i < n; ++i)
     judgeArm(model.controller.arms[i], control::armName(model.controller, i), i, report.arms[i], options,
              report.failures);
-  findCollisions(model, path, options, track, report);
+  findCollisions(model, path, options, track, world, report);
   std::stable_sort(report.failures.begin(), report.failures.end(),
                    [](const FeasibilityFailure& a, const FeasibilityFailure& b) { return a.t < b.t; });
   return report;
