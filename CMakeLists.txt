@@ -69,6 +69,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(yaml-cpp REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
+  find_package(urdfdom REQUIRED)   # arms from URDF (io/urdf_arm.hpp)
   add_library(coopmanip_io STATIC
     src/io/cell_poses.cpp
     src/io/cell_scene.cpp
@@ -87,12 +88,13 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/scenario.cpp
     src/io/signal_schema.cpp
     src/io/study.cpp
-    src/io/study_run.cpp)
+    src/io/study_run.cpp
+    src/io/urdf_arm.cpp)
   target_include_directories(coopmanip_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
   find_package(Threads REQUIRED)
   find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)
   target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Boost::headers
-    Threads::Threads PRIVATE tinyxml2::tinyxml2)
+    Threads::Threads PRIVATE tinyxml2::tinyxml2 urdfdom::urdfdom_model)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   set_target_properties(coopmanip_io PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 endif()

@@ -12,6 +12,7 @@ packages=(
   libqhull-dev                   # named by Debian's MuJoCo CMake config (its include path), not pulled in by it
   libyaml-cpp-dev                # scenario and grasp-problem files
   libtinyxml2-dev                # composing the world's MJCF from the arms' model files
+  liburdfdom-dev                 # arms from URDF files (urdfdom, the reference URDF parser)
   libmujoco-samples              # MuJoCo's own tools (mujoco-compile, -testspeed): tests open the exported cell with them
   libcli11-dev                   # the command line
   nlohmann-json3-dev             # JSON output

@@ -19,6 +19,7 @@
 #include "io/cell_scene.hpp"
 #include "io/input_error.hpp"
 #include "io/pose_samples_file.hpp"
+#include "io/urdf_arm.hpp"
 
 namespace coopmanip::io {
 
@@ -178,10 +179,23 @@ const std::vector<ArmField>& armFields() {
     const auto add = [&](const std::string& key, const std::string& expected, auto set) {
       f.push_back({{"arms.<arm>." + key, expected}, key, set});
     };
-    add("model", "a path to the arm's MJCF file (relative to the scenario file)",
+    add("grasp_frame.body",
+        "a URDF arm's link that carries the grasp frame (its end effector)",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          x.grasp_frame_body = nameValue(at, n, field, false);
+        });
+    add("grasp_frame.position", "3 numbers [x, y, z] (m, in the grasp frame's link), each from -2 to 2",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          x.grasp_frame_position = numbers(at, n, field, 3, -2, 2, "3 numbers [x, y, z] (m), each from -2 to 2");
+        });
+    add("grasp_frame.rpy_deg", "3 numbers [roll, pitch, yaw] (deg, fixed axes, in the grasp frame's link)",
+        [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
+          x.grasp_frame_rpy_deg = numbers(at, n, field, 3, -360, 360, "3 numbers [roll, pitch, yaw] (deg)");
+        });
+    add("model", "a path to the arm's MJCF or URDF file (relative to the scenario file)",
         [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
           if (!n.IsScalar() || n.Scalar().empty())
-            fail(at, n, field, "expected a path to an MJCF file, got " + describe(n));
+            fail(at, n, field, "expected a path to an MJCF or URDF file, got " + describe(n));
           fs::path p(n.Scalar());
           if (p.is_relative() && !at.base_dir.empty()) p = fs::path(at.base_dir) / p;
           std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
@@ -246,15 +260,17 @@ const std::vector<ArmField>& armFields() {
         [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
           arm.names.grasp_site = nameValue(at, n, field, false);
         });
-    add("gripper_joint", "the name of the gripper joint, or none (default gripper)",
-        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+    add("gripper_joint", "the name of the gripper joint, or none (default gripper; a URDF's: gripper if it has one)",
+        [](sim::CellArm& arm, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
           arm.names.gripper_joint = nameValue(at, n, field, true);
+          x.gripper_named = true;
         });
     add("wrist_site",
         "the name of the wrist force/torque sensor's site, or none (default wrist_ft; none: no wrist "
         "sensing)",
-        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+        [](sim::CellArm& arm, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
           arm.names.wrist_site = nameValue(at, n, field, true);
+          x.wrist_named = true;
         });
     return f;
   }();
@@ -732,6 +748,24 @@ void checkMembers(const Scenario& s) {
   }
 }
 
+// An arm given by its URDF: its MJCF written (io/urdf_arm.hpp) with the grasp frame the scenario names, and
+// the names of the model's parts that follow from it.
+void fromUrdf(const std::string& source, sim::CellArm& arm, const ArmSettings& x) {
+  const std::string field = "arms." + arm.name;
+  if (x.grasp_frame_body.empty())
+    throw InputError(source, 0, field + ".grasp_frame.body",
+                     "a URDF has no grasp frame: name the link it is on (grasp_frame: {body, position, rpy_deg})");
+  UrdfGraspFrame frame;
+  frame.body = x.grasp_frame_body;
+  frame.position = x.grasp_frame_position;
+  frame.rotation = fromRpyDeg(x.grasp_frame_rpy_deg);
+  frame.site = arm.names.grasp_site;
+  if (!x.gripper_named && !urdfHasJoint(arm.model_file, arm.names.gripper_joint)) arm.names.gripper_joint.clear();
+  if (!x.wrist_named) arm.names.wrist_site.clear();  // a URDF carries no force/torque sensor
+  arm.names.end_effector_body = frame.body;
+  arm.model_file = urdfArmFile(arm.model_file, frame, field);
+}
+
 // Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
 // joint count), its q0 in the model's joint order, the world composed.
 void finish(Scenario& s) {
@@ -742,6 +776,7 @@ void finish(Scenario& s) {
     sim::CellArm& arm = s.cell.arms[i];
     const ArmSettings& x = s.arm_settings[i];
     const std::string field = "arms." + arm.name;
+    if (isUrdf(arm.model_file)) fromUrdf(source, arm, s.arm_settings[i]);
     std::unique_ptr<model::RobotModel> robot;
     try {
       robot = std::make_unique<model::RobotModel>(arm.model_file, Eigen::Isometry3d::Identity(),

@@ -21,6 +21,11 @@ struct ArmSettings {
   Eigen::VectorXd initial_q_deg;
   double initial_gripper = 0.0;  // m (rad for a hinge gripper)
   Eigen::VectorXd posture_deg;   // the posture target of a redundant arm (deg; m for slides); empty: initial
+  // An arm from a URDF: the grasp frame's body, position (m) and axes (rpy, deg) in that link's frame.
+  std::string grasp_frame_body;
+  Eigen::Vector3d grasp_frame_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grasp_frame_rpy_deg = Eigen::Vector3d::Zero();
+  bool gripper_named = false, wrist_named = false;  // gripper_joint, wrist_site given (a URDF's defaults: none)
 };
 
 /// A grasp as the scenario declares it (object.grasps), made into the object's grasp frame once the object's
