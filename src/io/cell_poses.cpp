@@ -41,28 +41,42 @@ bool isHinge(const model::RobotModel& robot, int j) {
 // A joint value as a scenario writes it: deg for a hinge, m for a slide.
 double asWritten(const model::RobotModel& robot, int j, double q) { return isHinge(robot, j) ? q / kDeg : q; }
 
-// Puts first the candidates from which the arm can keep its grasp along the whole trajectory (reach, joint
-// margins, manipulability, no jump: sim::followGrasp), each group in its rank order.
-void preferThoseThatFollowThePath(const Scenario& s, const model::RobotModel& robot, const sim::ObjectGrasp& grasp,
-                                  SolvedPose& solved) {
+// Puts first the best-ranked candidate from which the arm can keep its grasp along the whole trajectory
+// (reach, joint margins, manipulability, no jump: sim::followGrasp); the others keep their rank order. The
+// candidates are followed in rank order until one can: mostly the first.
+void preferOneThatFollowsThePath(const Scenario& s, const model::RobotModel& robot, const sim::ObjectGrasp& grasp,
+                                 SolvedPose& solved) {
   sim::FeasibilityOptions options;
   options.duration = s.duration;
   const std::vector<control::DesiredState> path = sim::samplePath(s.setpoint.trajectory, options);
   const Eigen::Isometry3d X_CG = Eigen::Translation3d(-sim::objectMassProperties(s.cell.object).com) * grasp.X_OG;
-  std::vector<int> failures;
-  for (const model::IkSolution& c : solved.candidates) {
+  solved.follows_path.assign(solved.candidates.size(), -1);
+  for (std::size_t k = 0; k < solved.candidates.size(); ++k) {
     std::vector<sim::FeasibilityFailure> found;
-    sim::judgeArm(robot, grasp.arm, solved.arm, sim::followGrasp(robot, c.q, X_CG, path, options), options, found);
-    failures.push_back(static_cast<int>(found.size()));
+    sim::judgeArm(robot, grasp.arm, solved.arm, sim::followGrasp(robot, solved.candidates[k].q, X_CG, path, options),
+                  options, found);
+    solved.follows_path[k] = found.empty() ? 1 : 0;
+    if (!found.empty()) continue;
+    std::rotate(solved.candidates.begin(), solved.candidates.begin() + static_cast<long>(k),
+                solved.candidates.begin() + static_cast<long>(k) + 1);
+    std::rotate(solved.follows_path.begin(), solved.follows_path.begin() + static_cast<long>(k),
+                solved.follows_path.begin() + static_cast<long>(k) + 1);
+    return;
   }
-  std::vector<int> order(solved.candidates.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return (failures[a] == 0) > (failures[b] == 0); });
-  std::vector<model::IkSolution> sorted;
-  for (int k : order) sorted.push_back(solved.candidates[k]);
-  solved.candidates = std::move(sorted);
-  solved.follows_path.clear();
-  for (int k : order) solved.follows_path.push_back(failures[k] == 0);
+}
+
+// A friction grasp closes its pads on the object from where they start: a solved arm whose hand already
+// reaches into the object has its gripper closed too far for it (or its grasp frame too deep inside).
+void checkGripperOpenings(const Scenario& s, const sim::WorldModel& world, const sim::WorldData& data) {
+  if (s.loop.world.grasp != sim::GraspType::kFriction) return;
+  const std::vector<double> overlap = sim::handOverlaps(world, data);
+  for (const SolvedPose& p : s.solved)
+    if (overlap[p.arm] > 3e-3) {
+      const std::string& name = s.cell.arms[p.arm].name;
+      throw InputError(s.source, declarationLine(s, name), "arms." + name + ".initial_gripper",
+                       "at its grasp '" + name + "''s hand is " + fixed(1e3 * overlap[p.arm], 1) +
+                           " mm inside the object: open the gripper enough for the object (or move the grasp)");
+    }
 }
 
 }  // namespace
@@ -112,7 +126,7 @@ void solveArmPose(Scenario& s, int i, const SceneOptions&) {
   solved.seeds = kSeeds;
   for (const model::IkSolution& c : solutions)
     if (c.converged) solved.candidates.push_back(c);
-  preferThoseThatFollowThePath(s, robot, *grasp, solved);
+  preferOneThatFollowsThePath(s, robot, *grasp, solved);
   arm.q0 = solved.solution().q;
   s.solved.push_back(std::move(solved));
 }
@@ -141,7 +155,7 @@ void resolveCollisions(Scenario& s, const SceneOptions& options) {
             blocking = &hit;
           }
     }
-    if (!moved) return;  // free, or only between arms whose angles were given
+    if (!moved) return checkGripperOpenings(s, world, data);  // free, or only between arms whose angles were given
     const std::string& name = s.cell.arms[moved->arm].name;
     if (moved->chosen + 1 >= static_cast<int>(moved->candidates.size()))
       throw InputError(s.source, declarationLine(s, name), "object.grasps." + name,
@@ -174,7 +188,7 @@ std::string solvedPosesYaml(const Scenario& s) {
       out << "none (no joint has a range)";
     out << "; manipulability " << fixed(q.manipulability, 3) << "; solution " << p.chosen + 1 << " of "
         << p.candidates.size() << " from " << p.seeds << " seeds"
-        << (p.follows_path[p.chosen] ? "" : "; it cannot follow the whole trajectory (coopmanip check says where)")
+        << (p.follows_path[p.chosen] == 0 ? "; it cannot follow the whole trajectory (coopmanip check says where)" : "")
         << "\n";
   }
   return out.str();

@@ -766,73 +766,72 @@ void fromUrdf(const std::string& source, sim::CellArm& arm, const ArmSettings& x
   arm.model_file = urdfArmFile(arm.model_file, frame, field);
 }
 
-// Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
-// joint count), its q0 in the model's joint order, the world composed.
-void finish(Scenario& s) {
+// Arm i against its model (names, joint count, sizes), its q0 in the model's joint order (unless it is to be
+// solved: returns true), its posture; an arm from a URDF first written as MJCF.
+bool checkArm(Scenario& s, std::size_t i) {
   const std::string& source = s.source;
-  declareGrasps(s);
-  std::vector<int> to_solve;  // arms with a declared grasp and no initial pose
-  for (std::size_t i = 0; i < s.cell.arms.size(); ++i) {
-    sim::CellArm& arm = s.cell.arms[i];
-    const ArmSettings& x = s.arm_settings[i];
-    const std::string field = "arms." + arm.name;
-    if (isUrdf(arm.model_file)) fromUrdf(source, arm, s.arm_settings[i]);
-    std::unique_ptr<model::RobotModel> robot;
-    try {
-      robot = std::make_unique<model::RobotModel>(arm.model_file, Eigen::Isometry3d::Identity(),
-                                                  Eigen::Vector3d(0, 0, -9.8), arm.names);
-    } catch (const model::ModelError& e) {
-      throw InputError(source, 0, field, e.what());
-    }
-    const mjModel* m = robot->mj();
-    if (arm.torque_limits.size() > 1 && arm.torque_limits.size() != robot->dof())
-      throw InputError(source, 0, field + ".torque_limit",
-                       "expected one number or " + std::to_string(robot->dof()) + " (one per joint of " +
-                           fs::path(arm.model_file).filename().string() + ", the gripper's last), got " +
-                           std::to_string(arm.torque_limits.size()));
-    const int arm_joints = robot->armDof();
-    const bool solve = x.initial_q_deg.size() == 0 && sim::graspOf(s.cell.object, arm.name);
-    if (solve) to_solve.push_back(static_cast<int>(i));
-    if (x.initial_q_deg.size() != arm_joints && !solve)
-      throw InputError(
-          source, 0, field + ".initial_q_deg",
-          "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
-              fs::path(arm.model_file).filename().string() + "), got " +
-              (x.initial_q_deg.size() == 0 ? std::string("none (or declare its grasp in object.grasps)")
-                                           : std::to_string(x.initial_q_deg.size())));
-    arm.q0.resize(robot->dof());
-    for (int j = 0, k = 0; j < robot->dof() && !solve; ++j) {
-      if (robot->isFinger(j)) {
-        arm.q0[j] = x.initial_gripper;
-        continue;
-      }
-      const bool hinge = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE;
-      arm.q0[j] = hinge ? x.initial_q_deg[k++] * kDeg : x.initial_q_deg[k++];
-    }
-    if (x.posture_deg.size() != 0) {
-      if (x.posture_deg.size() != arm_joints)
-        throw InputError(source, 0, field + ".posture_deg",
-                         "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
-                             fs::path(arm.model_file).filename().string() + "), got " +
-                             std::to_string(x.posture_deg.size()));
-      if (s.loop.postures.size() < s.cell.arms.size()) s.loop.postures.resize(s.cell.arms.size());
-      model::ArmVector& posture = s.loop.postures[i];
-      posture.resize(arm_joints);
-      for (int j = 0; j < arm_joints; ++j)
-        posture[j] = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE ? x.posture_deg[j] * kDeg : x.posture_deg[j];
-    }
-    for (std::size_t k = 0; k < i; ++k)
-      if ((s.cell.arms[k].p_WB - arm.p_WB).norm() < 0.05)
-        throw InputError(
-            source, 0, field + ".base.position",
-            "the bases of '" + s.cell.arms[k].name + "' and '" + arm.name + "' are less than 5 cm apart");
+  sim::CellArm& arm = s.cell.arms[i];
+  const ArmSettings& x = s.arm_settings[i];
+  const std::string field = "arms." + arm.name;
+  if (isUrdf(arm.model_file)) fromUrdf(source, arm, s.arm_settings[i]);
+  std::unique_ptr<model::RobotModel> robot;
+  try {
+    robot = std::make_unique<model::RobotModel>(arm.model_file, Eigen::Isometry3d::Identity(),
+                                                Eigen::Vector3d(0, 0, -9.8), arm.names);
+  } catch (const model::ModelError& e) {
+    throw InputError(source, 0, field, e.what());
   }
+  const mjModel* m = robot->mj();
+  if (arm.torque_limits.size() > 1 && arm.torque_limits.size() != robot->dof())
+    throw InputError(source, 0, field + ".torque_limit",
+                     "expected one number or " + std::to_string(robot->dof()) + " (one per joint of " +
+                         fs::path(arm.model_file).filename().string() + ", the gripper's last), got " +
+                         std::to_string(arm.torque_limits.size()));
+  const int arm_joints = robot->armDof();
+  const bool solve = x.initial_q_deg.size() == 0 && sim::graspOf(s.cell.object, arm.name);
+  if (x.initial_q_deg.size() != arm_joints && !solve)
+    throw InputError(
+        source, 0, field + ".initial_q_deg",
+        "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
+            fs::path(arm.model_file).filename().string() + "), got " +
+            (x.initial_q_deg.size() == 0 ? std::string("none (or declare its grasp in object.grasps)")
+                                         : std::to_string(x.initial_q_deg.size())));
+  arm.q0.resize(robot->dof());
+  for (int j = 0, k = 0; j < robot->dof() && !solve; ++j) {
+    if (robot->isFinger(j)) {
+      arm.q0[j] = x.initial_gripper;
+      continue;
+    }
+    const bool hinge = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE;
+    arm.q0[j] = hinge ? x.initial_q_deg[k++] * kDeg : x.initial_q_deg[k++];
+  }
+  if (x.posture_deg.size() != 0) {
+    if (x.posture_deg.size() != arm_joints)
+      throw InputError(source, 0, field + ".posture_deg",
+                       "expected " + std::to_string(arm_joints) + " numbers (deg, one per arm joint of " +
+                           fs::path(arm.model_file).filename().string() + "), got " +
+                           std::to_string(x.posture_deg.size()));
+    if (s.loop.postures.size() < s.cell.arms.size()) s.loop.postures.resize(s.cell.arms.size());
+    model::ArmVector& posture = s.loop.postures[i];
+    posture.resize(arm_joints);
+    for (int j = 0; j < arm_joints; ++j)
+      posture[j] = m->jnt_type[m->dof_jntid[j]] == mjJNT_HINGE ? x.posture_deg[j] * kDeg : x.posture_deg[j];
+  }
+  for (std::size_t k = 0; k < i; ++k)
+    if ((s.cell.arms[k].p_WB - arm.p_WB).norm() < 0.05)
+      throw InputError(
+          source, 0, field + ".base.position",
+          "the bases of '" + s.cell.arms[k].name + "' and '" + arm.name + "' are less than 5 cm apart");
+  return solve;
+}
+
+// The object's shape, the setpoint's sizes against the cell, the members, the trajectory's path.
+void checkSetpoint(const Scenario& s) {
+  const std::string& source = s.source;
   const sim::CellObject& o = s.cell.object;
   if (o.shape == sim::ObjectShape::kCylinder && o.size.x() != o.size.y())
     throw InputError(source, 0, "object.size", "a cylinder's size is [diameter, diameter, length]");
-  if (s.setpoint.internal_moments.size() == 0)
-    s.setpoint.internal_moments.setZero(internalMomentCount(s));
-  else if (s.setpoint.internal_moments.size() != internalMomentCount(s))  // set before the arms were known
+  if (s.setpoint.internal_moments.size() != 0 && s.setpoint.internal_moments.size() != internalMomentCount(s))  // set before the arms were known
     throw InputError(source, 0, "controller.internal_moments",
                      "expected " + std::to_string(internalMomentCount(s)) + " numbers for " +
                          std::to_string(s.cell.arms.size()) + " arms, got " +
@@ -850,14 +849,25 @@ void finish(Scenario& s) {
   if (path.type == control::TrajectoryType::kFile &&
       (!path.path || path.path->kind() != control::PosePath::Kind::kSamples))
     throw InputError(source, 0, "trajectory.file", "trajectory.type file needs a CSV file of poses");
+}
+
+// Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
+// joint count), its q0 in the model's joint order or solved onto its grasp, the world composed.
+void finish(Scenario& s) {
+  declareGrasps(s);
+  std::vector<int> to_solve;  // arms with a declared grasp and no initial pose
+  for (std::size_t i = 0; i < s.cell.arms.size(); ++i)
+    if (checkArm(s, i)) to_solve.push_back(static_cast<int>(i));
+  checkSetpoint(s);
+  if (s.setpoint.internal_moments.size() == 0) s.setpoint.internal_moments.setZero(internalMomentCount(s));
   s.solved.clear();
   for (int i : to_solve) solveArmPose(s, i, sceneOptions(s));
   resolveCollisions(s, sceneOptions(s));
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));
-  s.loop.object.mass = o.mass;
-  s.loop.object.I_C = sim::objectMassProperties(o).I_C;
+  s.loop.object.mass = s.cell.object.mass;
+  s.loop.object.I_C = sim::objectMassProperties(s.cell.object).I_C;
 }
 
 }  // namespace

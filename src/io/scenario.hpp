@@ -42,7 +42,9 @@ struct GraspDeclaration {
 struct SolvedPose {
   int arm = -1;
   std::vector<model::IkSolution> candidates;  // the distinct converged solutions, best first
-  std::vector<bool> follows_path;             // per candidate: the arm keeps its grasp along the trajectory
+  // Per candidate: 1 the arm keeps its grasp along the trajectory, 0 it cannot, -1 not looked at (the
+  // candidates are followed in rank order until one can).
+  std::vector<int> follows_path;
   int chosen = 0;                             // the one the cell takes (the first free of collisions)
   int seeds = 0;                              // how many seeds were tried
   const model::IkSolution& solution() const { return candidates[chosen]; }

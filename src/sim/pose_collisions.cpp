@@ -1,5 +1,6 @@
 #include "coopmanip/sim/pose_collisions.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace coopmanip::sim {
@@ -54,6 +55,21 @@ std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& da
     }
   }
   return found;
+}
+
+std::vector<double> handOverlaps(const WorldModel& model, const WorldData& data) {
+  const mjModel* m = data.stick_model ? data.stick_model.get() : model.mj.get();
+  const mjData* d = data.mj.get();
+  std::vector<double> deepest(model.arms.size(), 0.0);
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& contact = d->contact[c];
+    for (const auto& [hand, other] : {std::pair{contact.geom1, contact.geom2}, std::pair{contact.geom2, contact.geom1}}) {
+      if (m->geom_bodyid[other] != model.object_body) continue;
+      const int arm = armOfBody(model, m->geom_bodyid[hand]);
+      if (arm >= 0) deepest[arm] = std::max(deepest[arm], -contact.dist);
+    }
+  }
+  return deepest;
 }
 
 }  // namespace coopmanip::sim

@@ -103,6 +103,11 @@ TEST(CellPoses, BadGraspsNameTheArmAndTheField) {
   const std::string far = load({"object.position=[0, 0.005, 1.6]"});
   EXPECT_NE(far.find("object.grasps.robot1: 'robot1' cannot reach its grasp frame at"), std::string::npos) << far;
   EXPECT_NE(far.find("out of reach by"), std::string::npos) << far;
+  // The PUMA's finger closed 5 cm: it starts inside the 5 cm box (the weld grasp has no pads to close).
+  const std::string closed = load({"arms.robot1.initial_gripper=0.05"});
+  EXPECT_NE(closed.find("arms.robot1.initial_gripper: at its grasp 'robot1''s hand is "), std::string::npos) << closed;
+  EXPECT_NE(closed.find(" mm inside the object: open the gripper enough for the object"), std::string::npos) << closed;
+  EXPECT_EQ(load({"arms.robot1.initial_gripper=0.05", "grasp.type=weld"}), "(no error)");
   const std::string none = load({"object.grasps={robot1: {face: -y}}"});
   EXPECT_NE(none.find("arms.robot2.initial_q_deg: expected 6 numbers"), std::string::npos) << none;
   EXPECT_NE(none.find("or declare its grasp in object.grasps"), std::string::npos) << none;

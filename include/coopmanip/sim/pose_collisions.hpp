@@ -21,4 +21,8 @@ struct PoseCollision {
 /// The world's collisions at data's qpos (MuJoCo's position stages only; velocities untouched).
 std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& data);
 
+/// Per arm, how deep its hand reaches into the object at data's qpos (m; 0: not at all): a gripper closed too
+/// far for the object at its grasp. The contacts of the last poseCollisions (or any position pass).
+std::vector<double> handOverlaps(const WorldModel& model, const WorldData& data);
+
 }  // namespace coopmanip::sim
