@@ -7,11 +7,12 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 # One test binary per source folder; tests mirror src/.
 # SERIAL: tests (a gtest filter) that measure real-time behaviour and run alone, not beside another test.
 # CORE: the binary tests the core and its io layer only; the sanitizer build (below) builds and runs these.
+# Labels: `quick` is every test but the fuzz, sanitizer and soak ones (ctest -L quick, a few minutes here).
 function(coopmanip_add_test_binary name)
   cmake_parse_arguments(ARG "CORE" "SERIAL" "SOURCES;LIBS" ${ARGN})
-  set(labels "")
+  set(labels quick)
   if(ARG_CORE)
-    set(labels core)
+    list(APPEND labels core)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -119,7 +120,7 @@ if(TARGET coopmanip_app)
   add_test(NAME web_page
     COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/web/page_test.mjs $<TARGET_FILE:coopmanip_app>
       ${PROJECT_SOURCE_DIR}/web/node_modules ${PROJECT_BINARY_DIR}/test-artifacts)
-  set_tests_properties(web_page PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(web_page PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS quick)
 endif()
 
 # A shorter soak (scripts/soak.sh --short): the live page's client reconnecting, Redis restarted, memory flat,
@@ -139,6 +140,7 @@ add_test(NAME package_consumer
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     "-DPYTHON=$<$<TARGET_EXISTS:_coopmanip>:${Python_EXECUTABLE}>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.cmake)
+set_tests_properties(package_consumer PROPERTIES LABELS quick)
 
 # Docs stay true to the code: docs/grasp.md's example output is what the binary prints.
 if(TARGET coopmanip_app)
@@ -153,6 +155,7 @@ if(TARGET coopmanip_app)
   add_test(NAME docs_robustness_table
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/robustness_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/robustness_table.cmake)
+  set_tests_properties(docs_grasp_output docs_readme_figures docs_robustness_table PROPERTIES LABELS quick)
 endif()
 
 # The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own
@@ -190,6 +193,6 @@ if(TARGET _coopmanip AND TARGET coopmanip_app)
       --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask.py)
   add_test(NAME python_dask
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask.py)
-  set_tests_properties(python_module python_dask PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 600)
+  set_tests_properties(python_module python_dask PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 600 LABELS quick)
   set_tests_properties(python_dask PROPERTIES RUN_SERIAL TRUE)
 endif()

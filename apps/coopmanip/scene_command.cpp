@@ -49,6 +49,9 @@ int exportScene(const io::Scenario& scenario, const sim::WorldModel& world, cons
     scene.welds.push_back(pose);
   }
   if (world.grasp != sim::GraspType::kWeld) scene.welds.clear();  // MuJoCo's compile-time pose is not used
+  sim::WorldData data(world);  // the cell at its initial pose (given or solved): the keyframe `initial`
+  sim::reset(world, data);
+  scene.initial_qpos.assign(data.mj->qpos, data.mj->qpos + world.mj->nq);
   std::ofstream file(path);
   file << io::composeScene(scenario.cell, scenario.name, scene);
   if (!file.flush()) {

@@ -26,14 +26,7 @@ Eigen::Vector3d logRotation(const Eigen::Quaterniond& q_in) {
 namespace {
 
 // Holds `pose` at rest.
-void rest(const PoseSample& pose, DesiredState& out) {
-  out.p = pose.p_WO;
-  out.v.setZero();
-  out.a.setZero();
-  out.q_WO = pose.q_WO;
-  out.w.setZero();
-  out.alpha.setZero();
-}
+void rest(const PoseSample& pose, DesiredState& out) { out = atRest(pose.p_WO, pose.q_WO); }
 
 }  // namespace
 

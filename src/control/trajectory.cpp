@@ -35,15 +35,20 @@ bool parseTrajectoryType(std::string_view name, TrajectoryType& type) {
   return false;
 }
 
-DesiredState sample(const TrajectoryConfig& c, double t) {
-  t = std::max(t, 0.0);
+DesiredState atRest(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   DesiredState d;
-  d.p = c.center;
+  d.p = p;
   d.v.setZero();
   d.a.setZero();
-  d.q_WO = c.orientation;
+  d.q_WO = q;
   d.w.setZero();
   d.alpha.setZero();
+  return d;
+}
+
+DesiredState sample(const TrajectoryConfig& c, double t) {
+  t = std::max(t, 0.0);
+  DesiredState d = atRest(c.center, c.orientation);
   const double w = 2.0 * std::numbers::pi / c.period;  // rad/s
   const double A = c.amplitude;
   const double s = std::sin(w * t), co = std::cos(w * t);

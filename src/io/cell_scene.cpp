@@ -322,6 +322,11 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   }
   merge("actuator", true);
   merge("sensor", false);
+  if (!options.initial_qpos.empty()) {  // MuJoCo's viewer opens at qpos0: the cell's own pose is this key
+    std::string qpos;
+    for (double v : options.initial_qpos) qpos += (qpos.empty() ? "" : " ") + fmt(v);
+    element(element(mujoco, "keyframe"), "key", {{"name", "initial"}, {"qpos", qpos}});
+  }
 
   tinyxml2::XMLPrinter printer;
   doc.Print(&printer);

@@ -36,6 +36,9 @@ struct SceneOptions {
   /// One per arm: each weld states the relative pose it holds (relpose), so the document stands alone in
   /// MuJoCo's own tools. Empty: MuJoCo takes it from q = 0, and sim::WorldModel fixes it when it is built.
   std::vector<WeldPose> welds;
+  /// The world's initial joint positions (every qpos, in the world's order), written as the keyframe
+  /// `initial`: the cell at its pose in MuJoCo's own tools. Empty: none.
+  std::vector<double> initial_qpos;
 };
 
 /// The world's MJCF for `cell`. Throws InputError naming the arm's model field when an arm file cannot be

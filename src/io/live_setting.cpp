@@ -37,6 +37,14 @@ void checkLiveSetting(Scenario& scenario, const std::string& assignment, const s
   }
   Scenario scratch = scenario;  // all or nothing
   applySetting(scratch, assignment, source);
+  const control::TrajectoryConfig& next = scratch.setpoint.trajectory;
+  const bool waypoints = next.type == control::TrajectoryType::kWaypoints;
+  const bool needs_path = waypoints || next.type == control::TrajectoryType::kFile;
+  const auto kind = waypoints ? control::PosePath::Kind::kWaypoints : control::PosePath::Kind::kSamples;
+  if (needs_path && (!next.path || next.path->kind() != kind))
+    throw InputError(source, 0, waypoints ? "trajectory.waypoints" : "trajectory.file",
+                     std::string("the scenario has no ") + (waypoints ? "waypoints" : "CSV path") +
+                         " to follow (give them in its file)");
   scenario = std::move(scratch);
 }
 

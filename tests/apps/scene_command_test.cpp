@@ -121,33 +121,33 @@ TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
     EXPECT_GT(fs::file_size(out + "/" + png), 1000u) << png;
 }
 
-// docs/scenarios.md's way for a URDF arm: MuJoCo's compile tool converts it, a grasp site and one motor per
-// joint with the URDF's effort are added, and the arm loads with those torque limits.
-TEST(SceneCommand, AUrdfArmConvertedAsDocumentedLoads) {
-  const std::string urdf = coopmanip::test::writeTempFile("two_link.urdf", R"(<robot name="two_link">
-  <link name="base"/>
-  <link name="upper"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="end_effector"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="80" velocity="2"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="end_effector"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="40" velocity="2"/></joint>
-</robot>)");
-  const std::string xml = urdf + ".xml";
-  fs::remove(xml);  // mujoco-compile asks before it overwrites, and without an answer does not
-  ASSERT_EQ(runCommand("mujoco-compile " + urdf + " " + xml).exit_code, 0);
-  std::ifstream in(xml);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto body = text.find("<body name=\"end_effector\"");
-  ASSERT_NE(body, std::string::npos) << text;
-  text.insert(text.find('>', body) + 1, "<site name=\"grasp\" pos=\"0.1 0 0\"/>");
-  text.insert(text.find("</mujoco>"),
-              "<actuator><motor joint=\"shoulder\" forcerange=\"-80 80\"/>"
-              "<motor joint=\"elbow\" forcerange=\"-40 40\"/></actuator>");
-  std::ofstream(xml) << text;
-  const coopmanip::model::RobotModel arm(xml, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8),
-                                         {"end_effector", "grasp", ""});
-  EXPECT_EQ(arm.dof(), 2);
-  EXPECT_EQ(arm.torqueLimits()[0], 80.0);
-  EXPECT_EQ(arm.torqueLimits()[1], 40.0);
+// The exported world carries the cell at its initial pose (given or solved) as its keyframe `initial`.
+TEST(SceneCommand, TheExportKeepsTheCellsPoseAsAKeyframe) {
+  const std::string file = (fs::temp_directory_path() / "coopmanip_keyed_cell.xml").string();
+  const std::string tray = coopmanip::test::sourcePath("scenarios/two_panda_tray.yaml");
+  for (const std::string& scenario : {std::string(), tray}) {
+    fs::remove(file);
+    const CommandResult r = coopmanip("scene " + scenario + " --export " + file);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    char error[1000] = "";
+    mjModel* m = mj_loadXML(file.c_str(), nullptr, error, sizeof error);
+    ASSERT_NE(m, nullptr) << error;
+    ASSERT_EQ(m->nkey, 1);
+    EXPECT_STREQ(mj_id2name(m, mjOBJ_KEY, 0), "initial");
+    mjData* d = mj_makeData(m);
+    mj_resetDataKeyframe(m, d, 0);
+    mj_forward(m, d);
+    if (scenario.empty()) {  // the homework's angles: robot1's shoulder at 90 deg
+      EXPECT_NEAR(d->qpos[0], M_PI / 2, 1e-12);
+    } else {  // solved: the hands on the tray's ends, the tray between them at 0.7 m
+      const int left = mj_name2id(m, mjOBJ_SITE, "left_grasp"), right = mj_name2id(m, mjOBJ_SITE, "right_grasp");
+      EXPECT_NEAR(d->site_xpos[3 * left + 1], -0.18, 1e-6);
+      EXPECT_NEAR(d->site_xpos[3 * right + 1], 0.18, 1e-6);
+      EXPECT_NEAR(d->site_xpos[3 * left + 2], 0.7, 1e-6);
+    }
+    mj_deleteData(d);
+    mj_deleteModel(m);
+  }
 }
 
 TEST(SceneCommand, BadInputIsOneLineAndExit2) {

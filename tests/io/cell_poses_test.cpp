@@ -12,6 +12,7 @@
 
 #include "coopmanip/model/robot_model.hpp"
 #include "io/input_error.hpp"
+#include "support/input_error_of.hpp"
 #include "io/scenario.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
@@ -22,14 +23,7 @@ using namespace coopmanip;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::errorOf;
 
 io::Scenario solvedReference(const std::vector<std::string>& set = {}) {
   return io::loadScenario(test::writeTempFile("box_from_grasps.yaml", test::referenceBoxFromGrasps()), set);

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "io/input_error.hpp"
+#include "support/input_error_of.hpp"
 #include "support/gantry_cell.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
@@ -17,14 +18,7 @@ namespace {
 
 using namespace coopmanip;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::errorOf;
 
 TEST(Scenario, TheDefaultFileIsTheHomeworksSetup) {
   const io::Scenario s = test::referenceScenario();

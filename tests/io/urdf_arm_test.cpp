@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
 #include <random>
 
 #include "coopmanip/model/robot_model.hpp"
@@ -77,6 +79,39 @@ TEST(UrdfArm, ThePumaFromItsTableHasTheDynamicsOfItsMjcf) {
   EXPECT_FALSE(std::isfinite(from_urdf.lowerLimits()[0])) << "continuous: no range";
   // The same URDF and frame: the same file, written once.
   EXPECT_EQ(io::urdfArmFile(urdf, pumaGraspFrame(), "arms.robot1"), mjcf);
+}
+
+// An independent twin: MuJoCo's own URDF import (its compile tool, six significant digits in what it writes).
+TEST(UrdfArm, MuJoCosOwnImportOfTheSameUrdfAgrees) {
+  const std::string urdf = test::writeTempFile("puma_for_mujoco.urdf", test::pumaUrdf());
+  const std::string theirs = urdf + ".xml";
+  std::remove(theirs.c_str());  // mujoco-compile asks before it overwrites
+  ASSERT_EQ(test::runCommand("mujoco-compile " + urdf + " " + theirs).exit_code, 0);
+  std::ifstream in(theirs);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto body = text.find("<body name=\"end_effector\"");
+  ASSERT_NE(body, std::string::npos) << text;
+  text.insert(text.find('>', body) + 1, "<site name=\"grasp\" pos=\"-0.025 0 -0.005\" quat=\"0 0 0 1\"/>");
+  std::ofstream(theirs) << text;
+  const model::RobotModel mujocos(theirs, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
+  const model::RobotModel ours(io::urdfArmFile(urdf, pumaGraspFrame(), "arms.robot1"), Eigen::Isometry3d::Identity(),
+                               Eigen::Vector3d(0, 0, -9.8));
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 10; ++k) {
+    ArmVector q(7);
+    for (int j = 0; j < 6; ++j) q[j] = u(rng);
+    q[6] = 0.01;
+    Eigen::MatrixXd M1, M2;
+    Eigen::VectorXd g1, g2;
+    massAndGravity(ours, q, M1, g1);
+    massAndGravity(mujocos, q, M2, g2);
+    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + M2.cwiseAbs().maxCoeff())) << "trial " << k;
+    EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + g2.cwiseAbs().maxCoeff())) << "trial " << k;
+  }
+  // What MuJoCo 2.2.2's import drops and ours keeps.
+  EXPECT_FALSE(std::isfinite(mujocos.torqueLimits()[1]));
+  EXPECT_DOUBLE_EQ(ours.torqueLimits()[1], 186.4);
 }
 
 std::string urdfCell(const std::string& urdf, const std::string& grasp_frame) {

@@ -67,13 +67,20 @@ LoopRun runLoop(const std::vector<std::string>& overrides, double duration,
   return runScenario(test::referenceScenario(overrides), duration, std::move(hook), each);
 }
 
-void expectTheReferenceFigures(const LoopRun& r) {
+// No safety event, at least `window` cycles after the first cooperative second, the pose tracked within 1 mm
+// RMS, 3 mm and 0.5 deg.
+void expectTrackedWithoutEvent(const LoopRun& r, long window) {
   const auto& f = r.figures;
   EXPECT_TRUE(r.events.empty()) << r.events.front().message;
-  EXPECT_GT(f.window_steps, 8000);
+  EXPECT_GT(f.window_steps, window);
   EXPECT_LE(f.tracking_rms_m, 1e-3);
   EXPECT_LE(f.tracking_max_m, 3e-3);
   EXPECT_LE(f.orientation_max_deg, 0.5);
+}
+
+void expectTheReferenceFigures(const LoopRun& r) {
+  const auto& f = r.figures;
+  expectTrackedWithoutEvent(r, 8000);
   EXPECT_NEAR(f.tension_meas_mean_N, -15.0, 0.5);
   EXPECT_LE(f.tension_meas_std_N, 0.5);
   EXPECT_LE(f.internal_moment_meas_max_Nm, 0.5);
@@ -113,16 +120,15 @@ TEST(ClosedLoop, TheBoxCellSolvedFromItsGraspsCarriesItAsTheHomeworksAngles) {
 TEST(ClosedLoop, TwoPandasCarryTheTrayThroughItsFullPoseTask) {
   const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/two_panda_tray.yaml"), {});
   ASSERT_EQ(scenario.solved.size(), 2u) << "no joint angles in the file";
-  const LoopRun r = runScenario(scenario, scenario.duration);
+  double turned = 0.0;  // deg: how far the desired orientation went round
+  const LoopRun r = runScenario(scenario, scenario.duration, {}, [&](const sim::LoopData& d) {
+    turned = std::max(turned, d.sample.desired.q_WO.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI);
+  });
   const auto& f = r.figures;
-  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
-  EXPECT_GT(f.window_steps, 7500);
-  EXPECT_LE(f.tracking_rms_m, 1e-3);
-  EXPECT_LE(f.tracking_max_m, 3e-3);
-  EXPECT_LE(f.orientation_max_deg, 0.5);
+  expectTrackedWithoutEvent(r, 7500);
+  EXPECT_GT(turned, 45.0) << "the path tilts 20 deg and turns 45";
   EXPECT_LE(f.tension_error_max_N, 0.2) << "every member within 0.2 N of its setpoint";
   EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0);
-  // The path did turn the tray: the desired orientation went 45 deg round and the measured one followed.
   std::printf("tray: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, joints >= %.1f deg from limits\n",
               1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_error_max_N,
               f.joint_limit_margin_min * 180.0 / M_PI);

@@ -352,6 +352,9 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
             std::string::npos);
   EXPECT_NE(error(R"({"type": "set", "path": "trajectory.type", "value": "zigzag"})").find("one of: sine"),
             std::string::npos);
+  EXPECT_NE(error(R"({"type": "set", "path": "trajectory.type", "value": "waypoints"})")
+                .find("trajectory.waypoints: the scenario has no waypoints to follow"),
+            std::string::npos);
   EXPECT_NE(
       error(R"({"type": "set", "path": "trajectory.center", "value": [0, 1]})").find("trajectory.center"),
       std::string::npos);
@@ -366,7 +369,7 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
   client.ws().binary(true);
   client.ws().write(asio::buffer(std::string("\x01\x02")));
   EXPECT_NE(client.nextText("reply")["error"].get<std::string>().find("binary"), std::string::npos);
-  EXPECT_EQ(server_->commandsRejected(), 12u);
+  EXPECT_EQ(server_->commandsRejected(), 13u);
   io::LiveCommand command;
   EXPECT_FALSE(channel_->poll(command)) << "a refused command reached the loop";
 

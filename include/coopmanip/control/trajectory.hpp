@@ -46,6 +46,9 @@ struct DesiredState {
   Eigen::Vector3d w, alpha;  // rad/s, rad/s^2
 };
 
+/// The object held at p (m, world) with orientation q: no velocity, no acceleration.
+DesiredState atRest(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+
 /// The desired state t seconds after the trajectory started (t < 0 is treated as 0).
 DesiredState sample(const TrajectoryConfig& config, double t);
 
