@@ -137,6 +137,30 @@ RunSummary::Figures RunSummary::figures() const {
   return f;
 }
 
+namespace {
+
+// One stretch's figures (summary.json's cooperative_phase); null where it has no cycle.
+nlohmann::ordered_json phaseJson(const RunSummary::PhaseFigures& w) {
+  const bool any = w.steps > 0;
+  const auto orNull = [](bool ok, double v) { return ok ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  return {{"start_s", orNull(any, w.start_s)},
+          {"steps", w.steps},
+          {"tracking_rms_m", orNull(any, w.tracking_rms_m)},
+          {"tracking_max_m", orNull(any, w.tracking_max_m)},
+          {"orientation_rms_deg", orNull(any, w.orientation_rms_deg)},
+          {"orientation_max_deg", orNull(any, w.orientation_max_deg)},
+          {"tension_meas_mean_N", orNull(any, w.tension_meas_mean_N)},
+          {"tension_meas_std_N", orNull(any, w.tension_meas_std_N)},
+          {"tension_error_max_N", orNull(any, w.tension_error_max_N)},
+          {"tension_error_rms_N", orNull(any, w.tension_error_rms_N)},
+          {"internal_moment_meas_max_Nm", orNull(any, w.internal_moment_meas_max_Nm)},
+          {"friction_use_max", orNull(any, w.friction_use_max)},
+          {"friction_over_margin_steps", w.friction_over_margin_steps},
+          {"grasp_slip_max_m", orNull(any, w.grasp_slip_max_m)}};
+}
+
+}  // namespace
+
 std::string RunSummary::json(double wall_s, const std::string& scenario,
                              const std::string& grasp_type) const {
   const Figures f = figures();
@@ -181,22 +205,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["friction_over_margin_steps"] = window ? nlohmann::ordered_json(f.friction_over_margin_steps) : nullptr;
   j["grasp_slip_max_m"] = orNull(window, f.grasp_slip_max_m);
   // The whole cooperative phase, from its first cycle: where a grasp that slips while taking the load shows.
-  const PhaseFigures& w = f.whole;
-  const bool any = w.steps > 0;
-  j["cooperative_phase"] = {{"start_s", orNull(any, w.start_s)},
-                            {"steps", w.steps},
-                            {"tracking_rms_m", orNull(any, w.tracking_rms_m)},
-                            {"tracking_max_m", orNull(any, w.tracking_max_m)},
-                            {"orientation_rms_deg", orNull(any, w.orientation_rms_deg)},
-                            {"orientation_max_deg", orNull(any, w.orientation_max_deg)},
-                            {"tension_meas_mean_N", orNull(any, w.tension_meas_mean_N)},
-                            {"tension_meas_std_N", orNull(any, w.tension_meas_std_N)},
-                            {"tension_error_max_N", orNull(any, w.tension_error_max_N)},
-                            {"tension_error_rms_N", orNull(any, w.tension_error_rms_N)},
-                            {"internal_moment_meas_max_Nm", orNull(any, w.internal_moment_meas_max_Nm)},
-                            {"friction_use_max", orNull(any, w.friction_use_max)},
-                            {"friction_over_margin_steps", w.friction_over_margin_steps},
-                            {"grasp_slip_max_m", orNull(any, w.grasp_slip_max_m)}};
+  j["cooperative_phase"] = phaseJson(f.whole);
   // null when no arm joint has a range (the PUMAs' turn freely); degrees, as if every joint were a hinge.
   if (window && std::isfinite(f.joint_limit_margin_min))
     j["joint_limit_margin_min_deg"] = f.joint_limit_margin_min * 180.0 / std::numbers::pi;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <fstream>
 #include <random>
 
@@ -45,6 +46,26 @@ void massAndGravity(const model::RobotModel& robot, const ArmVector& q, Eigen::M
   g = Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, m->nv);  // at rest: gravity (and nothing else)
 }
 
+// M and g of two models of one arm agree (relative to their size) at 20 random poses, the gripper half closed;
+// `also` sees every pose.
+void expectSameDynamics(const model::RobotModel& a, const model::RobotModel& b, double tolerance, unsigned seed,
+                        const std::function<void(const ArmVector&)>& also = {}) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 20; ++k) {
+    ArmVector q(7);
+    for (int j = 0; j < 6; ++j) q[j] = u(rng);
+    q[6] = 0.03;
+    Eigen::MatrixXd M1, M2;
+    Eigen::VectorXd g1, g2;
+    massAndGravity(a, q, M1, g1);
+    massAndGravity(b, q, M2, g2);
+    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), tolerance * (1.0 + M2.cwiseAbs().maxCoeff())) << "trial " << k;
+    EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), tolerance * (1.0 + g2.cwiseAbs().maxCoeff())) << "trial " << k;
+    if (also) also(q);
+  }
+}
+
 TEST(UrdfArm, ThePumaFromItsTableHasTheDynamicsOfItsMjcf) {
   const std::string urdf = test::writeTempFile("puma.urdf", test::pumaUrdf());
   const std::string mjcf = io::urdfArmFile(urdf, pumaGraspFrame(), "arms.robot1");
@@ -53,24 +74,12 @@ TEST(UrdfArm, ThePumaFromItsTableHasTheDynamicsOfItsMjcf) {
                                Eigen::Vector3d(0, 0, -9.8));
   ASSERT_EQ(from_urdf.dof(), 7);
   ASSERT_EQ(from_urdf.armDof(), 6);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (int k = 0; k < 20; ++k) {
-    ArmVector q(7);
-    for (int j = 0; j < 6; ++j) q[j] = u(rng);
-    q[6] = 0.03;
-    Eigen::MatrixXd M1, M2;
-    Eigen::VectorXd g1, g2;
-    massAndGravity(from_urdf, q, M1, g1);
-    massAndGravity(ours, q, M2, g2);
-    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + M2.cwiseAbs().maxCoeff())) << "trial " << k;
-    EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + g2.cwiseAbs().maxCoeff())) << "trial " << k;
-    // And the grasp frame lands where the MJCF's site is.
+  expectSameDynamics(from_urdf, ours, 1e-9, 5, [&](const ArmVector& q) {  // and the grasp frame where the site is
     model::RobotData d1(from_urdf), d2(ours);
     model::update(from_urdf, d1, q, ArmVector::Zero(7));
     model::update(ours, d2, q, ArmVector::Zero(7));
-    EXPECT_TRUE(model::graspPose(from_urdf, d1).isApprox(model::graspPose(ours, d2), 1e-12)) << "trial " << k;
-  }
+    EXPECT_TRUE(model::graspPose(from_urdf, d1).isApprox(model::graspPose(ours, d2), 1e-12));
+  });
   // What MuJoCo 2.2.2's URDF import drops: the effort and velocity limits.
   EXPECT_EQ(from_urdf.torqueLimits(), ours.torqueLimits());
   for (int j = 0; j < 7; ++j) EXPECT_DOUBLE_EQ(from_urdf.velocityLimits()[j], 3.0);
@@ -96,19 +105,7 @@ TEST(UrdfArm, MuJoCosOwnImportOfTheSameUrdfAgrees) {
   const model::RobotModel mujocos(theirs, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0, 0, -9.8));
   const model::RobotModel ours(io::urdfArmFile(urdf, pumaGraspFrame(), "arms.robot1"), Eigen::Isometry3d::Identity(),
                                Eigen::Vector3d(0, 0, -9.8));
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (int k = 0; k < 10; ++k) {
-    ArmVector q(7);
-    for (int j = 0; j < 6; ++j) q[j] = u(rng);
-    q[6] = 0.01;
-    Eigen::MatrixXd M1, M2;
-    Eigen::VectorXd g1, g2;
-    massAndGravity(ours, q, M1, g1);
-    massAndGravity(mujocos, q, M2, g2);
-    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + M2.cwiseAbs().maxCoeff())) << "trial " << k;
-    EXPECT_LT((g1 - g2).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + g2.cwiseAbs().maxCoeff())) << "trial " << k;
-  }
+  expectSameDynamics(ours, mujocos, 1e-5, 9);
   // What MuJoCo 2.2.2's import drops and ours keeps.
   EXPECT_FALSE(std::isfinite(mujocos.torqueLimits()[1]));
   EXPECT_DOUBLE_EQ(ours.torqueLimits()[1], 186.4);
