@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <fstream>
+#include <cstdlib>
 #include <random>
 
 #include "coopmanip/model/robot_model.hpp"
@@ -20,11 +21,18 @@
 #include "support/cell_yaml.hpp"
 #include "support/puma_urdf.hpp"
 #include "support/run_command.hpp"
+#include "support/scratch.hpp"
 
 namespace {
 
 using namespace coopmanip;
 using model::ArmVector;
+
+// The converted arms go to the test process's scratch folder, not the user's cache (removed at exit).
+const bool kCacheInScratch = [] {
+  setenv("XDG_CACHE_HOME", test::scratchRoot().c_str(), 1);
+  return true;
+}();
 
 io::UrdfGraspFrame pumaGraspFrame() {
   io::UrdfGraspFrame frame;
