@@ -94,7 +94,7 @@ void declareGrasps(Scenario& s) {
   }
 }
 
-void solveArmPose(Scenario& s, int i, const SceneOptions&) {
+void solveArmPose(Scenario& s, int i) {
   sim::CellArm& arm = s.cell.arms[i];
   const ArmSettings& x = s.arm_settings[i];
   const std::string field = "object.grasps." + arm.name;

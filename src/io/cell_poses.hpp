@@ -19,7 +19,7 @@ void declareGrasps(Scenario& s);
 /// Solves arm i's initial pose (s.cell.arms[i].q0, every joint; fingers at its initial_gripper) onto its grasp
 /// frame at the object's start pose, and records it in s.solved. Throws InputError naming
 /// object.grasps.<arm> when no seed reaches it (how far the best one stayed, and where).
-void solveArmPose(Scenario& s, int arm, const SceneOptions& options);
+void solveArmPose(Scenario& s, int arm);
 
 /// With every arm's q0 known, checks the composed world for collisions the solved arms must not make and
 /// moves each solved arm that makes one to its next solution, until none is left; an arm whose angles were

@@ -861,7 +861,7 @@ void finish(Scenario& s) {
   checkSetpoint(s);
   if (s.setpoint.internal_moments.size() == 0) s.setpoint.internal_moments.setZero(internalMomentCount(s));
   s.solved.clear();
-  for (int i : to_solve) solveArmPose(s, i, sceneOptions(s));
+  for (int i : to_solve) solveArmPose(s, i);
   resolveCollisions(s, sceneOptions(s));
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
