@@ -51,7 +51,8 @@ add_library(coopmanip
   src/sim/pose_collisions.cpp
   src/sim/feasibility.cpp
   src/sim/closed_loop.cpp
-  src/run/run.cpp)
+  src/run/run.cpp
+  src/run/session.cpp)
 add_library(coopmanip::coopmanip ALIAS coopmanip)
 target_compile_features(coopmanip PUBLIC cxx_std_20)
 target_include_directories(coopmanip
@@ -78,6 +79,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/grasp_report.cpp
     src/io/input_error.cpp
     src/io/live_channel.cpp
+    src/io/live_link.cpp
     src/io/live_command.cpp
     src/io/live_setting.cpp
     src/io/plots.cpp
@@ -106,7 +108,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS)
     src/video/offscreen_renderer.cpp
     src/video/video_recorder.cpp)
   target_include_directories(coopmanip_video PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(coopmanip_video PUBLIC mujoco::mujoco OpenGL::EGL OpenGL::OpenGL Threads::Threads)
+  target_link_libraries(coopmanip_video PUBLIC coopmanip OpenGL::EGL OpenGL::OpenGL Threads::Threads)
   target_compile_options(coopmanip_video PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
@@ -129,7 +131,10 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   add_library(coopmanip_redis STATIC
     src/redis/redis_client.cpp
     src/redis/redis_bridge.cpp
-    src/redis/remote_link.cpp)
+    src/redis/remote_link.cpp
+    src/redis/kept_connection.cpp
+    src/redis/remote_torques.cpp
+    src/redis/remote_controller.cpp)
   target_include_directories(coopmanip_redis PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(coopmanip_redis PUBLIC coopmanip_io PkgConfig::HIREDIS Threads::Threads)
   target_compile_options(coopmanip_redis PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
@@ -146,6 +151,7 @@ if(COOPMANIP_BUILD_APPS)
     apps/coopmanip/plot_command.cpp
     apps/coopmanip/remote_commands.cpp
     apps/coopmanip/run_command.cpp
+    apps/coopmanip/run_report.cpp
     apps/coopmanip/scene_command.cpp)
   set_target_properties(coopmanip_app PROPERTIES OUTPUT_NAME coopmanip)
   target_link_libraries(coopmanip_app PRIVATE coopmanip_io coopmanip_video coopmanip_web coopmanip_redis CLI11::CLI11)

@@ -16,9 +16,10 @@
 #include "coopmanip/grasp/grasp_error.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
 #include "coopmanip/grasp/mobility.hpp"
-#include "coopmanip/run/run.hpp"
+#include "coopmanip/run/session.hpp"
 #include "io/input_error.hpp"
 #include "io/live_setting.hpp"
+#include "io/run_record.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
 #include "io/signal_schema.hpp"
@@ -111,30 +112,30 @@ class Simulation {
   Simulation(const std::optional<std::string>& scenario, const py::dict& overrides)
       : scenario_(loadScenario(scenario, overrides, std::nullopt)),
         model_(std::make_unique<sim::LoopModel>(scenario_.loop)),
-        run_(std::make_unique<run::Run>(*model_, scenario_.setpoint, scenario_.duration)),
+        session_(std::make_unique<run::Session>(*model_, scenario_.setpoint, scenario_.duration)),
         schema_(io::SignalSchema::of(*model_)),
         row_(schema_.width(), 0.0) {
-    schema_.fill(run_->sample(), row_.data());
+    schema_.fill(session_->sample(), row_.data());
   }
 
   void reset() {
-    run_->reset(scenario_.setpoint);
-    schema_.fill(run_->sample(), row_.data());
+    session_->reset(scenario_.setpoint);
+    schema_.fill(session_->sample(), row_.data());
   }
 
   // Steps n control cycles with the GIL released; returns the safety events that latched meanwhile.
   py::list step(long n) {
     if (n < 0)
       throw io::InputError("python", 0, "n", "expected a number of cycles >= 0, got " + std::to_string(n));
-    const std::size_t before = run_->events().size();
+    const std::size_t before = run().events().size();
     {
       py::gil_scoped_release release;
-      for (long i = 0; i < n; ++i) run_->step();
-      schema_.fill(run_->sample(), row_.data());
+      session_->advance(n);
+      schema_.fill(session_->sample(), row_.data());
     }
     py::list events;
-    for (std::size_t i = before; i < run_->events().size(); ++i) {
-      const control::SafetyEvent& e = run_->events()[i];
+    for (std::size_t i = before; i < run().events().size(); ++i) {
+      const control::SafetyEvent& e = run().events()[i];
       py::dict d;
       d["t"] = e.t;
       d["kind"] = std::string(control::safetyKindName(e.kind));
@@ -154,11 +155,11 @@ class Simulation {
   void set(const std::string& path, const py::handle& value) {
     const std::string assignment = path + "=" + yamlText(value);
     io::checkLiveSetting(scenario_, assignment, "set");  // what the page and Redis may change, checked alike
-    io::applyLiveSetting(scenario_, run_->data(), assignment, run_->time());
+    io::applyLiveSetting(scenario_, session_->current().data(), assignment, run().time());
   }
 
-  double time() const { return run_->time(); }
-  long cycles() const { return run_->cycles(); }
+  double time() const { return run().time(); }
+  long cycles() const { return run().cycles(); }
   double duration() const { return scenario_.duration; }
   const std::vector<std::string>& columns() const { return schema_.columns(); }
   const std::vector<std::string>& arms() const { return schema_.armNames(); }
@@ -166,9 +167,21 @@ class Simulation {
  private:
   io::Scenario scenario_;
   std::unique_ptr<sim::LoopModel> model_;
-  std::unique_ptr<run::Run> run_;
+  const run::Run& run() const { return session_->current(); }
+
+  std::unique_ptr<run::Session> session_;
   io::SignalSchema schema_;
   std::vector<double> row_;
+};
+
+// Each cycle's row of the log into an array of cycles x columns.
+struct LogRows : run::Observer {
+  const io::SignalSchema& schema;
+  double* out;
+  LogRows(const io::SignalSchema& s, double* o) : schema(s), out(o) {}
+  void stepped(run::Session& session, const control::SafetyEvent*) override {
+    schema.fill(session.sample(), out + (session.current().cycles() - 1) * static_cast<long>(schema.width()));
+  }
 };
 
 // A whole run: (summary.json's text, the log's columns, the log as a cycles x columns array).
@@ -176,25 +189,19 @@ py::tuple runScenario(const std::optional<std::string>& scenario, const py::dict
                       std::optional<double> duration) {
   const io::Scenario s = loadScenario(scenario, overrides, duration);
   const sim::LoopModel model(s.loop);
-  run::Run run(model, s.setpoint, s.duration);
-  const io::SignalSchema schema = io::SignalSchema::of(model);
-  io::RunSummary summary;
-  summary.describeCell(model, run.data());
+  run::Session session(model, s.setpoint, s.duration);
+  io::RunRecord record("", session.current(), s.name);  // the summary; the log goes to the array
+  const io::SignalSchema& schema = record.schema();
   py::array_t<double> log(
-      {static_cast<py::ssize_t>(run.totalCycles()), static_cast<py::ssize_t>(schema.width())});
-  double* out = log.mutable_data();
+      {static_cast<py::ssize_t>(session.current().totalCycles()), static_cast<py::ssize_t>(schema.width())});
+  LogRows rows(schema, log.mutable_data());
+  session.observe(record);
+  session.observe(rows);
   std::string json;
   {
     py::gil_scoped_release release;
-    const auto start = std::chrono::steady_clock::now();
-    for (long i = 0; i < run.totalCycles(); ++i) {
-      const control::SafetyEvent* event = run.step();
-      summary.add(run.sample());
-      if (event) summary.addEvent(*event);
-      schema.fill(run.sample(), out + i * static_cast<long>(schema.width()));
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    json = summary.json(wall, s.name, std::string(sim::graspTypeName(model.world.grasp)));
+    session.run();
+    json = record.json();
   }
   return py::make_tuple(jsonLoads(json), schema.columns(), log);
 }

@@ -68,6 +68,7 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
     control/trajectory_test.cpp
     control/pose_path_test.cpp
     control/cooperative_controller_test.cpp
+    control/controller_stages_test.cpp
     control/safety_monitor_test.cpp
     control/redundant_arm_test.cpp
     control/internal_forces_test.cpp
@@ -90,6 +91,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests CORE
 coopmanip_add_test_binary(coopmanip_run_tests CORE
   SOURCES
     run/run_test.cpp
+    run/session_test.cpp
     support/alloc_counter.cpp
   LIBS coopmanip_io)
 

@@ -1,30 +1,29 @@
 #include "run_command.hpp"
 
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "coopmanip/model/robot_model.hpp"
-#include "coopmanip/run/run.hpp"
+#include "coopmanip/run/session.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
 #include "check_command.hpp"
 #include "data_dir.hpp"
 #include "io/input_error.hpp"
 #include "io/live_channel.hpp"
-#include "io/live_setting.hpp"
+#include "io/live_link.hpp"
 #include "io/plots.hpp"
 #include "io/run_record.hpp"
 #include "io/scenario.hpp"
 #include "plot_command.hpp"
+#include "run_report.hpp"
 #include "redis/redis_bridge.hpp"
 #include "stop_signal.hpp"
 #include "video/video_recorder.hpp"
@@ -36,7 +35,6 @@ namespace coopmanip::app {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 struct RunOptions {
   std::string scenario;
@@ -62,13 +60,6 @@ struct RunOptions {
   std::string redis_prefix = "coopmanip";
 };
 
-void progress(double fraction, double t, bool tty) {
-  if (!tty) return;
-  const int width = 30, filled = static_cast<int>(fraction * width);
-  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
-               width - filled, "", static_cast<int>(fraction * 100.0), t);
-  std::fflush(stderr);
-}
 
 }  // namespace
 
@@ -101,379 +92,227 @@ std::string timestamp() {
 
 namespace {
 
-// Writes the summary; false (after saying so and showing it) when it cannot.
-bool finishRecord(io::RunRecord& record) {
-  const std::string problem = record.finish();
-  if (problem.empty()) return true;
-  std::cerr << "coopmanip run: " << problem;
-  return false;
+// The live page: its channel, its server and the channel's link to the session.
+struct Page {
+  std::unique_ptr<io::LiveChannel> channel;
+  std::unique_ptr<web::WebServer> server;
+  std::unique_ptr<io::LiveLink> link;
+  std::string url;  // with its token
+};
+
+// Redis: publishing and input keys on the bridge's thread.
+struct RedisFront {
+  std::unique_ptr<io::LiveChannel> channel;
+  std::unique_ptr<redis::RedisBridge> bridge;
+  std::unique_ptr<io::LiveLink> link;
+};
+
+void tellLine(const std::string& text) {
+  std::printf("%s\n", text.c_str());
+  std::fflush(stdout);
+}
+void warnLine(const std::string& text) { std::fprintf(stderr, "coopmanip run: %s\n", text.c_str()); }
+
+// Serves the page unless headless (or --no-web); --host/--port serve a headless run too. False after saying
+// why it cannot listen.
+bool openPage(const RunOptions& options, io::Scenario& scenario, const sim::LoopModel& model, Page& page) {
+  if (!options.serve || (options.headless && !options.web_asked)) return true;
+  page.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model));
+  page.channel->slowdown = options.slowdown;
+  const std::string token = options.no_token ? "" : options.token.empty() ? web::newToken() : options.token;
+  try {
+    web::ServerOptions so;
+    so.host = options.host;
+    so.port = options.port;
+    so.root = webDir();
+    so.token = token;
+    page.server = std::make_unique<web::WebServer>(so, *page.channel, scenario,
+                                                   web::sceneDescription(model.world.mj.get()));
+  } catch (const web::ServerError& e) {
+    std::cerr << "coopmanip run: " << e.what()
+              << (e.cannotListen() && options.port != 0
+                      ? " (--port 0 picks a free port; --no-web runs without the page)"
+                      : "")
+              << "\n";
+    return false;
+  }
+  page.url = "http://" + options.host + ":" + std::to_string(page.server->port()) + "/" +
+             (token.empty() ? "" : "?token=" + token);
+  if (!page.server->loopback())
+    std::cerr << "coopmanip run: warning: --host " << options.host
+              << " is not a loopback address: anyone who can reach this machine and has the token can watch and "
+                 "command the run (HTTP, not encrypted)\n";
+  const long every = std::max(1L, std::lround(0.01 / model.control_period));  // 100 Hz of sim time
+  page.link = std::make_unique<io::LiveLink>(*page.channel, scenario, every);
+  page.link->tell = tellLine;
+  page.link->warn = warnLine;
+  return true;
 }
 
-void printFigures(const io::RunRecord& record, const fs::path& out) {
-  const io::RunSummary::Figures f = record.summary().figures();
-  const double wall = record.wallSeconds();
-  const io::RunSummary::PhaseFigures& w = f.whole;
-  if (w.steps == 0)
-    std::printf("the run ended before the cooperative phase: no tracking or force figures\n");
+// Connects the bridge when --redis is given (a server that is not there is a warning). False after saying
+// what is wrong with the address.
+bool openRedis(const RunOptions& options, io::Scenario& scenario, const sim::LoopModel& model, Page& page,
+               RedisFront& redis) {
+  if (options.redis.empty()) return true;
+  redis::BridgeOptions bo;
+  try {
+    bo.address = redis::parseAddress(options.redis);
+  } catch (const redis::RedisError& e) {
+    std::cerr << "coopmanip run: " << e.what() << "\n";
+    return false;
+  }
+  bo.prefix = options.redis_prefix;
+  long every = 1;
+  if (options.redis_rate > 0) every = std::max(1L, std::lround(1.0 / (options.redis_rate * model.control_period)));
+  redis.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model));
+  redis.bridge = std::make_unique<redis::RedisBridge>(bo, *redis.channel, scenario);
+  redis.link = std::make_unique<io::LiveLink>(*redis.channel, scenario, every);
+  redis.link->tell = tellLine;
+  redis.link->warn = warnLine;
+  redis.link->shows_settings = page.channel.get();  // the page shows what Redis set
+  if (redis.bridge->connectedAtStart())
+    std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n", bo.address.text().c_str(),
+                bo.prefix.c_str(), every);
+  return true;
+}
+
+// The recorder, or none (after saying why: the run goes on without video).
+std::unique_ptr<video::VideoRecorder> openVideo(const RunOptions& options, const video::VideoOptions& video,
+                                                const sim::LoopModel& model) {
+  if (options.record.empty()) return nullptr;
+  try {
+    return std::make_unique<video::VideoRecorder>(model.world.mj.get(), video);
+  } catch (const video::RenderError& e) {
+    std::cerr << "coopmanip run: --record: " << e.what() << "; running without video\n";
+    return nullptr;
+  }
+}
+
+// --plot-size and --video-size; false after saying which is not WIDTHxHEIGHT.
+bool parseSizes(const RunOptions& options, int& plot_width, int& plot_height, video::VideoOptions& video) {
+  if (options.plots && !parseSize(options.plot_size, plot_width, plot_height)) {
+    std::cerr << "coopmanip run: --plot-size: expected WIDTHxHEIGHT such as 1280x720, got '" << options.plot_size
+              << "'\n";
+    return false;
+  }
+  video.path = options.record;
+  video.camera = options.camera;
+  video.fps = options.fps;
+  if (!options.record.empty() && !parseSize(options.video_size, video.width, video.height)) {
+    std::cerr << "coopmanip run: --video-size: expected WIDTHxHEIGHT such as 1280x720, got '"
+              << options.video_size << "'\n";
+    return false;
+  }
+  return true;
+}
+
+void printStart(const RunOptions& options, const io::Scenario& scenario, const sim::LoopModel& model,
+                const io::RunRecord& record, const Page& page) {
+  std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
+              std::string(sim::graspTypeName(model.world.grasp)).c_str(), scenario.duration,
+              options.headless ? ", headless" : "");
+  if (const auto& mob = record.summary().mobility())
+    std::printf("mobility: %d DOF = %d object + %d internal + %d redundant\n", mob->total, mob->object,
+                mob->internal, mob->redundant);
   else
-    std::printf(
-        "whole cooperative phase (from t = %.3f s): tracking %.2f mm max; tension error %.2f N RMS; "
-        "friction use %.2f max, over %.2f in %ld cycles; slip %.2f mm\n",
-        w.start_s, 1e3 * w.tracking_max_m, w.tension_error_rms_N, w.friction_use_max, f.friction_margin,
-        w.friction_over_margin_steps, 1e3 * w.grasp_slip_max_m);
-  if (f.window_steps == 0 && w.steps > 0)
-    std::printf("the run ended before the window after the cooperative phase's first second: no window figures\n");
-  else if (f.window_steps > 0)
-    std::printf(
-        "after its first second: tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- "
-        "%.2f N (asked %.1f); friction use %.2f max\n",
-        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
-        f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
-  std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
-              wall > 0 ? f.duration_s / wall : 0.0);
-  std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
+    std::printf("mobility: an arm of fewer than 6 joints cannot hold a rigid grasp\n");
+  if (page.server) std::printf("Serving on %s\n", page.url.c_str());
   std::fflush(stdout);
+}
+
+// The extras after the run: the video closed, the plots drawn. False when one could not be made.
+bool finishExtras(const RunOptions& options, video::VideoRecorder* recorder, const fs::path& out,
+                  const std::string& name, int plot_width, int plot_height) {
+  bool made = true;
+  if (recorder) {
+    if (const std::string error = recorder->finish(); error.empty()) {
+      std::printf("video: %s (%ld frames, %.0f fps)\n", options.record.c_str(), recorder->frames(), options.fps);
+    } else {
+      std::cerr << "coopmanip run: --record: " << error << "\n";
+      made = false;
+    }
+  }
+  if (options.plots) {
+    try {
+      const auto files = io::writePlots(out.string(), name, plot_width, plot_height);
+      std::printf("plots: %zu images in %s\n", files.size(), out.string().c_str());
+    } catch (const io::PlotError& e) {
+      std::cerr << "coopmanip run: --plots: " << e.what() << "\n";
+      made = false;
+    }
+  }
+  return made;
+}
+
+// The output folder (--out or results/<scenario>-<timestamp>), made; empty after saying why it cannot be.
+fs::path makeOutputFolder(const std::string& asked, const std::string& name) {
+  const fs::path out = asked.empty() ? fs::path("results") / (name + "-" + timestamp()) : fs::path(asked);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!ec) return out;
+  std::cerr << "coopmanip run: --out: cannot create " << out.string() << ": " << ec.message() << "\n";
+  return {};
+}
+
+std::unique_ptr<io::RunRecord> openRecord(const fs::path& out, const run::Session& session,
+                                          const std::string& name) {
+  try {
+    auto record = std::make_unique<io::RunRecord>(out.string(), session.current(), name);
+    record->on_problem = [](const std::string& problem) { std::cerr << "coopmanip run: " << problem; };
+    return record;
+  } catch (const io::InputError& e) {
+    std::cerr << "coopmanip run: --out: " << e.what() << "\n";
+    return nullptr;
+  }
 }
 
 int runScenario(const RunOptions& options) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
   if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
-                            model))
+                            model) ||
+      !checkBeforeRun(scenario, *model))
     return 2;
-  if (!checkBeforeRun(scenario, *model)) return 2;
-  const io::SignalSchema schema = io::SignalSchema::of(*model);
-
-  const fs::path out =
-      options.out.empty() ? fs::path("results") / (scenario.name + "-" + timestamp()) : fs::path(options.out);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    std::cerr << "coopmanip run: --out: cannot create " << out.string() << ": " << ec.message() << "\n";
-    return 2;
-  }
-
-  // Video and plots are extras: if they cannot be made the run still runs and writes its results (exit 4).
-  bool extras_failed = false;
+  const fs::path out = makeOutputFolder(options.out, scenario.name);
   int plot_width = 0, plot_height = 0;
-  if (options.plots && !parseSize(options.plot_size, plot_width, plot_height)) {
-    std::cerr << "coopmanip run: --plot-size: expected WIDTHxHEIGHT such as 1280x720, got '"
-              << options.plot_size << "'\n";
-    return 2;
-  }
   video::VideoOptions video;
-  if (!options.record.empty()) {
-    video.path = options.record;
-    video.camera = options.camera;
-    video.fps = options.fps;
-    if (!parseSize(options.video_size, video.width, video.height)) {
-      std::cerr << "coopmanip run: --video-size: expected WIDTHxHEIGHT such as 1280x720, got '"
-                << options.video_size << "'\n";
-      return 2;
-    }
-  }
-
-  // The live page: served unless headless (or --no-web); --host/--port serve a headless run too.
-  const bool live = options.serve && (!options.headless || options.web_asked);
-  std::unique_ptr<io::LiveChannel> channel;
-  std::unique_ptr<web::WebServer> server;
-  std::string page_url;  // with its token
-  if (live) {
-    channel = std::make_unique<io::LiveChannel>(schema);
-    channel->slowdown = options.slowdown;
-    const std::string token = options.no_token ? "" : options.token.empty() ? web::newToken() : options.token;
-    try {
-      web::ServerOptions so;
-      so.host = options.host;
-      so.port = options.port;
-      so.root = webDir();
-      so.token = token;
-      server = std::make_unique<web::WebServer>(so, *channel, scenario,
-                                                web::sceneDescription(model->world.mj.get()));
-    } catch (const web::ServerError& e) {
-      std::cerr << "coopmanip run: " << e.what()
-                << (e.cannotListen() && options.port != 0
-                        ? " (--port 0 picks a free port; --no-web runs without the page)"
-                        : "")
-                << "\n";
-      return 2;
-    }
-    page_url = "http://" + options.host + ":" + std::to_string(server->port()) + "/" +
-               (token.empty() ? "" : "?token=" + token);
-    if (!server->loopback())
-      std::cerr
-          << "coopmanip run: warning: --host " << options.host
-          << " is not a loopback address: anyone who can reach this machine and has the token can watch and "
-             "command the run (HTTP, not encrypted)\n";
-  }
-
-  // Redis: publishing and input keys on the bridge's thread. A server that is not there is a warning.
-  std::unique_ptr<io::LiveChannel> redis_channel;
-  std::unique_ptr<redis::RedisBridge> bridge;
-  long redis_every = 1;
-  if (!options.redis.empty()) {
-    redis::BridgeOptions bo;
-    try {
-      bo.address = redis::parseAddress(options.redis);
-    } catch (const redis::RedisError& e) {
-      std::cerr << "coopmanip run: " << e.what() << "\n";
-      return 2;
-    }
-    bo.prefix = options.redis_prefix;
-    if (options.redis_rate > 0)
-      redis_every = std::max(1L, std::lround(1.0 / (options.redis_rate * model->control_period)));
-    redis_channel = std::make_unique<io::LiveChannel>(schema);
-    bridge = std::make_unique<redis::RedisBridge>(bo, *redis_channel, scenario);
-    if (bridge->connectedAtStart())
-      std::printf("redis: publishing to %s under %s:: (every %ld control cycles)\n",
-                  bo.address.text().c_str(), bo.prefix.c_str(), redis_every);
-  }
-
-  run::Run run(*model, scenario.setpoint, scenario.duration);
-  sim::LoopData& data_ = run.data();
-  std::unique_ptr<io::RunRecord> record;
-  try {
-    record = std::make_unique<io::RunRecord>(out.string(), run, scenario.name);
-  } catch (const io::InputError& e) {
-    std::cerr << "coopmanip run: --out: " << e.what() << "\n";
+  Page page;
+  RedisFront redis;
+  if (out.empty() || !parseSizes(options, plot_width, plot_height, video) ||
+      !openPage(options, scenario, *model, page) || !openRedis(options, scenario, *model, page, redis))
     return 2;
-  }
-  if (channel) channel->setLogPath((out / "log.csv").string());
 
-  std::unique_ptr<video::VideoRecorder> recorder;
-  if (!options.record.empty()) {
-    try {
-      recorder = std::make_unique<video::VideoRecorder>(model->world.mj.get(), video);
-    } catch (const video::RenderError& e) {
-      std::cerr << "coopmanip run: --record: " << e.what() << "; running without video\n";
-      extras_failed = true;
+  const bool staying = page.link && !options.headless;  // the page stays up after the run
+  run::Session session(*model, scenario.setpoint, scenario.duration,
+                       {options.headless ? 0.0 : options.slowdown, staying});
+  const std::unique_ptr<io::RunRecord> record = openRecord(out, session, scenario.name);
+  if (!record) return 2;
+  if (page.channel) page.channel->setLogPath(record->logPath());
+  const std::unique_ptr<video::VideoRecorder> recorder = openVideo(options, video, *model);
+  std::optional<video::SessionVideo> filming;
+  RunReport report(*record, out, options.headless, staying);
+  session.observe(*record);  // first: the others read a finished record
+  for (io::LiveLink* link : {page.link.get(), redis.link.get()})
+    if (link) {
+      session.observe(*link);
+      session.takeCommandsFrom(*link);
     }
-  }
-  char overlay[160];
-
-  const long cycles = run.totalCycles();
-  const bool tty = isatty(STDERR_FILENO);
-  std::printf("coopmanip run: %s, %s grasp, %.1f s of sim time%s\n", scenario.name.c_str(),
-              std::string(sim::graspTypeName(model->world.grasp)).c_str(), scenario.duration,
-              options.headless ? ", headless" : "");
-  if (const auto& mob = record->summary().mobility())
-    std::printf("mobility: %d DOF = %d object + %d internal + %d redundant\n", mob->total, mob->object,
-                mob->internal, mob->redundant);
-  else
-    std::printf("mobility: an arm of fewer than 6 joints cannot hold a rigid grasp\n");
-  if (server) std::printf("Serving on %s\n", page_url.c_str());
-  std::fflush(stdout);
+  if (recorder) session.observe(filming.emplace(*recorder));
+  session.observe(report);
+  printStart(options, scenario, *model, *record, page);
 
   StopOnSignal stop;
-
-  // Pacing (without --headless): sim time t is due at base_wall + (t - base_sim) * slowdown. Rebased whenever
-  // the slowdown changes or the run resumes.
-  double slowdown = options.slowdown;
-  Clock::time_point base_wall = Clock::now();
-  double base_sim = 0.0;
-  record->startClock();
-  auto next_status = base_wall + std::chrono::seconds(1);
-  Clock::time_point rt_wall = base_wall;
-  double rt_sim = 0.0;
-  const long publish_every = std::max(1L, std::lround(0.01 / model->control_period));  // 100 Hz of sim time
-  auto frame = std::make_unique<io::LiveFrame>();
-  std::uint32_t segment = 0;
-  double video_offset = 0.0;  // sim time of earlier segments, so the video's clock keeps going after a reset
-  bool paused = false;
-  control::Mode mode = control::Mode::kStabilising;
-  int last_percent = -1;
-  bool write_failed = false;
-  bool latched = false;  // in any segment: exit status 3 even after a reset
-  bool told_infeasible = false;  // the optimal internal forces ran out of grip: said once
-  // After a pause, a slowdown change or a reset: pacing and the real-time factor start from now.
-  const auto rebase = [&] {
-    base_wall = Clock::now();
-    base_sim = data_.world.mj->time;
-    rt_wall = base_wall;
-    rt_sim = base_sim;
-    next_status = base_wall + std::chrono::seconds(1);
-  };
-
-  while (!stop.requested()) {
-    // Commands from the page and from Redis input keys, already checked by the server or the bridge, applied
-    // here between two cycles.
-    io::LiveCommand command;
-    while (!stop.requested() &&
-           ((channel && channel->poll(command)) || (redis_channel && redis_channel->poll(command)))) {
-      switch (command.kind) {
-        case io::LiveCommand::Kind::kSet:
-          try {
-            io::applyLiveSetting(scenario, data_, command.assignment.data(), data_.world.mj->time);
-            if (channel) channel->noteApplied(command.assignment.data());
-            std::printf("t = %.3f s: set %s\n", data_.world.mj->time, command.assignment.data());
-          } catch (const io::InputError& e) {  // checked already; whatever it is, it must not stop the run
-            std::fprintf(stderr, "coopmanip run: %s\n", e.what());
-          }
-          break;
-        case io::LiveCommand::Kind::kSlowdown:
-          slowdown = command.number;
-          if (channel) channel->slowdown = slowdown;
-          rebase();
-          break;
-        case io::LiveCommand::Kind::kPause:
-          if (!paused) std::printf("t = %.3f s: paused\n", data_.world.mj->time);
-          paused = true;
-          break;
-        case io::LiveCommand::Kind::kResume:
-          if (paused) {
-            rebase();
-            std::printf("t = %.3f s: resumed\n", data_.world.mj->time);
-          }
-          paused = false;
-          break;
-        case io::LiveCommand::Kind::kReset: {
-          ++segment;
-          const std::string n = std::to_string(segment);
-          const double t_reset = run.time();
-          video_offset += t_reset;
-          run.reset(scenario.setpoint);
-          if (const std::string problem = record->finish(); !problem.empty()) {
-            std::cerr << "coopmanip run: " << problem;
-            write_failed = true;
-          }
-          try {
-            record->startOver(segment, run);
-          } catch (const io::InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
-            std::cerr << "coopmanip run: cannot start a new log after the reset (" << e.what()
-                      << "); stopping, the run so far is in log." << n << ".csv\n";
-            write_failed = true;
-            stop.stop();
-            break;
-          }
-          std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n", t_reset,
-                      n.c_str(), n.c_str());
-          mode = control::Mode::kStabilising;
-          if (channel) {
-            channel->setSafety("");
-            channel->finished = false;
-            channel->segment = segment;
-          }
-          rebase();
-          break;
-        }
-      }
-    }
-    if (channel) channel->paused = paused;
-    if (paused || record->finished()) {
-      if (record->finished() && (!live || options.headless))
-        break;  // a headless run that serves ends when done
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      continue;
-    }
-
-    const control::SafetyEvent* event = run.step();
-    const sim::Sample& s = run.sample();
-    record->add(s, event);
-    if (recorder && recorder->due(video_offset + s.t)) {
-      std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
-                    std::string(control::modeName(s.mode)).c_str(), s.tension_meas[0]);
-      recorder->offer(data_.world.mj.get(), overlay);
-    }
-    const bool to_redis = redis_channel && run.cycles() % redis_every == 0;
-    const bool to_page = channel && run.cycles() % publish_every == 0;
-    if (to_redis || to_page) (channel ? *channel : *redis_channel).fill(*model, data_, segment, *frame);
-    if (to_redis) redis_channel->publish(*frame);
-    if (to_page) channel->publish(*frame);
-    if (channel) {
-      channel->sim_time.store(s.t, std::memory_order_relaxed);
-      channel->mode.store(static_cast<int>(s.mode), std::memory_order_relaxed);
-    }
-    if (event) {
-      latched = true;
-      if (tty && options.headless) std::fputc('\n', stderr);
-      std::printf("t = %.3f s: safety: %s: %s; latched the safe controller\n", event->t,
-                  std::string(control::safetyKindName(event->kind)).c_str(), event->message.c_str());
-      std::fflush(stdout);
-      if (channel)
-        channel->setSafety(std::string(control::safetyKindName(event->kind)) + ": " + event->message);
-    }
-    if (!s.internal_feasible && !told_infeasible) {
-      told_infeasible = true;
-      if (tty && options.headless) std::fputc('\n', stderr);
-      std::printf("t = %.3f s: internal forces: a grasp needs more grip than its gripper has; it gets all it has\n",
-                  s.t);
-      std::fflush(stdout);
-    }
-    if (s.mode != mode) {
-      mode = s.mode;
-      if (tty && options.headless) std::fputc('\n', stderr);
-      std::printf("t = %.3f s: mode %s\n", s.t, std::string(control::modeName(mode)).c_str());
-      std::fflush(stdout);
-    }
-    if (options.headless) {
-      const int percent = static_cast<int>(100 * run.cycles() / cycles);
-      if (percent != last_percent) {
-        last_percent = percent;
-        progress(static_cast<double>(run.cycles()) / cycles, s.t, tty);
-      }
-    } else {
-      const double t_next = data_.world.mj->time;
-      std::this_thread::sleep_until(base_wall +
-                                    std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>((t_next - base_sim) * slowdown)));
-    }
-    if (const auto now = Clock::now(); now >= next_status) {
-      next_status = now + std::chrono::seconds(1);
-      const double rt =
-          (data_.world.mj->time - rt_sim) / std::chrono::duration<double>(now - rt_wall).count();
-      rt_wall = now;
-      rt_sim = data_.world.mj->time;
-      if (channel) channel->realtime_factor = rt;
-      if (!options.headless) {
-        std::printf(
-            "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N  %.2fx real "
-            "time\n",
-            s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
-            s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[0], rt);
-        std::fflush(stdout);
-      }
-    }
-    if (run.done()) {
-      if (tty && options.headless) std::fputc('\n', stderr);
-      if (!finishRecord(*record)) write_failed = true;
-      if (live && !options.headless) {
-        channel->finished = true;
-        printFigures(*record, out);
-        std::printf("finished; the page stays up (Reset runs again), Ctrl-C quits\n");
-        std::fflush(stdout);
-      }
-    }
-  }
-  if (tty && options.headless && !record->finished()) std::fputc('\n', stderr);
-  const bool interrupted = !record->finished();
-  if (interrupted) std::printf("stopped at t = %.3f s; writing what was computed\n", data_.world.mj->time);
-  if (server) server->stop();  // the pages see the run end
-  if (bridge) bridge->stop();  // the last state published
-  if (!finishRecord(*record)) write_failed = true;
-  if (write_failed) return 2;
-
-  if (recorder) {
-    const std::string error = recorder->finish();
-    if (error.empty()) {
-      std::printf("video: %s (%ld frames, %.0f fps)\n", options.record.c_str(), recorder->frames(),
-                  options.fps);
-    } else {
-      std::cerr << "coopmanip run: --record: " << error << "\n";
-      extras_failed = true;
-    }
-  }
-  if (options.plots) {
-    try {
-      const auto files = io::writePlots(out.string(), scenario.name, plot_width, plot_height);
-      std::printf("plots: %zu images in %s\n", files.size(), out.string().c_str());
-    } catch (const io::PlotError& e) {
-      std::cerr << "coopmanip run: --plots: " << e.what() << "\n";
-      extras_failed = true;
-    }
-  }
-  if (!live || options.headless || interrupted) printFigures(*record, out);
-  if (latched) return 3;
-  return extras_failed ? 4 : 0;
+  session.run([&stop] { return stop.requested(); });
+  const bool interrupted = !session.done();
+  if (interrupted) std::printf("stopped at t = %.3f s; writing what was computed\n", session.current().time());
+  if (page.server) page.server->stop();   // the pages see the run end
+  if (redis.bridge) redis.bridge->stop();  // the last state published
+  if (!record->problems().empty()) return 2;
+  const bool extras = finishExtras(options, recorder.get(), out, scenario.name, plot_width, plot_height) &&
+                      (options.record.empty() || recorder);
+  if (!staying || interrupted) printFigures(*record, out);
+  if (report.latched()) return 3;
+  return extras ? 0 : 4;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "coopmanip/control/controller_stages.hpp"
 #include "coopmanip/grasp/grasp_error.hpp"
 
 namespace coopmanip::control {
@@ -75,18 +76,6 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
 void addGripperForce(double grip, const model::RobotModel& robot, ArmVector& tau) {
   if (robot.gripperDof() < 0) return;
   for (int j = robot.armDof(); j < robot.dof(); ++j) tau[j] += grip;
-}
-
-template <int N>
-void buildInternalProblem(const ControllerModel<N>& model, ControllerData<N>& data, const Vector6& F_object,
-                          ControlOutput<N>& out) {
-  const int n = static_cast<int>(model.arms.size());
-  std::array<Eigen::Vector3d, grasp::kMaxGrasps> n_W;
-  for (int i = 0; i < n; ++i)
-    n_W[i] = model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
-             data.contacts[i].n_E;
-  internalForceProblem(data.grasp, F_object, data.contacts.data(), n_W.data(), data.internal_problem,
-                       out.f_cmd, out.m_cmd);
 }
 
 // Every wrist reading finite.
@@ -190,7 +179,7 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
   const int n = static_cast<int>(model.arms.size());
   // Every slot, used or not: an Eigen decomposition before compute() holds an indeterminate status, and
   // copying it (the loop's reset copies its data) would read it (UBSan: an invalid ComputationInfo).
-  for (auto& llt : LambdaInv) llt.compute(model::Matrix6::Identity());
+  for (auto& share : shares) share.LambdaInv.compute(model::Matrix6::Identity());
   arms.reserve(n);
   for (int i = 0; i < n; ++i) {
     arms.emplace_back(model.arms[i]);
@@ -213,7 +202,236 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
   }
 }
 
+template <int N>
+void graspFrames(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                 ControlOutput<N>& out) {
+  for (std::size_t i = 0; i < model.arms.size(); ++i) {
+    const model::RobotModel& robot = model.arms[i];
+    model::update(robot, data.arms[i], in.arms[i].q, in.arms[i].qd);
+    const Eigen::Isometry3d X_WG = model::graspPose(robot, data.arms[i]);
+    out.p_WG.col(i) = X_WG.translation();
+    out.z_WG.col(i) = X_WG.linear().col(2);
+    data.closing_W[i] = model::linkPose(robot, data.arms[i], robot.endEffectorBody()).linear() * data.contacts[i].n_E;
+  }
+}
+
+template <int N>
+void stabilise(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+               const model::OperationalModel& object, const Setpoint<N>& setpoint, ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  const model::ObjectState& obj = in.object;
+  out.desired = sample(setpoint.trajectory, 0.0);
+  bool all_still = true;
+  for (int i = 0; i < n; ++i) {
+    const model::RobotModel& robot = model.arms[i];
+    model::RobotData& arm = data.arms[i];
+    ArmVector& tau = out.torques[i];
+    model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, data.J_G);
+    model::multiplyMass(robot, arm, arm.qd, tau);
+    tau = data.J_G.transpose() * (object.p / n) - model.gains.stabilise_damping * tau + arm.g;
+    out.grip[i] = data.grip[i] = model.gains.gripper_force;
+    addGripperForce(out.grip[i], robot, tau);
+    if (robot.gripperDof() >= 0 && std::abs(arm.qd[robot.gripperDof()]) >= model.gains.stabilise_speed)
+      all_still = false;
+  }
+  data.still_cycles = (all_still && finite(in, n)) ? data.still_cycles + 1 : 0;
+  if (data.still_cycles > model.gains.stabilise_cycles) {
+    // This cycle's torques are stabilising ones; the next cycle is the first cooperative one and starts the
+    // trajectory clock.
+    data.mode = Mode::kCooperative;
+    data.twist_filtered << obj.v_WC, obj.w_WO;
+    data.last_t = in.t;
+    data.cooperative_start = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+template <int N>
+bool armTerms(const ControllerModel<N>& model, ControllerData<N>& data, const Eigen::Vector3d& p_WC) {
+  bool ok = true;
+  for (std::size_t i = 0; i < model.arms.size(); ++i)
+    ok = model::armTerms(model.arms[i], data.arms[i], p_WC, data.shares[i], data.bias_z) && ok;
+  return ok;
+}
+
+template <int N>
+model::Vector6 commandedAcceleration(const ControllerModel<N>& model, ControllerData<N>& data,
+                                     const Measurement<N>& in, bool in_finite, const DesiredState& d,
+                                     CycleTime& time) {
+  const model::ObjectState& obj = in.object;
+  // The measured twist, low-pass filtered: a friction-held object rocks in its pads at high frequency, and
+  // Lambda_plus (mostly the arms' inertia) times K_v would feed that rocking back as grasp forces.
+  Vector6 twist;
+  twist << obj.v_WC, obj.w_WO;
+  if (!in_finite) twist.setZero();
+  time.dt = data.last_t < 0.0 ? 0.0 : std::max(in.t - data.last_t, 0.0);
+  const double alpha = model.gains.velocity_filter > 0.0 ? time.dt / (model.gains.velocity_filter + time.dt) : 1.0;
+  data.twist_filtered += alpha * (twist - data.twist_filtered);
+  data.last_t = in.t;
+  time.dt_integrate = time.dt > 2.0 * model.gains.period ? model.gains.period : time.dt;
+  const Eigen::Vector3d v_WC = data.twist_filtered.template head<3>();
+  const Eigen::Vector3d w_WO = data.twist_filtered.template tail<3>();
+  const double kp = model.gains.kp, kv = model.gains.kv;
+  Vector6 F_star;
+  F_star.head<3>() = d.a + kv * (d.v - v_WC) + kp * (d.p - obj.p_WC);
+  F_star.tail<3>() = d.alpha + kv * (d.w - w_WO) + kp * orientationError(d.q_WO, obj.q_WO);
+  if (model.gains.ki > 0.0 && in_finite) {
+    Vector6 e;
+    e << d.p - obj.p_WC, orientationError(d.q_WO, obj.q_WO);
+    const double most = model.gains.integral_limit / model.gains.ki;
+    data.pose_integral = (data.pose_integral + e * time.dt_integrate).cwiseMax(-most).cwiseMin(most);
+    F_star += model.gains.ki * data.pose_integral;
+  }
+  return F_star;
+}
+
+// F_plus = Lambda_plus F* + mu_plus + p_L (each arm's gravity is compensated in joint space). It is split by
+// who has to produce it: each arm its own share Lambda_i F* + mu_i, at the object COM; the grasps the object's
+// share Lambda_L F* + mu_L + p_L, through G^-1. Sending all of F_plus through G^-1 (the course's form) splits
+// the arms' inertia evenly between the grasps: with unequal arms the difference is squeezed through the
+// object as an internal force error.
+template <int N>
+model::Vector6 objectForce(ControllerData<N>& data, const model::OperationalModel& object,
+                           const model::Vector6& F_star, int arms, ControlOutput<N>& out) {
+  Vector6 F_object;
+  F_object.noalias() = object.Lambda * F_star;
+  F_object += object.mu + object.p;
+  out.F_plus = F_object;
+  for (int i = 0; i < arms; ++i) {
+    data.F_arm[i] = data.shares[i].LambdaInv.solve(F_star + data.shares[i].bias);
+    out.F_plus += data.F_arm[i];
+  }
+  return F_object;
+}
+
+template <int N>
+void chooseInternalForces(const ControllerModel<N>& model, ControllerData<N>& data, const Setpoint<N>& setpoint,
+                          const model::Vector6& F_object, ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  const int members = data.grasp.memberCount();
+  out.internal_feasible = true;
+  if (model.gains.internal_forces == InternalForceMode::kOptimal) {
+    internalForceProblem(data.grasp, F_object, data.contacts.data(), data.closing_W.data(), data.internal_problem,
+                         out.f_cmd, out.m_cmd);
+    solveInternalForces(model.gains.optimiser, data.internal_problem, data.internal_solution);
+    const InternalVector& y = data.internal_solution.y;
+    out.tensions = y.head(members);
+    out.moments = y.segment(members, data.grasp.internalMomentCount());
+    out.internal_feasible = data.internal_solution.feasible;
+    for (int i = 0; i < n; ++i) out.grip[i] = data.internal_solution.grip[i];
+  } else {
+    out.tensions = memberTensions(setpoint, members);
+    if (out.tensions.size() != members) throw grasp::GraspError("a tension setpoint of the wrong size");
+    out.moments = setpoint.internal_moments;
+    for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
+  }
+}
+
+template <int N>
+void senseGrasps(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                 bool in_finite, const model::Vector6& F_star, double dt, ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  const model::ObjectState& obj = in.object;
+  out.sensed = in.wrist_sensed && in_finite && wristsFinite(in, n);
+  for (int i = 0; i < n && out.sensed; ++i) out.sensed = model.arms[i].wristSite() >= 0;
+  if (!out.sensed) return;
+  // Each hand's grasp wrench, the hand moving with the object at the commanded acceleration.
+  const HandMotion motion{obj.p_WC, F_star, data.twist_filtered.template tail<3>()};
+  out.f_sensed.resize(3 * n);
+  out.m_sensed.resize(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const Vector6 w =
+        sensedGraspWrench(model.arms[i], data.arms[i], in.wrist[i], model.g_W, motion, out.p_WG.col(i));
+    out.f_sensed.template segment<3>(3 * i) = w.head<3>();
+    out.m_sensed.template segment<3>(3 * i) = w.tail<3>();
+    // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its tilting
+    // moment, past the margin) gets the grip that brings it back within.
+    if (model.gains.internal_feedback && model.gains.slip_reflex && data.contacts[i].has_pads)
+      out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], data.closing_W[i], w));
+    if (model.gains.disturbance_observer && dt > 0.0)
+      observeDisturbance(model.gains, model.arms[i], data, i, data.shares[i].J_WC, obj.p_WC, out.p_WG.col(i), w,
+                         dt);
+  }
+  out.tensions_sensed = data.grasp.tensions(out.f_sensed);
+  out.moments_sensed = data.grasp.internalMoments(out.m_sensed);
+}
+
+template <int N>
+void commandGraspWrenches(const ControllerModel<N>& model, ControllerData<N>& data,
+                          const model::Vector6& F_object, double dt_integrate, ControlOutput<N>& out) {
+  const ControllerGains& gains = model.gains;
+  // A grip rises at once and falls at the release rate: the grasp never holds less than it needs.
+  if (gains.internal_forces == InternalForceMode::kOptimal || gains.internal_feedback) {
+    const double fall = gains.grip_release_rate * dt_integrate;
+    for (std::size_t i = 0; i < model.arms.size(); ++i) {
+      out.grip[i] = std::max(out.grip[i], data.grip[i] - fall);
+      if (gains.internal_feedback) out.grip[i] = std::min(out.grip[i], data.contacts[i].grip_max);
+    }
+  }
+  const int members = data.grasp.memberCount();
+  if (gains.internal_feedback && out.sensed) {
+    internalFeedback(gains, data, out, members, dt_integrate);
+    data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
+                     out.f_cmd, out.m_cmd);
+  } else {
+    out.tension_correction.setZero(members);
+    out.moment_correction.setZero(out.moments.size());
+    data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
+  }
+}
+
+// Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_arm_i + g_i, with the grasp wrench moved to the COM point so one
+// Jacobian serves both: J_G^T [f; m] = J_C^T [f; m + (p_G - p_C) x f].
+template <int N>
+void assembleTorques(const ControllerModel<N>& model, ControllerData<N>& data, const Eigen::Vector3d& p_WC,
+                     ControlOutput<N>& out) {
+  for (std::size_t i = 0; i < model.arms.size(); ++i) {
+    const model::RobotModel& robot = model.arms[i];
+    const model::RobotData& arm = data.arms[i];
+    const Eigen::Vector3d f = out.f_cmd.template segment<3>(3 * i);
+    const Eigen::Vector3d m = out.m_cmd.template segment<3>(3 * i);
+    Vector6 F_i = data.F_arm[i];
+    F_i.head<3>() += f;
+    F_i.tail<3>() += m + (out.p_WG.col(i) - p_WC).cross(f);
+    ArmVector& tau = out.torques[i];
+    tau.noalias() = data.shares[i].J_WC.transpose() * F_i;
+    tau += arm.g;
+    if (robot.armDof() > 6) {  // self-motion: held by the posture task, out of the object's way
+      postureTorques(model.gains, robot, arm, data.shares[i], data.shares[i].LambdaInv, data.posture[i],
+                     data.posture_scratch, data.posture_tau);
+      tau += data.posture_tau;
+    }
+    if (model.gains.disturbance_observer) {
+      const double most = model.gains.observer_limit;
+      out.disturbance[i] = data.disturbance[i].cwiseMax(-most).cwiseMin(most);
+      tau -= out.disturbance[i];
+    }
+    data.grip[i] = out.grip[i];
+    addGripperForce(out.grip[i], robot, tau);
+  }
+}
+
 namespace {
+
+// The cooperative phase's desired state: the trajectory from the phase's first cycle, entered through the
+// start ramp (a hold where the object is, blended into the trajectory) when there is one.
+template <int N>
+void desiredState(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                  const Setpoint<N>& setpoint, ControlOutput<N>& out) {
+  if (std::isnan(data.cooperative_start)) {
+    data.cooperative_start = in.t;
+    if (model.gains.start_ramp > 0.0) {
+      TrajectoryConfig hold = setpoint.trajectory;  // where the object is now, at rest
+      hold.type = TrajectoryType::kHold;
+      hold.center = in.object.p_WC;
+      hold.orientation = in.object.q_WO;
+      data.blend.duration = model.gains.start_ramp;
+      data.blend.since = in.t;
+      data.blend.leave(hold, in.t, in.t);
+    }
+  }
+  out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
+  out.desired = data.blend.apply(out.desired, in.t);
+}
 
 template <int N>
 void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
@@ -229,187 +447,30 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     data.last_good[i] = in.arms[i];
     if (data.posture[i].size() == 0) data.posture[i] = in.arms[i].q.head(model.arms[i].armDof());
   }
-  auto graspPoints = [&] {
+  if (data.mode == Mode::kSafe) {  // latchSafe updates the arm models itself (from the last finite state)
+    latchSafe(model, data, in, out);
     for (int i = 0; i < n; ++i) {
       const Eigen::Isometry3d X_WG = model::graspPose(model.arms[i], data.arms[i]);
       out.p_WG.col(i) = X_WG.translation();
       out.z_WG.col(i) = X_WG.linear().col(2);
     }
-  };
-  if (data.mode == Mode::kSafe) {  // latchSafe updates the arm models itself (from the last finite state)
-    latchSafe(model, data, in, out);
-    graspPoints();
     return;
   }
-  for (int i = 0; i < n; ++i) model::update(model.arms[i], data.arms[i], in.arms[i].q, in.arms[i].qd);
-  graspPoints();
-  const model::ObjectState& obj = in.object;
-
-  const model::OperationalModel object = model::objectModel(model.object, obj, model.g_W);
-  if (data.mode == Mode::kStabilising) {
-    out.desired = sample(setpoint.trajectory, 0.0);
-    bool all_still = true;
-    for (int i = 0; i < n; ++i) {
-      const model::RobotModel& robot = model.arms[i];
-      model::RobotData& arm = data.arms[i];
-      ArmVector& tau = out.torques[i];
-      model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, data.J_G);
-      model::multiplyMass(robot, arm, arm.qd, tau);
-      tau = data.J_G.transpose() * (object.p / n) - model.gains.stabilise_damping * tau + arm.g;
-      out.grip[i] = data.grip[i] = model.gains.gripper_force;
-      addGripperForce(out.grip[i], robot, tau);
-      if (robot.gripperDof() >= 0 && std::abs(arm.qd[robot.gripperDof()]) >= model.gains.stabilise_speed)
-        all_still = false;
-    }
-    data.still_cycles = (all_still && in_finite) ? data.still_cycles + 1 : 0;
-    if (data.still_cycles > model.gains.stabilise_cycles) {
-      // This cycle's torques are stabilising ones; the next cycle is the first cooperative one and starts the
-      // trajectory clock.
-      data.mode = Mode::kCooperative;
-      data.twist_filtered << obj.v_WC, obj.w_WO;
-      data.last_t = in.t;
-      data.cooperative_start = std::numeric_limits<double>::quiet_NaN();
-    }
-    return;
-  }
+  graspFrames(model, data, in, out);
+  const model::OperationalModel object = model::objectModel(model.object, in.object, model.g_W);
+  if (data.mode == Mode::kStabilising) return stabilise(model, data, in, object, setpoint, out);
 
   // Cooperative: object motion through the augmented object, internal forces through the grasp matrix.
-  if (std::isnan(data.cooperative_start)) {
-    data.cooperative_start = in.t;
-    if (model.gains.start_ramp > 0.0) {
-      TrajectoryConfig hold = setpoint.trajectory;  // where the object is now, at rest
-      hold.type = TrajectoryType::kHold;
-      hold.center = obj.p_WC;
-      hold.orientation = obj.q_WO;
-      data.blend.duration = model.gains.start_ramp;
-      data.blend.since = in.t;
-      data.blend.leave(hold, in.t, in.t);
-    }
-  }
-  out.desired = sample(setpoint.trajectory, in.t - data.cooperative_start);
-  out.desired = data.blend.apply(out.desired, in.t);
-  const DesiredState& d = out.desired;
-  // Each arm at the object COM: J_i, J_i L_i^-T (with the arm model's factor A_i = L_i L_i^T) and
-  // Lambda_i^-1 = J_i A_i^-1 J_i^T = (J_i L_i^-T)(J_i L_i^-T)^T, factored; Lambda_i itself is never formed,
-  // only applied to vectors.
-  for (int i = 0; i < n; ++i) {
-    const model::RobotModel& robot = model.arms[i];
-    const model::RobotData& arm = data.arms[i];
-    model::ArmShare& share = data.shares[i];
-    model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, share.J_WC);
-    model::solveFactorRows(robot, arm, share.J_WC, share.JLinvT);
-    data.LambdaInv[i].compute(model::inverseInertia(share));
-    if (data.LambdaInv[i].info() != Eigen::Success) out.model_ok = false;
-    // Lambda_i^-1 (mu_i / Lambda_i) = J A^-1 b - Jdot qdot, with b the non-gravity bias torques.
-    model::solveFactor(robot, arm, arm.h - arm.g, data.bias_z);
-    data.arm_bias[i].noalias() = share.JLinvT * data.bias_z;
-    data.arm_bias[i] -= model::biasAcceleration(robot, arm, robot.endEffectorBody(), obj.p_WC);
-  }
-  // The measured twist, low-pass filtered: a friction-held object rocks in its pads at high frequency, and
-  // Lambda_plus (mostly the arms' inertia) times K_v would feed that rocking back as grasp forces.
-  Vector6 twist;
-  twist << obj.v_WC, obj.w_WO;
-  if (!in_finite) twist.setZero();
-  const double dt = data.last_t < 0.0 ? 0.0 : std::max(in.t - data.last_t, 0.0);
-  const double alpha = model.gains.velocity_filter > 0.0 ? dt / (model.gains.velocity_filter + dt) : 1.0;
-  data.twist_filtered += alpha * (twist - data.twist_filtered);
-  data.last_t = in.t;
-  const double dt_integrate = dt > 2.0 * model.gains.period ? model.gains.period : dt;
-  const Eigen::Vector3d v_WC = data.twist_filtered.template head<3>();
-  const Eigen::Vector3d w_WO = data.twist_filtered.template tail<3>();
-  const double kp = model.gains.kp, kv = model.gains.kv;
-  Vector6 F_star;
-  F_star.head<3>() = d.a + kv * (d.v - v_WC) + kp * (d.p - obj.p_WC);
-  F_star.tail<3>() = d.alpha + kv * (d.w - w_WO) + kp * orientationError(d.q_WO, obj.q_WO);
-  if (model.gains.ki > 0.0 && in_finite) {
-    Vector6 e;
-    e << d.p - obj.p_WC, orientationError(d.q_WO, obj.q_WO);
-    const double most = model.gains.integral_limit / model.gains.ki;
-    data.pose_integral = (data.pose_integral + e * dt_integrate).cwiseMax(-most).cwiseMin(most);
-    F_star += model.gains.ki * data.pose_integral;
-  }
-
-  // F_plus = Lambda_plus F* + mu_plus + p_L (each arm's gravity is compensated in joint space below). It is
-  // split by who has to produce it: each arm its own share Lambda_i F* + mu_i, at the object COM; the grasps
-  // the object's share Lambda_L F* + mu_L + p_L, through G^-1. Sending all of F_plus through G^-1 (the
-  // course's form) splits the arms' inertia evenly between the grasps: with unequal arms the difference is
-  // squeezed through the object as an internal force error.
-  Vector6 F_object;
-  F_object.noalias() = object.Lambda * F_star;
-  F_object += object.mu + object.p;
-  out.F_plus = F_object;
-  for (int i = 0; i < n; ++i) {
-    data.F_arm[i] = data.LambdaInv[i].solve(F_star + data.arm_bias[i]);
-    out.F_plus += data.F_arm[i];
-  }
-
-  out.internal_feasible = true;
+  desiredState(model, data, in, setpoint, out);
+  if (!armTerms(model, data, in.object.p_WC)) out.model_ok = false;
+  CycleTime time;
+  const Vector6 F_star = commandedAcceleration(model, data, in, in_finite, out.desired, time);
+  const Vector6 F_object = objectForce(data, object, F_star, n, out);
   try {
-    data.grasp.update(out.p_WG, obj.p_WC, out.z_WG);
-    const int members = data.grasp.memberCount();
-    if (model.gains.internal_forces == InternalForceMode::kOptimal) {
-      buildInternalProblem(model, data, F_object, out);
-      solveInternalForces(model.gains.optimiser, data.internal_problem, data.internal_solution);
-      const InternalVector& y = data.internal_solution.y;
-      out.tensions = y.head(members);
-      out.moments = y.segment(members, data.grasp.internalMomentCount());
-      out.internal_feasible = data.internal_solution.feasible;
-      // A grip rises at once and falls at the release rate: the grasp never holds less than it needs.
-      const double fall = model.gains.grip_release_rate * dt_integrate;
-      for (int i = 0; i < n; ++i) out.grip[i] = std::max(data.internal_solution.grip[i], data.grip[i] - fall);
-    } else {
-      out.tensions = memberTensions(setpoint, members);
-      if (out.tensions.size() != members) throw grasp::GraspError("a tension setpoint of the wrong size");
-      out.moments = setpoint.internal_moments;
-      for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
-    }
-    // The wrist sensors: each hand's grasp wrench (the hand moving with the object at the commanded
-    // acceleration) and the internal forces they make.
-    out.sensed = in.wrist_sensed && in_finite && wristsFinite(in, n);
-    for (int i = 0; i < n && out.sensed; ++i) out.sensed = model.arms[i].wristSite() >= 0;
-    if (out.sensed) {
-      const HandMotion motion{obj.p_WC, F_star, w_WO};
-      out.f_sensed.resize(3 * n);
-      out.m_sensed.resize(3 * n);
-      for (int i = 0; i < n; ++i) {
-        const Vector6 w =
-            sensedGraspWrench(model.arms[i], data.arms[i], in.wrist[i], model.g_W, motion, out.p_WG.col(i));
-        out.f_sensed.template segment<3>(3 * i) = w.head<3>();
-        out.m_sensed.template segment<3>(3 * i) = w.tail<3>();
-        // The slip reflex: a sensed wrench that needs more grip than the grasp has (its friction, or its
-        // tilting moment, past the margin) gets the grip that brings it back within.
-        if (model.gains.internal_feedback && model.gains.slip_reflex && data.contacts[i].has_pads) {
-          const Eigen::Vector3d n_W =
-              model::linkPose(model.arms[i], data.arms[i], model.arms[i].endEffectorBody()).linear() *
-              data.contacts[i].n_E;
-          out.grip[i] = std::max(out.grip[i], neededGrip(model.gains.optimiser, data.contacts[i], n_W, w));
-        }
-      }
-      if (model.gains.disturbance_observer && dt > 0.0) {
-        for (int i = 0; i < n; ++i) {
-          Vector6 w;
-          w << out.f_sensed.template segment<3>(3 * i), out.m_sensed.template segment<3>(3 * i);
-          observeDisturbance(model.gains, model.arms[i], data, i, data.shares[i].J_WC, obj.p_WC,
-                             out.p_WG.col(i), w, dt);
-        }
-      }
-      out.tensions_sensed = data.grasp.tensions(out.f_sensed);
-      out.moments_sensed = data.grasp.internalMoments(out.m_sensed);
-    }
-    if (model.gains.internal_feedback) {
-      const double fall = model.gains.grip_release_rate * dt_integrate;
-      for (int i = 0; i < n; ++i)
-        out.grip[i] = std::min(std::max(out.grip[i], data.grip[i] - fall), data.contacts[i].grip_max);
-    }
-    if (model.gains.internal_feedback && out.sensed) {
-      internalFeedback(model.gains, data, out, members, dt_integrate);
-      data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
-                       out.f_cmd, out.m_cmd);
-    } else {
-      out.tension_correction.setZero(members);
-      out.moment_correction.setZero(out.moments.size());
-      data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
-    }
+    data.grasp.update(out.p_WG, in.object.p_WC, out.z_WG);
+    chooseInternalForces(model, data, setpoint, F_object, out);
+    senseGrasps(model, data, in, in_finite, F_star, time.dt, out);
+    commandGraspWrenches(model, data, F_object, time.dt_integrate, out);
   } catch (const grasp::GraspError&) {
     out.model_ok = false;
   }
@@ -417,32 +478,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     for (int i = 0; i < n; ++i) out.torques[i].setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  // Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_arm_i + g_i, with the grasp wrench moved to the COM point so one
-  // Jacobian serves both: J_G^T [f; m] = J_C^T [f; m + (p_G - p_C) x f].
-  for (int i = 0; i < n; ++i) {
-    const model::RobotModel& robot = model.arms[i];
-    const model::RobotData& arm = data.arms[i];
-    const Eigen::Vector3d f = out.f_cmd.template segment<3>(3 * i);
-    const Eigen::Vector3d m = out.m_cmd.template segment<3>(3 * i);
-    Vector6 F_i = data.F_arm[i];
-    F_i.head<3>() += f;
-    F_i.tail<3>() += m + (out.p_WG.col(i) - obj.p_WC).cross(f);
-    ArmVector& tau = out.torques[i];
-    tau.noalias() = data.shares[i].J_WC.transpose() * F_i;
-    tau += arm.g;
-    if (robot.armDof() > 6) {  // self-motion: held by the posture task, out of the object's way
-      postureTorques(model.gains, robot, arm, data.shares[i], data.LambdaInv[i], data.posture[i],
-                     data.posture_scratch, data.posture_tau);
-      tau += data.posture_tau;
-    }
-    if (model.gains.disturbance_observer) {
-      const double most = model.gains.observer_limit;
-      out.disturbance[i] = data.disturbance[i].cwiseMax(-most).cwiseMin(most);
-      tau -= out.disturbance[i];
-    }
-    data.grip[i] = out.grip[i];
-    addGripperForce(out.grip[i], robot, tau);
-  }
+  assembleTorques(model, data, in.object.p_WC, out);
 }
 
 }  // namespace
@@ -505,5 +541,27 @@ template void step<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kA
                              ControlOutput<kAnyArms>&);
 template void latchSafe<kAnyArms>(const ControllerModel<kAnyArms>&, ControllerData<kAnyArms>&,
                                   const Measurement<kAnyArms>&, ControlOutput<kAnyArms>&);
+
+#define COOPMANIP_CONTROLLER_STAGES(N)                                                                          \
+  template void graspFrames<N>(const ControllerModel<N>&, ControllerData<N>&, const Measurement<N>&,            \
+                               ControlOutput<N>&);                                                               \
+  template void stabilise<N>(const ControllerModel<N>&, ControllerData<N>&, const Measurement<N>&,              \
+                             const model::OperationalModel&, const Setpoint<N>&, ControlOutput<N>&);            \
+  template bool armTerms<N>(const ControllerModel<N>&, ControllerData<N>&, const Eigen::Vector3d&);             \
+  template model::Vector6 commandedAcceleration<N>(const ControllerModel<N>&, ControllerData<N>&,               \
+                                                   const Measurement<N>&, bool, const DesiredState&, CycleTime&); \
+  template model::Vector6 objectForce<N>(ControllerData<N>&, const model::OperationalModel&,                    \
+                                         const model::Vector6&, int, ControlOutput<N>&);                        \
+  template void chooseInternalForces<N>(const ControllerModel<N>&, ControllerData<N>&, const Setpoint<N>&,      \
+                                        const model::Vector6&, ControlOutput<N>&);                              \
+  template void senseGrasps<N>(const ControllerModel<N>&, ControllerData<N>&, const Measurement<N>&, bool,      \
+                               const model::Vector6&, double, ControlOutput<N>&);                               \
+  template void commandGraspWrenches<N>(const ControllerModel<N>&, ControllerData<N>&, const model::Vector6&,   \
+                                        double, ControlOutput<N>&);                                             \
+  template void assembleTorques<N>(const ControllerModel<N>&, ControllerData<N>&, const Eigen::Vector3d&,       \
+                                   ControlOutput<N>&);
+COOPMANIP_CONTROLLER_STAGES(2)
+COOPMANIP_CONTROLLER_STAGES(kAnyArms)
+#undef COOPMANIP_CONTROLLER_STAGES
 
 }  // namespace coopmanip::control

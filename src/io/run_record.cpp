@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/input_error.hpp"
+
 namespace coopmanip::io {
 
 namespace fs = std::filesystem;
@@ -12,7 +14,7 @@ RunRecord::RunRecord(const std::string& folder, const run::Run& run, std::string
       scenario_(std::move(scenario_name)),
       grasp_(sim::graspTypeName(run.model().world.grasp)),
       schema_(SignalSchema::of(run.model())),
-      log_(std::make_unique<CsvLog>(logPath(), schema_)),
+      log_(folder.empty() ? nullptr : std::make_unique<CsvLog>(logPath(), schema_)),
       start_(std::chrono::steady_clock::now()) {
   summary_.describeCell(run.model(), run.data());
 }
@@ -20,11 +22,12 @@ RunRecord::RunRecord(const std::string& folder, const run::Run& run, std::string
 std::string RunRecord::logPath() const { return (fs::path(folder_) / "log.csv").string(); }
 
 double RunRecord::wallSeconds() const {
+  if (wall_at_finish_ >= 0.0) return wall_at_finish_;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
 void RunRecord::add(const sim::Sample& sample, const control::SafetyEvent* event) {
-  log_->append(sample);
+  if (log_) log_->append(sample);
   summary_.add(sample);
   if (event) summary_.addEvent(*event);
 }
@@ -32,8 +35,10 @@ void RunRecord::add(const sim::Sample& sample, const control::SafetyEvent* event
 std::string RunRecord::finish() {
   if (finished_) return "";
   finished_ = true;
+  wall_at_finish_ = wallSeconds();
+  if (folder_.empty()) return "";
   log_.reset();  // flush and close
-  const std::string json = summary_.json(wallSeconds(), scenario_, grasp_);
+  const std::string json = this->json();
   const fs::path path = fs::path(folder_) / "summary.json";
   std::ofstream file(path);
   file << json;
@@ -41,17 +46,42 @@ std::string RunRecord::finish() {
   return "";
 }
 
+std::string RunRecord::json() const { return summary_.json(wallSeconds(), scenario_, grasp_); }
+
+void RunRecord::report(const std::string& problem) {
+  problems_.push_back(problem);
+  if (on_problem) on_problem(problem);
+}
+
+void RunRecord::ended(run::Session&) {
+  if (std::string problem = finish(); !problem.empty()) report(problem);
+}
+
+void RunRecord::restarted(run::Session& session) {
+  try {
+    startOver(session.segment(), session.current());
+  } catch (const InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
+    report("cannot start a new log after the reset (" + std::string(e.what()) + "); stopping, the run so far is in log." +
+           std::to_string(session.segment()) + ".csv\n");
+    session.stop();
+  }
+}
+
 void RunRecord::startOver(int n, const run::Run& run) {
   const std::string problem = finish();
-  std::error_code ec;
-  const fs::path folder(folder_);
-  fs::rename(folder / "log.csv", folder / ("log." + std::to_string(n) + ".csv"), ec);
-  if (problem.empty())
-    fs::rename(folder / "summary.json", folder / ("summary." + std::to_string(n) + ".json"), ec);
+  if (!folder_.empty()) {
+    std::error_code ec;
+    const fs::path folder(folder_);
+    fs::rename(folder / "log.csv", folder / ("log." + std::to_string(n) + ".csv"), ec);
+    if (problem.empty())
+      fs::rename(folder / "summary.json", folder / ("summary." + std::to_string(n) + ".json"), ec);
+  }
   summary_ = RunSummary();
   summary_.describeCell(run.model(), run.data());
   start_ = std::chrono::steady_clock::now();
-  log_ = std::make_unique<CsvLog>(logPath(), schema_);  // throws InputError: the old record stays as it is
+  wall_at_finish_ = -1.0;
+  if (!folder_.empty())
+    log_ = std::make_unique<CsvLog>(logPath(), schema_);  // throws InputError: the old record stays as it is
   finished_ = false;
 }
 

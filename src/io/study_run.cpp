@@ -13,6 +13,7 @@
 
 #include "coopmanip/run/run.hpp"
 #include "io/input_error.hpp"
+#include "coopmanip/run/session.hpp"
 #include "io/run_record.hpp"
 #include "io/run_summary.hpp"
 #include "io/scenario.hpp"
@@ -194,35 +195,24 @@ CaseResult runCase(const Study& study, long index, const std::string& log_dir,
     Scenario scenario = loadScenario(study.scenario, study.overrides(study.cases[index]));
     scenario.duration = study.duration;
     const sim::LoopModel model(scenario.loop);
-    run::Run run(model, scenario.setpoint, scenario.duration);
+    run::Session session(model, scenario.setpoint, scenario.duration);
     const std::string grasp(sim::graspTypeName(model.world.grasp));
-    std::unique_ptr<RunRecord> record;  // only for a case whose log is kept
-    RunSummary summary;
-    if (!log_dir.empty()) {
+    if (!log_dir.empty()) {  // a case whose log is kept
       std::error_code ec;
       fs::create_directories(log_dir, ec);
-      record = std::make_unique<RunRecord>(log_dir, run, scenario.name);
-    } else {
-      summary.describeCell(model, run.data());
     }
-    while (!run.done()) {
-      if (stop && stop->load(std::memory_order_relaxed)) {
-        result.stopped = true;
-        return result;
-      }
-      const control::SafetyEvent* event = run.step();
-      if (record) {
-        record->add(run.sample(), event);
-      } else {
-        summary.add(run.sample());
-        if (event) summary.addEvent(*event);
-      }
+    RunRecord record(log_dir, session.current(), scenario.name);
+    session.observe(record);
+    session.run([stop] { return stop && stop->load(std::memory_order_relaxed); });
+    if (!session.done()) {
+      result.stopped = true;
+      return result;
     }
-    if (record) {
-      if (std::string problem = record->finish(); !problem.empty())
-        throw InputError(log_dir, 0, "", problem.substr(0, problem.find('\n')));
+    if (!record.problems().empty()) {
+      const std::string& problem = record.problems().front();
+      throw InputError(log_dir, 0, "", problem.substr(0, problem.find('\n')));
     }
-    const RunSummary& s = record ? record->summary() : summary;
+    const RunSummary& s = record.summary();
     result.figures = flattenFigures(s.json(0.0, scenario.name, grasp));
     if (!s.events().empty()) {
       result.status = "latched";

@@ -30,18 +30,23 @@ Matrix6 inverseInertia(const ArmShare& share) {
   return out;
 }
 
-bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share) {
+bool armTerms(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share,
+              ArmVector& scratch) {
   const int body = model.endEffectorBody();
   jacobian(model, data, body, p_WC, share.J_WC);
   solveFactorRows(model, data, share.J_WC, share.JLinvT);
-  const Eigen::LLT<Matrix6> llt(inverseInertia(share));
-  if (llt.info() != Eigen::Success) return false;
-  share.model.Lambda = llt.solve(Matrix6::Identity());
-  // Jbar^T = Lambda J A^-1.
+  share.LambdaInv.compute(inverseInertia(share));
+  solveFactor(model, data, data.h - data.g, scratch);
+  share.bias.noalias() = share.JLinvT * scratch;
+  share.bias -= biasAcceleration(model, data, body, p_WC);
+  return share.LambdaInv.info() == Eigen::Success;
+}
+
+bool armShare(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share) {
   ArmVector z;
-  solveFactor(model, data, data.h - data.g, z);
-  const Vector6 Jdot_qdot = biasAcceleration(model, data, body, p_WC);
-  share.model.mu = share.model.Lambda * (share.JLinvT * z - Jdot_qdot);
+  if (!armTerms(model, data, p_WC, share, z)) return false;
+  for (int k = 0; k < 6; ++k) share.model.Lambda.col(k) = share.LambdaInv.solve(Vector6::Unit(k));
+  share.model.mu = share.model.Lambda * share.bias;  // Jbar^T = Lambda J A^-1
   solveFactor(model, data, data.g, z);
   share.model.p = share.model.Lambda * (share.JLinvT * z);
   return true;

@@ -175,4 +175,11 @@ void actuate(const LoopModel& model, LoopData& data) {
   }
 }
 
+int worstMember(const Sample& sample) {
+  Eigen::Index worst = 0;
+  const auto n = std::min(sample.tension_meas.size(), sample.tension_cmd.size());
+  if (n > 0) (sample.tension_meas.head(n) - sample.tension_cmd.head(n)).cwiseAbs().maxCoeff(&worst);
+  return static_cast<int>(worst);
+}
+
 }  // namespace coopmanip::sim

@@ -133,4 +133,18 @@ void VideoRecorder::renderLoop(const mjModel* model) {
   cv_.notify_all();
 }
 
+void SessionVideo::stepped(run::Session& session, const control::SafetyEvent*) {
+  const sim::Sample& s = session.sample();
+  if (!recorder_.due(session.earlier() + s.t)) return;
+  const int m = sim::worstMember(s);
+  char overlay[160];
+  if (s.tension_meas.size() > 1)
+    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %d: %.1f N", s.t,
+                  std::string(control::modeName(s.mode)).c_str(), m + 1, s.tension_meas[m]);
+  else
+    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t,
+                  std::string(control::modeName(s.mode)).c_str(), s.tension_meas[0]);
+  recorder_.offer(session.current().data().world.mj.get(), overlay);
+}
+
 }  // namespace coopmanip::video

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "coopmanip/run/session.hpp"
 #include "video/offscreen_renderer.hpp"
 
 namespace coopmanip::video {
@@ -64,6 +65,17 @@ class VideoRecorder {
   std::mutex mutex_;
   std::condition_variable cv_;
   std::thread thread_;
+};
+
+/// A recorder as a run session's observer: a frame at each frame time of the session's sim time (going on
+/// over resets), its overlay the time, the mode and the headline member's tension.
+class SessionVideo : public run::Observer {
+ public:
+  explicit SessionVideo(VideoRecorder& recorder) : recorder_(recorder) {}
+  void stepped(run::Session& session, const control::SafetyEvent* event) override;
+
+ private:
+  VideoRecorder& recorder_;
 };
 
 }  // namespace coopmanip::video

@@ -2,22 +2,21 @@
 
 // The cooperative controller (theory.md, "Augmented object model"): N arms carry one object.
 //
-//   stabilising:  Gamma_i = J_i^T (p_L / N) - A_i k_d qdot_i + g_i           until every gripper is still
-//   cooperative:  F* = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)        (orientation error from
-//   quaternions,
-//                                                                            xdot low-pass filtered)
-//                 F_i = Lambda_i F* + mu_i                                   what arm i spends on itself (at
-//                 the COM) F_L = Lambda_L F* + mu_L + p_L                             what the object needs
-//                 [f; m] = G^-1 [F_L; t_d; tau_d]                            (G rebuilt every cycle, closed
-//                 form) Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_i + g_i              (each arm's gravity in
-//                 joint space)
+//   stabilising:  Gamma_i = J_i^T (p_L / N) - A_i k_d qdot_i + g_i        until every gripper is still
+//   cooperative:  F*      = xddot_d + K_v (xdot_d - xdot) + K_p (x_d - x)  (orientation error from
+//                                                                          quaternions, xdot low-pass filtered)
+//                 F_i     = Lambda_i F* + mu_i                            what arm i spends on itself (at the COM)
+//                 F_L     = Lambda_L F* + mu_L + p_L                      what the object needs
+//                 [f; m]  = G^-1 [F_L; t_d; tau_d]                        (G rebuilt every cycle, closed form)
+//                 Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_i + g_i           (each arm's gravity in joint space)
 //   safe:         Gamma_i = g_i - A_i k_d qdot_i, clamped to the torque limit
-// plus the constant gripper force on every gripper joint. The sum of the arms' and the object's shares is the
-// augmented object's F_plus = Lambda_plus F* + mu_plus + p_plus. The course's form sends all of F_plus
-// through G^-1 instead; that splits the arms' inertia evenly between the grasps, so unequal arms squeeze the
-// difference through the object as an internal-force error (docs/run.md, "How the controller works"). The
-// controller sees only measured joint states and the measured object state; it owns its own model of every
-// arm.
+//
+// plus the grip force on every gripper joint. The sum of the arms' and the object's shares is the augmented
+// object's F_plus = Lambda_plus F* + mu_plus + p_plus. The course's form sends all of F_plus through G^-1
+// instead; that splits the arms' inertia evenly between the grasps, so unequal arms squeeze the difference
+// through the object as an internal-force error (docs/run.md, "How the controller works"). The controller
+// sees only measured joint states, the measured object state and its wrist sensors; it owns its own model of
+// every arm. The cycle's stages, each callable alone, are in controller_stages.hpp.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -81,8 +80,7 @@ struct ControllerGains {
   // The cooperative phase's start: hold the trajectory's first point and blend into the trajectory over this
   // long (minimum jerk: the desired velocity starts at zero). 0: the trajectory at once, as the homework's.
   double start_ramp = 0.0;  // s
-  double velocity_filter =
-      0.005;  // s, time constant of the low-pass filter on the measured object twist (0: off)
+  double velocity_filter = 0.005;  // s, time constant of the low-pass filter on the measured twist (0: off)
   // Redundant arms (more than 6 arm joints): a posture task in the null space of each arm's grasp Jacobian,
   //   Gamma_posture = N^T A (posture_kp (q_posture - q) - posture_kv qdot + limit_kp * push away from
   //   limits), N = I - Jbar J, Jbar = A^-1 J^T Lambda: dynamically consistent, it puts no wrench on the
@@ -124,8 +122,7 @@ struct Setpoint {
   TrajectoryConfig trajectory;
   // N (negative: compression): one value for every member, or one per member in the grasp matrix's order.
   Tensions internal_tensions = everyMember(-15.0);
-  InternalMoments internal_moments =
-      zeroMoments();  // N m; kAnyArms: sized for the cell (5 or 3N) by its user
+  InternalMoments internal_moments = zeroMoments();  // N m; kAnyArms: sized for the cell (5 or 3N) by its user
 
  private:
   static Tensions everyMember(double t) {
@@ -248,9 +245,10 @@ class ControllerData {
   explicit ControllerData(const ControllerModel<N>& model);
 
   std::vector<model::RobotData> arms;
-  PerArm<model::ArmShare, N> shares;  // J_i at the object COM and J_i L_i^-T (Lambda_i not formed)
-  PerArm<model::Cholesky6, N> LambdaInv;  // Lambda_i^-1 = J_i A_i^-1 J_i^T, factored
-  PerArm<model::Vector6, N> arm_bias;               // J_i A_i^-1 b_i - Jdot_i qdot_i  (= Lambda_i^-1 mu_i)
+  // Each arm's terms at the object COM: J_i, J_i L_i^-T, Lambda_i^-1 factored, Lambda_i^-1 mu_i (Lambda_i
+  // itself never formed).
+  PerArm<model::ArmShare, N> shares;
+  PerArm<Eigen::Vector3d, N> closing_W;  // each hand's closing axis (its pads' normal), world
   PerArm<model::Vector6, N> F_arm;  // Lambda_i F* + mu_i: what arm i spends on itself, at the COM
   grasp::GraspMatrix<N> grasp;
   Mode mode = Mode::kStabilising;

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "coopmanip/model/cholesky6.hpp"
 #include "coopmanip/model/robot_model.hpp"
 
 namespace coopmanip::model {
@@ -36,17 +37,26 @@ struct OperationalModel {
 OperationalModel objectModel(const ObjectInertia& object, const ObjectState& state,
                              const Eigen::Vector3d& g_W);
 
-/// What one arm contributes at the object COM, and the pieces the controller reuses.
+/// What one arm contributes at the object COM: the terms the controller needs every cycle (Lambda_i never
+/// formed) and, from armShare, the explicit operational model.
 struct ArmShare {
-  OperationalModel model;  // Lambda_i, mu_i, p_i
-  ArmJacobian J_WC;        // basic Jacobian of the end effector at the object COM, world (6 x n)
-  ArmJacobian JLinvT;      // J_WC L^-T, A = L L^T the arm's joint-space inertia: J A^-1 x = JLinvT (L^-1 x)
+  ArmJacobian J_WC;    // basic Jacobian of the end effector at the object COM, world (6 x n)
+  ArmJacobian JLinvT;  // J_WC L^-T, A = L L^T the arm's joint-space inertia: J A^-1 x = JLinvT (L^-1 x)
+  Cholesky6 LambdaInv;              // Lambda_i^-1 = J A^-1 J^T, factored
+  Vector6 bias = Vector6::Zero();   // J A^-1 b - Jdot qdot = Lambda_i^-1 mu_i (b: the non-gravity bias torques)
+  OperationalModel model;           // Lambda_i, mu_i, p_i: armShare only
 };
 
 /// Lambda_i^-1 = J A^-1 J^T = (J L^-T)(J L^-T)^T from a share's JLinvT. Allocates nothing.
 Matrix6 inverseInertia(const ArmShare& share);
 
-/// Arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T
+/// The terms of arm i at the object COM p_WC that the controller uses every cycle: J_WC, JLinvT, LambdaInv,
+/// bias (share.model untouched). `data` must be up to date (update()); `scratch` ends as L^-1 b. False when
+/// J A^-1 J^T is not positive definite (the arm singular there). Allocates nothing.
+bool armTerms(const RobotModel& model, const RobotData& data, const Eigen::Vector3d& p_WC, ArmShare& share,
+              ArmVector& scratch);
+
+/// armTerms and the explicit model of arm i at the object COM p_WC: Lambda_i = (J A^-1 J^T)^-1, mu_i = Jbar^T b - Lambda Jdot qdot, p_i = Jbar^T
 /// g, with J the end-effector Jacobian at p_WC, b the Coriolis/centrifugal and g the gravity torques. `data`
 /// must be up to date (update()). Returns false, leaving `share` unusable, if the arm is singular there (J
 /// A^-1 J^T not positive definite).

@@ -75,6 +75,10 @@ struct Sample {
   control::PerArm<control::ArmState, kN> arms;    // measured
 };
 
+/// The member whose measured tension is furthest from its command: the headline member of a cell of more
+/// than two arms (0 for two).
+int worstMember(const Sample& sample);
+
 /// Per-run part.
 struct LoopData {
   explicit LoopData(const LoopModel& model);

@@ -1,0 +1,108 @@
+#include "run_report.hpp"
+
+#include <unistd.h>
+
+#include <cstdarg>
+#include <cstdio>
+
+namespace coopmanip::app {
+
+void printFigures(const io::RunRecord& record, const std::filesystem::path& out) {
+  const io::RunSummary::Figures f = record.summary().figures();
+  const double wall = record.wallSeconds();
+  const io::RunSummary::PhaseFigures& w = f.whole;
+  if (w.steps == 0)
+    std::printf("the run ended before the cooperative phase: no tracking or force figures\n");
+  else
+    std::printf(
+        "whole cooperative phase (from t = %.3f s): tracking %.2f mm max; tension error %.2f N RMS; "
+        "friction use %.2f max, over %.2f in %ld cycles; slip %.2f mm\n",
+        w.start_s, 1e3 * w.tracking_max_m, w.tension_error_rms_N, w.friction_use_max, f.friction_margin,
+        w.friction_over_margin_steps, 1e3 * w.grasp_slip_max_m);
+  if (f.window_steps == 0 && w.steps > 0)
+    std::printf("the run ended before the window after the cooperative phase's first second: no window figures\n");
+  else if (f.window_steps > 0)
+    std::printf(
+        "after its first second: tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- "
+        "%.2f N (asked %.1f); friction use %.2f max\n",
+        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
+        f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
+  std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
+              wall > 0 ? f.duration_s / wall : 0.0);
+  std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
+  std::fflush(stdout);
+}
+
+RunReport::RunReport(const io::RunRecord& record, std::filesystem::path out, bool headless, bool staying)
+    : record_(record), out_(std::move(out)), headless_(headless), staying_(staying), tty_(isatty(STDERR_FILENO)) {}
+
+void RunReport::line(const char* format, ...) const {
+  if (tty_ && headless_) std::fputc('\n', stderr);
+  std::va_list args;
+  va_start(args, format);
+  std::vprintf(format, args);
+  va_end(args);
+  std::fflush(stdout);
+}
+
+void RunReport::stepped(run::Session& session, const control::SafetyEvent* event) {
+  const sim::Sample& s = session.sample();
+  if (event) {
+    latched_ = true;
+    line("t = %.3f s: safety: %s: %s; latched the safe controller\n", event->t,
+         std::string(control::safetyKindName(event->kind)).c_str(), event->message.c_str());
+  }
+  if (!s.internal_feasible && !told_infeasible_) {
+    told_infeasible_ = true;
+    line("t = %.3f s: internal forces: a grasp needs more grip than its gripper has; it gets all it has\n", s.t);
+  }
+  if (s.mode != mode_) {
+    mode_ = s.mode;
+    line("t = %.3f s: mode %s\n", s.t, std::string(control::modeName(mode_)).c_str());
+  }
+  if (!headless_ || !tty_) return;
+  const run::Run& run = session.current();
+  const int percent = static_cast<int>(100 * run.cycles() / run.totalCycles());
+  if (percent == last_percent_) return;
+  last_percent_ = percent;
+  const int width = 30, filled = static_cast<int>(static_cast<double>(run.cycles()) / run.totalCycles() * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %3d%%  t = %.1f s", filled, "##############################",
+               width - filled, "", percent, s.t);
+  std::fflush(stderr);
+}
+
+void RunReport::second(run::Session& session) {
+  if (headless_) return;
+  const sim::Sample& s = session.sample();
+  const int m = sim::worstMember(s);  // the headline member: the one furthest from its command
+  char member[24] = "";
+  if (s.tension_meas.size() > 1) std::snprintf(member, sizeof member, " (member %d)", m + 1);
+  std::printf(
+      "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N%s  %.2fx real time\n",
+      s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
+      s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[m], member,
+      session.realtimeFactor());
+  std::fflush(stdout);
+}
+
+void RunReport::ended(run::Session& session) {
+  ended_at_ = session.current().time();
+  if (tty_ && headless_) std::fputc('\n', stderr);
+  last_percent_ = -1;
+  if (session.done() && staying_) {
+    printFigures(record_, out_);
+    std::printf("finished; the page stays up (Reset runs again), Ctrl-C quits\n");
+    std::fflush(stdout);
+  }
+}
+
+void RunReport::restarted(run::Session& session) {
+  mode_ = control::Mode::kStabilising;
+  if (session.stopped()) return;  // the record could not start over: said already
+  const std::string n = std::to_string(session.segment());
+  std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n", ended_at_, n.c_str(),
+              n.c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace coopmanip::app

@@ -1,0 +1,57 @@
+#pragma once
+
+// The torques of a controller in another process, for a run session (`coopmanip sim`): each cycle the
+// sensors go out to Redis's sensor keys and the newest torque command comes back from its command keys. A
+// command older than the watchdog allows holds the arms with the loop's safe controller until fresh ones come.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coopmanip/run/session.hpp"
+#include "io/scenario.hpp"
+#include "redis/kept_connection.hpp"
+#include "redis/remote_link.hpp"
+
+namespace coopmanip::redis {
+
+class RemoteTorques : public run::TorqueSource {
+ public:
+  /// `watchdog`: s of sim time a command may be older than the cycle it drives.
+  RemoteTorques(KeptConnection& connection, RemoteLink& keys, const io::Scenario& scenario,
+                const sim::LoopModel& model, double watchdog);
+
+  /// Lines for the terminal: `tell` (the watchdog holding or letting go), `warn` (a command rejected, a
+  /// MuJoCo warning). May be empty.
+  std::function<void(const std::string&)> tell, warn;
+
+  void answer(run::Session& session) override;
+
+  std::uint64_t late() const { return late_; }          // cycles on an older command than their own (or none)
+  std::uint64_t rejected() const { return rejected_; }  // distinct rejected commands
+
+ private:
+  void publishSensors(const sim::LoopData& data);
+  void awaitCommand(double t, run::Session::Clock::time_point deadline);
+  void hold(sim::LoopData& data);
+  void say(const std::function<void(const std::string&)>& to, const char* format, ...) const
+      __attribute__((format(printf, 3, 4)));
+
+  KeptConnection& connection_;
+  RemoteLink& keys_;
+  const io::Scenario& scenario_;
+  const sim::LoopModel& model_;
+  double watchdog_;
+  control::ControllerData<sim::kN> safe_;  // the safe controller, while commands are stale
+  control::ControlOutput<sim::kN> held_;
+  SensorMessage sensors_;
+  std::optional<CommandMessage> command_;
+  std::vector<std::optional<std::string>> values_;
+  bool holding_ = false;
+  std::uint64_t rejected_ = 0, late_ = 0;
+  std::string last_rejected_;
+};
+
+}  // namespace coopmanip::redis
