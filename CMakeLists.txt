@@ -47,7 +47,12 @@ add_library(coopmanip
   src/control/wrist_sensing.cpp
   src/control/safety_monitor.cpp
   src/sim/cell.cpp
-  src/sim/world.cpp
+  src/sim/world_build.cpp
+  src/sim/world_errors.cpp
+  src/sim/world_step.cpp
+  src/sim/grasp_sums.cpp
+  src/sim/stick.cpp
+  src/sim/wrist_sensor.cpp
   src/sim/pose_collisions.cpp
   src/sim/feasibility.cpp
   src/sim/closed_loop.cpp

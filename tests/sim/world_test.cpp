@@ -143,6 +143,42 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
   }
 }
 
+// The grasps' sums are of the state now: computed once after a step, whoever asks first, and again after
+// the next step or a reset.
+TEST(World, TheGraspSumsAreOfTheStepJustTaken) {
+  const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  sim::WorldData data(world);
+  sim::reset(world, data);
+  ASSERT_TRUE(holdStill(world, data, 15.0, 200));
+  const sim::GraspSums& first = sim::graspSums(world, data);
+  const Eigen::Vector3d f0 = first.contacts[0].f_W;
+  EXPECT_EQ(data.sums_of, data.steps);
+  EXPECT_EQ(&sim::graspSums(world, data), &first) << "asked twice, computed once";
+  std::vector<sim::GraspWrench> w(2);
+  sim::graspWrenches(world, data, w);
+  EXPECT_EQ(w[0].p_WG, first.p_WG[0]);
+  ASSERT_TRUE(holdStill(world, data, 30.0, 5));  // a harder squeeze: other contact forces
+  EXPECT_EQ(data.sums_of, data.steps) << "the stick asked for them after each step";
+  EXPECT_NE(sim::graspSums(world, data).contacts[0].f_W, f0);
+  const long before = data.steps;
+  sim::reset(world, data);
+  EXPECT_GT(data.steps, before) << "a reset makes them stale too";
+  EXPECT_NE(data.sums_of, data.steps);
+  EXPECT_EQ(sim::graspSums(world, data).contacts[0].contacts, 0) << "placed anew, the pads are apart";
+
+  // Without a stick nothing asks during the step: the sums wait for the first reader.
+  const sim::WorldModel welded(referenceWorld(sim::GraspType::kWeld));
+  sim::WorldData w_data(welded);
+  sim::reset(welded, w_data);
+  ASSERT_TRUE(holdStill(welded, w_data, 15.0, 20));
+  EXPECT_NE(w_data.sums_of, w_data.steps);
+  const double m = welded.mj->body_mass[welded.object_body];
+  EXPECT_NEAR(sim::graspSums(welded, w_data).welds[0].all[2] + sim::graspSums(welded, w_data).welds[1].all[2],
+              m * 9.8, 0.05 * m * 9.8)
+      << "the welds carry the weight";
+  EXPECT_EQ(w_data.sums_of, w_data.steps);
+}
+
 TEST(World, AGraspSticksWhereItGripsInItsRunsOwnCopyOfTheModel) {
   const sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
   const std::vector<mjtNum> eq(world.mj->eq_data, world.mj->eq_data + mjNEQDATA * world.mj->neq);

@@ -18,6 +18,7 @@
 #include "coopmanip/control/cooperative_controller.hpp"
 #include "coopmanip/model/robot_model.hpp"
 #include "coopmanip/sim/cell.hpp"
+#include "coopmanip/sim/grasp_sums.hpp"
 
 namespace coopmanip::sim {
 
@@ -135,7 +136,16 @@ struct WorldData {
   std::array<bool, kMaxArms> sticking{};
   std::array<Eigen::Vector3d, kMaxArms> p_OG_last;  // each grasp point in object axes, the step before (m)
   long stick_engagements = 0, stick_releases = 0;   // since the last reset
+  // The grasp sums of the state in mj (graspSums): `steps` counts the world's steps and resets, `sums_of` the
+  // step the sums were computed at. Whatever runs MuJoCo on mj itself increments `steps`.
+  long steps = 0;
+  mutable long sums_of = -1;
+  mutable GraspSums sums;
 };
+
+/// The grasp sums of the world's state now, computed the first time they are asked for after a step.
+/// Allocates nothing.
+const GraspSums& graspSums(const WorldModel& model, const WorldData& data);
 
 /// Puts every arm at its initial joint positions at rest and the object where the scene put it.
 void reset(const WorldModel& model, WorldData& data);
