@@ -60,27 +60,48 @@ bool parseShard(const std::string& text, long& k, long& n) {
   }
 }
 
-int runBatch(const BatchCommandOptions& o) {
-  io::BatchOptions options;
-  if (!parseShard(o.shard, options.shard_k, options.shard_n)) {
-    std::cerr
-        << "coopmanip batch: --shard: expected K/N with 0 <= K < N (every N-th case from the K-th), got '"
-        << o.shard << "'\n";
-    return 2;
+// A progress bar on a terminal, a line per case otherwise.
+void printProgress(bool tty, const io::BatchProgress& p, const io::CaseResult& r) {
+  if (tty) {
+    const int w = 30, filled = p.total ? static_cast<int>(w * p.done / p.total) : w;
+    std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld cases, %ld failed, %s elapsed, ETA %s ", filled,
+                 "##############################", w - filled, "", p.done, p.total, p.failed,
+                 clock(p.elapsed_s).c_str(), clock(p.eta_s).c_str());
+  } else {
+    std::fprintf(stderr, "case %ld: %s%s%s (%.2f s); %ld/%ld done, %ld failed, ETA %s\n", r.index,
+                 r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str(), r.wall_s, p.done, p.total,
+                 p.failed, clock(p.eta_s).c_str());
   }
-  int width = 0, height = 0;
+  std::fflush(stderr);
+}
+
+// --shard, --plot-size and the study file; false after saying which is wrong.
+bool readBatchInput(const BatchCommandOptions& o, io::BatchOptions& options, int& width, int& height,
+                    io::Study& study) {
+  if (!parseShard(o.shard, options.shard_k, options.shard_n)) {
+    std::cerr << "coopmanip batch: --shard: expected K/N with 0 <= K < N (every N-th case from the K-th), got '"
+              << o.shard << "'\n";
+    return false;
+  }
   if (o.plots && !parseSize(o.plot_size, width, height)) {
     std::cerr << "coopmanip batch: --plot-size: expected WIDTHxHEIGHT such as 1280x720, got '" << o.plot_size
               << "'\n";
-    return 2;
+    return false;
   }
-  io::Study study;
   try {
     study = io::loadStudy(o.study);
   } catch (const io::InputError& e) {
     std::cerr << "coopmanip batch: " << e.what() << "\n";
-    return 2;
+    return false;
   }
+  return true;
+}
+
+int runBatch(const BatchCommandOptions& o) {
+  io::BatchOptions options;
+  int width = 0, height = 0;
+  io::Study study;
+  if (!readBatchInput(o, options, width, height, study)) return 2;
   options.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.out = o.out.empty() ? (fs::path("results") / study.name).string() : o.out;
   options.keep_logs = o.keep_logs;
@@ -96,19 +117,8 @@ int runBatch(const BatchCommandOptions& o) {
   const bool tty = isatty(STDERR_FILENO);
   io::BatchProgress last;
   try {
-    last = io::runStudy(study, options, [&](const io::BatchProgress& p, const io::CaseResult& r) {
-      if (tty) {
-        const int w = 30, filled = p.total ? static_cast<int>(w * p.done / p.total) : w;
-        std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld cases, %ld failed, %s elapsed, ETA %s ", filled,
-                     "##############################", w - filled, "", p.done, p.total, p.failed,
-                     clock(p.elapsed_s).c_str(), clock(p.eta_s).c_str());
-      } else {
-        std::fprintf(stderr, "case %ld: %s%s%s (%.2f s); %ld/%ld done, %ld failed, ETA %s\n", r.index,
-                     r.status.c_str(), r.message.empty() ? "" : ": ", r.message.c_str(), r.wall_s, p.done,
-                     p.total, p.failed, clock(p.eta_s).c_str());
-      }
-      std::fflush(stderr);
-    });
+    last = io::runStudy(study, options,
+                        [tty](const io::BatchProgress& p, const io::CaseResult& r) { printProgress(tty, p, r); });
   } catch (const io::InputError& e) {
     if (tty) std::fputc('\n', stderr);
     std::cerr << "coopmanip batch: " << e.what() << "\n";

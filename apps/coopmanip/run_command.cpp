@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -317,6 +318,51 @@ int runScenario(const RunOptions& options) {
 
 }  // namespace
 
+namespace {
+
+// --out, --record, --camera, --video-size, --fps, --plots, --plot-size.
+void addOutputOptions(CLI::App* cmd, RunOptions& o) {
+  cmd->add_option("--out", o.out, "Output folder; default: results/<scenario>-<timestamp>");
+  cmd->add_option("--record", o.record, "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");
+  cmd->add_option("--camera", o.camera, "Camera of the scene for --record: front, top or any camera name");
+  cmd->add_option("--video-size", o.video_size, "Video size WIDTHxHEIGHT; default 1280x720");
+  cmd->add_option("--fps", o.fps, "Video frames per second of sim time; default 30")->check(CLI::Range(1.0, 240.0));
+  cmd->add_flag("--plots", o.plots, "Write PNG plots of the run into the output folder (needs gnuplot)");
+  cmd->add_option("--plot-size", o.plot_size, "Plot size WIDTHxHEIGHT; default 1280x720");
+}
+
+// --redis, --redis-rate, --redis-prefix.
+void addRedisOptions(CLI::App* cmd, RunOptions& o) {
+  cmd->add_option("--redis", o.redis,
+                  "Publish the run to Redis and take setpoints from its input keys: HOST:PORT or "
+                  "redis://[:password@]host:port/db");
+  cmd->add_option("--redis-rate", o.redis_rate, "Publish at this rate (Hz); default: every control cycle")
+      ->check(CLI::Range(0.1, 100000.0));
+  cmd->add_option("--redis-prefix", o.redis_prefix, "Key prefix; default coopmanip (coopmanip::object::position)");
+}
+
+// --host, --port, --token, --no-token, --no-web; returns whether --host or --port was given.
+std::function<bool()> addPageOptions(CLI::App* cmd, const std::shared_ptr<RunOptions>& options) {
+  auto* host = cmd->add_option("--host", options->host,
+                               "Without --headless: address the live page is served on; default 127.0.0.1 "
+                               "(anything else is reachable from other machines: a warning says so)");
+  auto* port = cmd->add_option("--port", options->port, "Port of the live page; default 8000, 0: a free one")
+                   ->check(CLI::Range(0, 65535));
+  auto* token = cmd->add_option("--token", options->token,
+                                "Access token of the live page (16-128 letters, digits, - . _ ~); default: a new "
+                                "random one, printed in the page's address");
+  cmd->add_flag("--no-token", options->no_token,
+                "Serve the page without a token (loopback --host only): any program on this machine may command "
+                "the run")
+      ->excludes(token);
+  cmd->add_flag(
+      "--no-web", [options](std::int64_t) { options->serve = false; },
+      "Without --headless: run in real time without serving the page");
+  return [host, port] { return host->count() > 0 || port->count() > 0; };
+}
+
+}  // namespace
+
 void addRunCommand(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -324,57 +370,21 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("scenario", options->scenario, "Scenario (YAML); default: scenarios/two_puma_box.yaml")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--headless", options->headless, "Run as fast as possible, with a progress bar");
-  cmd->add_option("--duration", options->duration,
-                  "Sim time to run (s); default: the scenario's sim.duration")
+  cmd->add_option("--duration", options->duration, "Sim time to run (s); default: the scenario's sim.duration")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--slowdown", options->slowdown,
-                  "Without --headless: run this many times slower than real time")
+  cmd->add_option("--slowdown", options->slowdown, "Without --headless: run this many times slower than real time")
       ->check(CLI::Range(0.01, 1000.0));
-  auto* host = cmd->add_option("--host", options->host,
-                               "Without --headless: address the live page is served on; default 127.0.0.1 "
-                               "(anything else is reachable from other machines: a warning says so)");
-  auto* port = cmd->add_option("--port", options->port, "Port of the live page; default 8000, 0: a free one")
-                   ->check(CLI::Range(0, 65535));
-  auto* token =
-      cmd->add_option("--token", options->token,
-                      "Access token of the live page (16-128 letters, digits, - . _ ~); default: a new "
-                      "random one, printed in the page's address");
-  cmd->add_flag(
-         "--no-token", options->no_token,
-         "Serve the page without a token (loopback --host only): any program on this machine may command "
-         "the run")
-      ->excludes(token);
-  cmd->add_flag(
-      "--no-web", [options](std::int64_t) { options->serve = false; },
-      "Without --headless: run in real time without serving the page");
-  cmd->add_option("--redis", options->redis,
-                  "Publish the run to Redis and take setpoints from its input keys: HOST:PORT or "
-                  "redis://[:password@]host:port/db");
-  cmd->add_option("--redis-rate", options->redis_rate,
-                  "Publish at this rate (Hz); default: every control cycle")
-      ->check(CLI::Range(0.1, 100000.0));
-  cmd->add_option("--redis-prefix", options->redis_prefix,
-                  "Key prefix; default coopmanip (coopmanip::object::position)");
-  cmd->add_option("--out", options->out, "Output folder; default: results/<scenario>-<timestamp>");
-  cmd->add_option("--record", options->record,
-                  "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");
-  cmd->add_option("--camera", options->camera,
-                  "Camera of the scene for --record: front, top or any camera name");
-  cmd->add_option("--video-size", options->video_size, "Video size WIDTHxHEIGHT; default 1280x720");
-  cmd->add_option("--fps", options->fps, "Video frames per second of sim time; default 30")
-      ->check(CLI::Range(1.0, 240.0));
-  cmd->add_flag("--plots", options->plots,
-                "Write PNG plots of the run into the output folder (needs gnuplot)");
-  cmd->add_option("--plot-size", options->plot_size, "Plot size WIDTHxHEIGHT; default 1280x720");
-  cmd->add_option("--set", options->settings,
-                  "Override a scenario value by its dotted path (key=value); repeatable")
+  const std::function<bool()> web_asked = addPageOptions(cmd, options);
+  addRedisOptions(cmd, *options);
+  addOutputOptions(cmd, *options);
+  cmd->add_option("--set", options->settings, "Override a scenario value by its dotted path (key=value); repeatable")
       ->allow_extra_args(false);
   std::string settings = "Settings for --set (and scenario files):\n";
   for (const io::ScenarioField& f : io::scenarioFields())
     settings.append("  ").append(f.path).append(": ").append(f.expected).append("\n");
   cmd->footer(settings);
-  cmd->callback([options, host, port, &exit_code] {
-    options->web_asked = host->count() > 0 || port->count() > 0;
+  cmd->callback([options, web_asked, &exit_code] {
+    options->web_asked = web_asked();
     exit_code = runScenario(*options);
   });
 }
