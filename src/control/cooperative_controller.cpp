@@ -184,7 +184,7 @@ ControllerData<N>::ControllerData(const ControllerModel<N>& model)
   for (int i = 0; i < n; ++i) {
     arms.emplace_back(model.arms[i]);
     contacts[i] = graspContact(model.arms[i]);
-    grip[i] = model.gains.gripper_force;
+    grip[i] = gripperForce(model, i);
     const int n = model.arms[i].dof();
     last_good[i].q.setZero(n);
     last_good[i].qd.setZero(n);
@@ -229,10 +229,12 @@ void stabilise(const ControllerModel<N>& model, ControllerData<N>& data, const M
     model::jacobian(robot, arm, robot.endEffectorBody(), obj.p_WC, data.J_G);
     model::multiplyMass(robot, arm, arm.qd, tau);
     tau = data.J_G.transpose() * (object.p / n) - model.gains.stabilise_damping * tau + arm.g;
-    out.grip[i] = data.grip[i] = model.gains.gripper_force;
+    out.grip[i] = data.grip[i] = gripperForce(model, i);
     addGripperForce(out.grip[i], robot, tau);
-    if (robot.gripperDof() >= 0 && std::abs(arm.qd[robot.gripperDof()]) >= model.gains.stabilise_speed)
-      all_still = false;
+    // Settled: the gripper still (it has closed on the object), or for an arm without one its hand.
+    const double speed = robot.gripperDof() >= 0 ? std::abs(arm.qd[robot.gripperDof()])
+                                                 : (data.J_G.template topRows<3>() * arm.qd).norm();
+    if (speed >= settleSpeed(model, i)) all_still = false;
   }
   data.still_cycles = (all_still && finite(in, n)) ? data.still_cycles + 1 : 0;
   if (data.still_cycles > model.gains.stabilise_cycles) {
@@ -322,7 +324,7 @@ void chooseInternalForces(const ControllerModel<N>& model, ControllerData<N>& da
     out.tensions = memberTensions(setpoint, members);
     if (out.tensions.size() != members) throw grasp::GraspError("a tension setpoint of the wrong size");
     out.moments = setpoint.internal_moments;
-    for (int i = 0; i < n; ++i) out.grip[i] = model.gains.gripper_force;
+    for (int i = 0; i < n; ++i) out.grip[i] = gripperForce(model, i);
   }
 }
 
@@ -509,7 +511,7 @@ void latchSafe(const ControllerModel<N>& model, ControllerData<N>& data, const M
     model::update(robot, arm, s.q, s.qd);
     safeTorques(model.gains, robot, arm, out.torques[i]);
     // The safe controller holds on: the larger of the constant grip and the last commanded one.
-    out.grip[i] = std::max(model.gains.gripper_force, data.grip[i]);
+    out.grip[i] = std::max(gripperForce(model, static_cast<int>(i)), data.grip[i]);
     addGripperForce(out.grip[i], robot, out.torques[i]);
   }
 }

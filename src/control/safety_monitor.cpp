@@ -85,10 +85,12 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
                            robot.jointName(j), s.qd[j], robot.velocityLimits()[j]));
     }
     const int gripper = model.arms[i].gripperDof();
-    if (gripper >= 0 && in.arms[i].q[gripper] > config_.drop_gripper_q)
+    const double drop =
+        i < static_cast<int>(config_.drop_gripper_qs.size()) ? config_.drop_gripper_qs[i] : config_.drop_gripper_q;
+    if (gripper >= 0 && in.arms[i].q[gripper] > drop)
       return trip(SafetyKind::kDropped,
-                  format("%s dropped the object: gripper closed to %.4f m (limit %.4f m)", arm(i).c_str(),
-                         in.arms[i].q[gripper], config_.drop_gripper_q));
+                  format("%s dropped the object: gripper closed to %.4f (limit %.4f)", arm(i).c_str(),
+                         in.arms[i].q[gripper], drop));
   }
   // A grasp that never settles: the arms cannot reach the object, or cannot hold it still.
   if (out.mode == Mode::kStabilising) {

@@ -248,6 +248,22 @@ const std::vector<ArmField>& armFields() {
           x.posture_deg = numbers(at, n, field, static_cast<int>(n.size()), -720, 720,
                                   "one number per arm joint (deg), each from -720 to 720");
         });
+    add("gripper_force", "a number from 0 to 200 (N: this arm's grip force; default gripper.force)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.gripper_force = number(at, n, field, 0, 200, "a number from 0 to 200 (N)");
+        });
+    add("drop_gripper_q",
+        "a number from -1 to 1 within its gripper's range (m or rad: closed past it, this arm has dropped the "
+        "object; default safety.drop_gripper_q)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.drop_gripper_q = number(at, n, field, -1, 1, "a number from -1 to 1 (m or rad)");
+        });
+    add("settle_speed",
+        "a number from 0 to 10 (m/s: below it this arm's gripper, or its hand for an arm without one, counts "
+        "as settled; default stabilise.speed)",
+        [](sim::CellArm& arm, ArmSettings&, const Origin& at, const YAML::Node& n, const std::string& field) {
+          arm.settle_speed = number(at, n, field, 0, 10, "a number from 0 to 10 (m/s)");
+        });
     add("initial_gripper", "a number from -1 to 1 (m or rad: the gripper joint's initial position)",
         [](sim::CellArm&, ArmSettings& x, const Origin& at, const YAML::Node& n, const std::string& field) {
           x.initial_gripper = number(at, n, field, -1, 1, "a number from -1 to 1 (m or rad)");
@@ -578,7 +594,7 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.gains.velocity_filter = v; }));
     f.push_back(numberField("stabilise.damping", 0, 1000, "1/s",
                             [](Scenario& s, double v) { s.loop.gains.stabilise_damping = v; }));
-    f.push_back(numberField("stabilise.speed", 0, 10, "m/s, gripper",
+    f.push_back(numberField("stabilise.speed", 0, 10, "m/s, a gripper's (an arm without one: its hand's)",
                             [](Scenario& s, double v) { s.loop.gains.stabilise_speed = v; }));
     f.push_back(integerField("stabilise.cycles", 0, 1000000, [](Scenario& s, long v) {
       s.loop.gains.stabilise_cycles = static_cast<int>(v);
@@ -621,8 +637,14 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
     f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",
                             [](Scenario& s, double v) { s.loop.gains.safe_damping = v; }));
-    f.push_back(numberField("safety.drop_gripper_q", -0.005, 0.068, "m",
+    f.push_back(numberField("safety.drop_gripper_q", -1, 1,
+                            "m or rad of the gripper joint, within every gripper's range: closed past it, a "
+                            "gripper has dropped the object",
                             [](Scenario& s, double v) { s.loop.safety.drop_gripper_q = v; }));
+    f.push_back(numberField("safety.drop_gripper_fraction", 0, 1,
+                            "of each gripper's own range, from open: closed past it, it has dropped the object "
+                            "(instead of drop_gripper_q)",
+                            [](Scenario& s, double v) { s.loop.safety.drop_gripper_fraction = v; }));
     f.push_back(numberField("safety.max_slip", 0.0001, 1, "m, of a grasp point on the object",
                             [](Scenario& s, double v) { s.loop.safety.max_slip = v; }));
     f.push_back(numberField("safety.stabilise_timeout", 0.01, 3600, "s: the grasp must settle by then",

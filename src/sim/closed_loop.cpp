@@ -1,11 +1,20 @@
 #include "coopmanip/sim/closed_loop.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace coopmanip::sim {
 
 namespace {
+
+// A number as a person writes it: 0.068, 21.3.
+std::string text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 
 control::ControllerModel<kN> controllerModel(const LoopConfig& config, const WorldModel& world) {
   const int n = static_cast<int>(world.arms.size());
@@ -28,8 +37,20 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   c.gains = config.gains;
   c.gains.period = 1.0 / config.control_rate;
   c.gains.torque_limit = config.safety.torque_limit;
+  for (std::size_t i = 0; i < config.world.arms.size(); ++i) {
+    const CellArm& arm = config.world.arms[i];
+    const bool own = !std::isnan(arm.gripper_force);
+    c.gripper_forces.push_back(own ? arm.gripper_force : config.gains.gripper_force);
+    c.settle_speeds.push_back(std::isnan(arm.settle_speed) ? config.gains.stabilise_speed : arm.settle_speed);
+    const int g = c.arms[i].gripperDof();
+    if (g >= 0 && world.grasp == GraspType::kFriction && c.gripper_forces[i] > c.arms[i].torqueLimits()[g])
+      throw SimError((own ? "arms." + arm.name + ".gripper_force" : std::string("gripper.force")) +
+                     ": expected at most " + arm.name + "'s gripper force limit " + text(c.arms[i].torqueLimits()[g]) +
+                     " N, got " + text(c.gripper_forces[i]));
+  }
   if (world.grasp == GraspType::kWeld) {  // the welds hold: nothing to squeeze, nothing to slip
     c.gains.gripper_force = 0.0;
+    c.gripper_forces.assign(c.gripper_forces.size(), 0.0);
     c.gains.slip_reflex = false;
   }
   // The friction coefficient the controller believes: the scenario's.
@@ -39,6 +60,33 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   return c;
 }
 
+// Each arm's drop rule: its own opening, else the fraction of its gripper's range, else the cell's opening;
+// each within its gripper's range. A welded object cannot drop: the free fingers must not be taken for a drop.
+void resolveDropRules(const LoopConfig& config, const WorldModel& world,
+                      const control::ControllerModel<kN>& controller, control::SafetyConfig& safety) {
+  safety.drop_gripper_qs.clear();
+  for (std::size_t i = 0; i < controller.arms.size(); ++i) {
+    const model::RobotModel& robot = controller.arms[i];
+    const int g = robot.gripperDof();
+    if (g < 0 || world.grasp == GraspType::kWeld) {
+      safety.drop_gripper_qs.push_back(std::numeric_limits<double>::infinity());
+      continue;
+    }
+    const double lo = robot.lowerLimits()[g], hi = robot.upperLimits()[g];
+    const double own = config.world.arms[i].drop_gripper_q;
+    const bool fraction = !std::isnan(config.safety.drop_gripper_fraction);
+    const double q = !std::isnan(own) ? own : fraction ? lo + config.safety.drop_gripper_fraction * (hi - lo)
+                                                       : config.safety.drop_gripper_q;
+    if (q < lo || q > hi) {
+      const std::string field =
+          !std::isnan(own) ? "arms." + config.world.arms[i].name + ".drop_gripper_q" : "safety.drop_gripper_q";
+      throw SimError(field + ": expected an opening within " + controller.arm_names[i] + "'s gripper range [" +
+                     text(lo) + ", " + text(hi) + "], got " + text(q));
+    }
+    safety.drop_gripper_qs.push_back(q);
+  }
+}
+
 }  // namespace
 
 LoopModel::LoopModel(const LoopConfig& config)
@@ -46,8 +94,7 @@ LoopModel::LoopModel(const LoopConfig& config)
       controller(controllerModel(config, world)),
       safety(config.safety),
       sensor_noise(config.sensor_noise) {
-  // A welded object cannot drop; the free fingers must not be taken for a drop.
-  if (world.grasp == GraspType::kWeld) safety.drop_gripper_q = std::numeric_limits<double>::infinity();
+  resolveDropRules(config, world, controller, safety);
   const double dt = world.mj->opt.timestep;
   const double ratio = 1.0 / (config.control_rate * dt);
   steps_per_cycle = static_cast<int>(std::lround(ratio));

@@ -174,6 +174,28 @@ TEST(ControllerStages, StabilisingSwitchesOnceTheArmsHaveBeenStillLongEnough) {
     control::stabilise(model.controller, d, in, object, data.setpoint, out);
   }
   EXPECT_EQ(d.mode, control::Mode::kCooperative);
+
+  // An arm without a gripper settles by its hand: a gantry hand moving at 0.2 m/s (above stabilise.speed)
+  // keeps the cell stabilising; its own settle speed above that lets it count as still.
+  control::ControllerData<sim::kN> moving(model.controller);
+  control::Measurement<sim::kN> sliding = in;
+  sliding.arms[1].qd[0] = 0.2;  // the first slide
+  for (int k = 0; k <= 2 * cycles; ++k) {
+    control::graspFrames(model.controller, moving, sliding, out);
+    control::stabilise(model.controller, moving, sliding, object, data.setpoint, out);
+  }
+  EXPECT_EQ(moving.mode, control::Mode::kStabilising);
+  sim::LoopConfig lenient_cell = test::gantryCell(3);
+  for (sim::CellArm& arm : lenient_cell.world.arms) arm.settle_speed = 0.3;
+  const sim::LoopModel lenient_model(lenient_cell);
+  const control::ControllerModel<sim::kN>& lenient = lenient_model.controller;
+  control::ControllerData<sim::kN> relaxed(lenient);
+  for (int k = 0; k <= cycles; ++k) {
+    control::graspFrames(lenient, relaxed, sliding, out);
+    control::stabilise(lenient, relaxed, sliding, object, data.setpoint, out);
+  }
+  EXPECT_EQ(relaxed.mode, control::Mode::kCooperative);
+
   // Each arm holds a third of the object's weight at rest: J^T (p_L / 3) + g.
   model::ArmJacobian J;
   model::jacobian(model.controller.arms[0], d.arms[0], model.controller.arms[0].endEffectorBody(),

@@ -524,6 +524,47 @@ TEST(ClosedLoop, ADropIsDetected) {
   EXPECT_TRUE(r.finite);
 }
 
+// Each gripper has its own settings: its force, the opening past which it has dropped the object (its own, or
+// a fraction of its gripper's range), and they are checked against its gripper's limits.
+TEST(ClosedLoop, EachGripperHasItsOwnForceAndDropRule) {
+  double grip_1 = 0.0, grip_2 = 0.0;
+  const LoopRun r = runLoop({"arms.robot1.gripper_force=18", "controller.internal_feedback=false"}, 1.0, {},
+                            [&](const sim::LoopData& d) {
+                              grip_1 = d.sample.grip[0];
+                              grip_2 = d.sample.grip[1];
+                            });
+  EXPECT_TRUE(r.events.empty()) << r.events.front().message;
+  EXPECT_EQ(grip_1, 18.0);
+  EXPECT_EQ(grip_2, 15.0) << "the other arm keeps gripper.force";
+
+  // robot2's own drop opening below where its gripper closes on the box: robot2, not robot1, dropped it.
+  const LoopRun own = runLoop({"arms.robot2.drop_gripper_q=0.01"}, 0.5);
+  ASSERT_FALSE(own.events.empty());
+  EXPECT_EQ(own.events[0].kind, control::SafetyKind::kDropped);
+  EXPECT_EQ(own.events[0].message.rfind("robot2 dropped the object", 0), 0u) << own.events[0].message;
+  // A fraction of each gripper's range: 0.1 of the PUMA's [-0.005, 0.068] is 0.0023, closed past at once.
+  const LoopRun fraction = runLoop({"safety.drop_gripper_fraction=0.1"}, 0.5);
+  ASSERT_FALSE(fraction.events.empty());
+  EXPECT_NE(fraction.events[0].message.find("(limit 0.0023)"), std::string::npos) << fraction.events[0].message;
+  EXPECT_TRUE(runLoop({"safety.drop_gripper_fraction=0.9"}, 1.0).events.empty()) << "0.9: 0.0607, never reached";
+
+  const auto problem = [](const std::vector<std::string>& overrides) {
+    try {
+      const sim::LoopModel model(test::referenceScenario(overrides).loop);
+    } catch (const sim::SimError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(problem({"arms.robot1.gripper_force=25"}),
+            "arms.robot1.gripper_force: expected at most robot1's gripper force limit 21.3 N, got 25");
+  EXPECT_EQ(problem({"gripper.force=22"}), "gripper.force: expected at most robot1's gripper force limit 21.3 N, got 22");
+  EXPECT_EQ(problem({"arms.robot2.drop_gripper_q=0.09"}),
+            "arms.robot2.drop_gripper_q: expected an opening within robot2's gripper range [-0.005, 0.068], got 0.09");
+  EXPECT_EQ(problem({"safety.drop_gripper_q=-0.5"}),
+            "safety.drop_gripper_q: expected an opening within robot1's gripper range [-0.005, 0.068], got -0.5");
+}
+
 // The reference scene's slip reflex, given no grip force at all: the wrist sensors see the pads' friction
 // near its margin and the grippers squeeze as hard as that needs, so the box is carried, not dropped.
 TEST(ClosedLoop, TheSlipReflexGripsABoxItWasGivenNoGripFor) {

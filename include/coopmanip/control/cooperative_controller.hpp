@@ -73,9 +73,9 @@ struct ControllerGains {
   // arm's wrong mass, joint friction. 0: off; stable for ki < kp kv.
   double ki = 0.0;                  // 1/s^3
   double integral_limit = 2.0;      // m/s^2 (rad/s^2): the most the integral adds to F*
-  double gripper_force = 15.0;      // N, added on every gripper joint in every mode
+  double gripper_force = 15.0;      // N, on every gripper joint in every mode (ControllerModel: per arm)
   double stabilise_damping = 10.0;  // 1/s, k_d of the stabilising phase
-  double stabilise_speed = 0.1;     // m/s: a gripper is still below this speed...
+  double stabilise_speed = 0.1;     // m/s: a gripper (an arm without one: its hand) is still below this...
   int stabilise_cycles = 40;        // ...for more than this many consecutive cycles
   // The cooperative phase's start: hold the trajectory's first point and blend into the trajectory over this
   // long (minimum jerk: the desired velocity starts at zero). 0: the trajectory at once, as the homework's.
@@ -180,7 +180,20 @@ struct ControllerModel {
   // Per arm, the posture target of its arm joints (rad, m) for redundant arms; an arm without one (or an
   // empty entry) holds the pose of its first measurement.
   std::vector<model::ArmVector> postures;
+  // Per arm, its gripper's force (N) and the speed below which it counts as still while stabilising (m/s);
+  // an arm past the end of either: gains.gripper_force, gains.stabilise_speed.
+  std::vector<double> gripper_forces, settle_speeds;
 };
+
+/// Arm i's grip force (N) and settling speed (m/s): its own, or the gains'.
+template <int N>
+double gripperForce(const ControllerModel<N>& model, int i) {
+  return i < static_cast<int>(model.gripper_forces.size()) ? model.gripper_forces[i] : model.gains.gripper_force;
+}
+template <int N>
+double settleSpeed(const ControllerModel<N>& model, int i) {
+  return i < static_cast<int>(model.settle_speeds.size()) ? model.settle_speeds[i] : model.gains.stabilise_speed;
+}
 
 /// The layout a linkage of `arms` grasps starts from before the first measurement: placeholder points
 /// (grasp::placeholderLayout) and these members (0-based pairs), or the grasp library's defaults for none.

@@ -4,6 +4,7 @@
 // then switches the controller to its safe mode (latchSafe) and records the event.
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -29,11 +30,16 @@ std::string_view safetyKindName(SafetyKind kind);
 
 struct SafetyConfig {
   double torque_limit = 200.0;    // N m (N for slides): any commanded |Gamma| above trips
-  double drop_gripper_q = 0.025;  // m: a gripper closed past this has lost the object (half its thickness)
+  // A gripper closed past this has lost the object (m or rad of its joint, which closes toward positive q):
+  // each arm's own (drop_gripper_qs, filled from the cell), else drop_gripper_q (half the object's thickness
+  // for the grippers here).
+  double drop_gripper_q = 0.025;
+  std::vector<double> drop_gripper_qs;
+  // Set (not NaN): an arm without its own drop at this fraction of its gripper's range, from open.
+  double drop_gripper_fraction = std::numeric_limits<double>::quiet_NaN();
   double max_slip = 0.02;  // m: a grasp point that moved this far on the object (object axes, since the
                            // cooperative phase began) has lost the object
-  double stabilise_timeout =
-      5.0;  // s: a grasp not stable by then never will be (the arms cannot reach or hold)
+  double stabilise_timeout = 5.0;  // s: a grasp not stable by then never will be (the arms cannot reach or hold)
 };
 
 /// One latched fault.

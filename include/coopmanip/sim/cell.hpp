@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,12 @@ struct CellArm {
   // Per joint (N m, N), overriding the model's limits: one value for every joint, or one per joint; empty:
   // the model's (model::RobotModel::torqueLimits()).
   model::ArmVector torque_limits;
+  // Its gripper's own settings (NaN: the cell's): the grip force (N), the opening past which it has lost the
+  // object (its gripper joint's position, m or rad), and the speed below which it counts as settled (m/s: its
+  // gripper joint's, or its hand's for an arm without a gripper).
+  double gripper_force = std::numeric_limits<double>::quiet_NaN();
+  double drop_gripper_q = std::numeric_limits<double>::quiet_NaN();
+  double settle_speed = std::numeric_limits<double>::quiet_NaN();
 };
 
 enum class ObjectShape { kBox, kCylinder };
