@@ -46,6 +46,7 @@ coopmanip_add_test_binary(coopmanip_io_tests CORE
     io/run_summary_test.cpp
     io/scenario_test.cpp
     io/signal_schema_test.cpp
+    io/live_channel_test.cpp
     io/study_test.cpp
     io/urdf_arm_test.cpp
     support/run_command.cpp

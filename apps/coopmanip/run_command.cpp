@@ -118,7 +118,12 @@ void warnLine(const std::string& text) { std::fprintf(stderr, "coopmanip run: %s
 // why it cannot listen.
 bool openPage(const RunOptions& options, io::Scenario& scenario, const sim::LoopModel& model, Page& page) {
   if (!options.serve || (options.headless && !options.web_asked)) return true;
-  page.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model));
+  try {
+    page.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model), model.world.mj->nbody);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "coopmanip run: the live page: " << e.what() << " (--no-web runs without it)\n";
+    return false;
+  }
   page.channel->slowdown = options.slowdown;
   const std::string token = options.no_token ? "" : options.token.empty() ? web::newToken() : options.token;
   try {
@@ -165,7 +170,12 @@ bool openRedis(const RunOptions& options, io::Scenario& scenario, const sim::Loo
   bo.prefix = options.redis_prefix;
   long every = 1;
   if (options.redis_rate > 0) every = std::max(1L, std::lround(1.0 / (options.redis_rate * model.control_period)));
-  redis.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model));
+  try {
+    redis.channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model), model.world.mj->nbody);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "coopmanip run: --redis: " << e.what() << "\n";
+    return false;
+  }
   redis.bridge = std::make_unique<redis::RedisBridge>(bo, *redis.channel, scenario);
   redis.link = std::make_unique<io::LiveLink>(*redis.channel, scenario, every);
   redis.link->tell = tellLine;

@@ -7,6 +7,14 @@
 
 namespace coopmanip::app {
 
+// " of member 1-3" when there is more than one member (the one furthest from its command), else "".
+std::string headlineMember(const io::RunSummary& summary, const io::RunSummary::Figures& f) {
+  const auto& pairs = summary.memberPairs();
+  if (pairs.size() < 2) return "";
+  const auto& p = pairs[f.tension_member];
+  return " of member " + std::to_string(p[0]) + "-" + std::to_string(p[1]);
+}
+
 void printFigures(const io::RunRecord& record, const std::filesystem::path& out) {
   const io::RunSummary::Figures f = record.summary().figures();
   const double wall = record.wallSeconds();
@@ -23,10 +31,11 @@ void printFigures(const io::RunRecord& record, const std::filesystem::path& out)
     std::printf("the run ended before the window after the cooperative phase's first second: no window figures\n");
   else if (f.window_steps > 0)
     std::printf(
-        "after its first second: tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension %.2f +- "
+        "after its first second: tracking %.2f mm RMS, %.2f mm max; orientation %.3f deg max; tension%s %.2f +- "
         "%.2f N (asked %.1f); friction use %.2f max\n",
-        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_meas_mean_N,
-        f.tension_meas_std_N, f.tension_cmd_N, f.friction_use_max);
+        1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg,
+        headlineMember(record.summary(), f).c_str(), f.tension_meas_mean_N, f.tension_meas_std_N, f.tension_cmd_N,
+        f.friction_use_max);
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
   std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());

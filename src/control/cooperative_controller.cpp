@@ -24,6 +24,15 @@ std::string_view modeName(Mode mode) {
   return "?";
 }
 
+bool parseMode(std::string_view name, Mode& mode) {
+  for (Mode m : kModes)
+    if (modeName(m) == name) {
+      mode = m;
+      return true;
+    }
+  return false;
+}
+
 std::string_view internalForceModeName(InternalForceMode mode) {
   return mode == InternalForceMode::kOptimal ? "optimal" : "fixed";
 }

@@ -36,6 +36,34 @@ std::string format(const char* fmt, auto... args) {
 }  // namespace
 
 template <int N>
+std::optional<std::string> SafetyMonitor::slipped(const ControllerModel<N>& model, const Measurement<N>& in,
+                                                  const ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  const model::ObjectState& o = in.object;
+  const Eigen::Matrix3d R_WO = o.q_WO.normalized().toRotationMatrix();
+  const bool reference = !slip_reference_set_;
+  slip_reference_set_ = true;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p_OG = R_WO.transpose() * (out.p_WG.col(i) - o.p_WC);
+    if (reference) {
+      p_OG_start_[i] = p_OG;
+      z_O_start_[i] = (R_WO.transpose() * out.z_WG.col(i)).normalized();
+      continue;
+    }
+    const Eigen::Vector3d moved = p_OG - p_OG_start_[i];
+    const double slip = graspSlip(moved, z_O_start_[i]), separation = std::abs(moved.dot(z_O_start_[i]));
+    if (separation > config_.max_separation)
+      return format("%s lost the object: its grasp point moved %.1f mm along its squeeze, off the object's face "
+                    "(limit %.1f mm)",
+                    armName(model, i).c_str(), 1e3 * separation, 1e3 * config_.max_separation);
+    if (slip > config_.max_slip)
+      return format("%s lost the object: its grasp point slid %.1f mm on it (limit %.1f mm)",
+                    armName(model, i).c_str(), 1e3 * slip, 1e3 * config_.max_slip);
+  }
+  return std::nullopt;
+}
+
+template <int N>
 std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model, const Measurement<N>& in,
                                                 const ControlOutput<N>& out, std::string_view warning) {
   if (latched_) return std::nullopt;
@@ -103,22 +131,8 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
                  config_.stabilise_timeout));
   }
   // A grasp that slides along the object has lost it, even if the gripper never closed on nothing.
-  if (out.mode == Mode::kCooperative) {
-    const Eigen::Matrix3d R_WO = o.q_WO.normalized().toRotationMatrix();
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d p_OG = R_WO.transpose() * (out.p_WG.col(i) - o.p_WC);
-      if (!slip_reference_set_) {
-        p_OG_start_[i] = p_OG;
-        continue;
-      }
-      const double slip = (p_OG - p_OG_start_[i]).norm();
-      if (slip > config_.max_slip)
-        return trip(SafetyKind::kDropped,
-                    format("%s lost the object: its grasp point slid %.1f mm on it (limit %.1f mm)",
-                           arm(i).c_str(), 1e3 * slip, 1e3 * config_.max_slip));
-    }
-    slip_reference_set_ = true;
-  }
+  if (out.mode == Mode::kCooperative)
+    if (std::optional<std::string> lost = slipped(model, in, out)) return trip(SafetyKind::kDropped, *lost);
   return std::nullopt;
 }
 

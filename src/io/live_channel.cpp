@@ -21,8 +21,11 @@ const std::vector<std::string>& liveSignalNames() {
   return names;
 }
 
-LiveChannel::LiveChannel(const SignalSchema& cell)
+LiveChannel::LiveChannel(const SignalSchema& cell, int bodies)
     : cell_(cell), source_(), live_(cell.select(liveSignalNames(), &source_)), row_(cell.width()) {
+  if (bodies > kMaxBodies)
+    throw std::invalid_argument("the cell has " + std::to_string(bodies) + " bodies; a live frame carries at most " +
+                                std::to_string(kMaxBodies));
   if (live_.width() > static_cast<std::size_t>(kMaxLiveColumns))
     throw std::invalid_argument("a live frame carries at most " + std::to_string(kMaxLiveColumns) +
                                 " columns; this cell has " + std::to_string(live_.width()));

@@ -28,7 +28,9 @@ const std::vector<std::string>& liveSignalNames();
 inline constexpr int kMaxLiveColumns = 8 + 2 * grasp::memberCount(control::kMaxArms) +
                                        2 * grasp::internalMomentCount(control::kMaxArms) +
                                        control::kMaxArms * (model::kMaxArmDof + 2);
-inline constexpr int kMaxBodies = 64;
+/// The most bodies a frame carries: eight arms of up to 18 bodies each (a Panda with its hand and fingers has
+/// 11), their mounts, the object and the world. A cell with more is refused when its channel is made.
+inline constexpr int kMaxBodies = 8 * 19 + 2;
 
 /// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.
 struct LiveFrame {
@@ -58,7 +60,9 @@ struct LiveCommand {
 class LiveChannel {
  public:
   /// A channel for the cell of this (whole) schema: its frames carry liveSignalNames() of it.
-  explicit LiveChannel(const SignalSchema& cell);
+  /// `bodies`: the cell's body count (its world model's nbody); more than kMaxBodies throws
+  /// std::invalid_argument, so that no frame leaves a body out.
+  explicit LiveChannel(const SignalSchema& cell, int bodies = 0);
 
   static constexpr std::size_t kFrameQueue = 512;  // ~5 s of frames at 100 Hz of sim time
   static constexpr std::size_t kCommandQueue = 64;

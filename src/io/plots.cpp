@@ -10,6 +10,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "io/signal_schema.hpp"
 #include "io/study_run.hpp"
 
 namespace coopmanip::io {
@@ -66,17 +67,34 @@ std::vector<std::string> header(const fs::path& log) {
   return columns;
 }
 
-// The arm names summary.json lists, else robot1, robot2, ...
-std::vector<std::string> armNames(const fs::path& dir, int arms) {
+// The log's schema, read back from its header with the arms' names and the members summary.json lists (a
+// log without its summary: arm 1, arm 2, ...).
+SignalSchema logSchema(const fs::path& dir, const fs::path& log) {
   std::vector<std::string> names;
+  std::vector<SignalSchema::Member> members;
   std::ifstream in(dir / "summary.json");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_object() && j.contains("arms") && j["arms"].is_array() &&
-      j["arms"].size() == static_cast<std::size_t>(arms))
+  if (j.is_object() && j.contains("arms") && j["arms"].is_array())
     for (const auto& n : j["arms"]) names.push_back(n.is_string() ? n.get<std::string>() : "");
-  for (int i = static_cast<int>(names.size()); i < arms; ++i)
-    names.push_back("robot" + std::to_string(i + 1));
-  return names;
+  if (j.is_object() && j.contains("members") && j["members"].is_array())
+    for (const auto& m : j["members"])
+      if (m.is_array() && m.size() == 2 && m[0].is_number_integer() && m[1].is_number_integer())
+        members.push_back({m[0].get<int>() - 1, m[1].get<int>() - 1});
+  try {
+    return SignalSchema::fromHeader(header(log), names, members);
+  } catch (const std::invalid_argument& e) {
+    throw PlotError(log.string() + ": " + e.what());
+  }
+}
+
+// Every column of the signals of that name (each index), with the signals' labels.
+std::vector<Series> seriesOf(const SignalSchema& schema, const std::string& name, const std::string& style,
+                             const std::string& label_suffix = "") {
+  std::vector<Series> out;
+  for (const Signal& s : schema.signals())
+    if (s.name == name)
+      for (std::size_t c = 0; c < s.columns.size(); ++c) out.push_back({s.columns[c], s.labels[c] + label_suffix, style});
+  return out;
 }
 
 void plot(std::ostringstream& g, const std::string& log, const std::vector<Series>& series) {
@@ -125,60 +143,34 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   g << "unset multiplot\n";
   files.push_back(position.string());
 
-  const std::vector<std::string> columns = header(log);
-  const auto has = [&](const std::string& c) {
-    return std::find(columns.begin(), columns.end(), c) != columns.end();
-  };
-  int arms = 0, members = 0, moments = 0;
-  while (has("friction_use_" + std::to_string(arms + 1))) ++arms;
-  while (has("tension_meas_" + std::to_string(members + 1))) ++members;
-  while (has("moment_meas_" + std::to_string(moments + 1))) ++moments;
-  if (arms < 2)
-    throw PlotError(log.string() + ": not a coopmanip run's log (no friction_use_1, friction_use_2)");
-
+  const SignalSchema schema = logSchema(dir, log);
   const fs::path tension = dir / "tension.png";
   begin(g, tension, scenario + ": internal tension", "tension (N, negative: compression)");
-  if (has("tension_meas")) {  // two arms: one member
-    plot(g, L, {{"tension_meas", "measured", "lw 2"}, {"tension_cmd", "commanded", "dt 2 lw 2"}});
-  } else {
-    std::vector<Series> series;
-    for (int k = 1; k <= members; ++k)
-      series.push_back({"tension_meas_" + std::to_string(k), "member " + std::to_string(k), "lw 2"});
-    for (int k = 1; k <= members; ++k)
-      series.push_back({"tension_cmd_" + std::to_string(k), "commanded " + std::to_string(k), "dt 2 lw 1"});
-    plot(g, L, series);
-  }
+  std::vector<Series> tensions = seriesOf(schema, "member.tension_measured", "lw 2", " measured");
+  for (const Series& c : seriesOf(schema, "member.tension_commanded", "dt 2 lw 1", " commanded")) tensions.push_back(c);
+  plot(g, L, tensions);
   files.push_back(tension.string());
 
   const fs::path moment_plot = dir / "internal_moments.png";
   begin(g, moment_plot, scenario + ": internal moments, measured", "moment (N m)");
-  static const char* kTwoGrasps[] = {"twist", "bending y1", "bending z1", "bending y2", "bending z2"};
-  std::vector<Series> moment_series;
-  for (int k = 1; k <= moments; ++k)
-    moment_series.push_back({"moment_meas_" + std::to_string(k),
-                             moments == 5 && arms == 2 ? kTwoGrasps[k - 1] : "moment " + std::to_string(k),
-                             "lw 2"});
-  plot(g, L, moment_series);
+  plot(g, L, seriesOf(schema, "internal_moments.measured", "lw 2"));
   files.push_back(moment_plot.string());
 
-  const std::vector<std::string> names = armNames(dir, arms);
-  for (int arm = 1; arm <= arms; ++arm) {
-    const fs::path torques = dir / ("torques_" + names[arm - 1] + ".png");
-    begin(g, torques, scenario + ": joint torques, " + names[arm - 1], "torque (N m; slides: N)");
+  const std::vector<std::string>& names = schema.armNames();
+  for (std::size_t arm = 0; arm < names.size(); ++arm) {
+    const Signal* torque = schema.find("arm.torque", static_cast<int>(arm));
+    if (!torque) continue;
+    const fs::path torques = dir / ("torques_" + names[arm] + ".png");
+    begin(g, torques, scenario + ": joint torques, " + names[arm], "torque (N m; slides: N)");
     std::vector<Series> series;
-    for (int j = 1; has("tau" + std::to_string(arm) + "_" + std::to_string(j)); ++j)
-      series.push_back(
-          {"tau" + std::to_string(arm) + "_" + std::to_string(j), "joint " + std::to_string(j), "lw 1.5"});
+    for (std::size_t c = 0; c < torque->columns.size(); ++c) series.push_back({torque->columns[c], torque->labels[c], "lw 1.5"});
     plot(g, L, series);
     files.push_back(torques.string());
   }
 
   const fs::path friction = dir / "friction_use.png";
   begin(g, friction, scenario + ": friction use of each grasp", "|tangential| / (mu normal)");
-  std::vector<Series> friction_series;
-  for (int i = 1; i <= arms; ++i)
-    friction_series.push_back({"friction_use_" + std::to_string(i), names[i - 1], "lw 2"});
-  plot(g, L, friction_series);
+  plot(g, L, seriesOf(schema, "grasp.friction_use", "lw 2"));
   files.push_back(friction.string());
 
   runGnuplot(g.str(), files, L);
@@ -192,6 +184,18 @@ bool numberOf(const std::string& text, double& v) {
   char* end = nullptr;
   v = std::strtod(text.c_str(), &end);
   return end && *end == '\0' && std::isfinite(v);
+}
+
+// The numbers gnuplot reads: a plain table of the cases that ran, "?" where a case has none.
+void writeDataTable(const fs::path& data, const std::vector<std::vector<std::string>>& rows, std::size_t columns,
+                    std::size_t status) {
+  std::ofstream d(data);
+  double v = 0.0;
+  for (const auto& r : rows) {
+    if (r[status] == "error") continue;
+    for (std::size_t c = 0; c < columns; ++c)
+      d << (numberOf(r[c], v) ? r[c] : std::string("?")) << (c + 1 < columns ? " " : "\n");
+  }
 }
 
 }  // namespace
@@ -248,17 +252,8 @@ std::vector<std::string> writeStudyPlots(const std::string& study_dir, int width
   const fs::path out = dir / "plots";
   std::error_code ec;
   fs::create_directories(out, ec);
-  // The numbers gnuplot reads: a plain table, "?" where a case has none.
   const fs::path data = out / "data.txt";
-  {
-    std::ofstream d(data);
-    double v = 0.0;
-    for (const auto& r : rows) {
-      if (r[status] == "error") continue;
-      for (std::size_t c = 0; c < columns.size(); ++c)
-        d << (numberOf(r[c], v) ? r[c] : std::string("?")) << (c + 1 < columns.size() ? " " : "\n");
-    }
-  }
+  writeDataTable(data, rows, columns.size(), status);
   std::ostringstream g;
   g << "set terminal pngcairo size " << width << "," << height << " noenhanced font \"sans,11\"\n"
     << "set datafile missing \"?\"\nset grid\nunset key\n";

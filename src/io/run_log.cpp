@@ -15,6 +15,10 @@ CsvLog::CsvLog(const std::string& path, const SignalSchema& schema, std::size_t 
   for (std::size_t i = 0; i < columns_; ++i) header.append(i ? "," : "").append(schema_.columns()[i]);
   header.push_back('\n');
   std::fputs(header.c_str(), file_);
+  mode_column_.assign(columns_, 0);
+  for (const Signal& s : schema_.signals())
+    if (s.format == Signal::Format::kMode)
+      for (std::size_t c = 0; c < s.columns.size(); ++c) mode_column_[s.offset + c] = 1;
   filling_.resize(columns_ * chunk_rows_);
   writing_.resize(columns_ * chunk_rows_);
   text_.resize(columns_ * 32 * chunk_rows_);
@@ -75,18 +79,16 @@ void CsvLog::writerLoop() {
 }
 
 void CsvLog::writeChunk(const std::vector<double>& chunk, std::size_t rows) {
-  static const char* const kModes[] = {"stabilising", "cooperative", "safe"};
   char* out = text_.data();
   char* const end = text_.data() + text_.size();
   for (std::size_t r = 0; r < rows; ++r) {
     const double* row = chunk.data() + r * columns_;
     for (std::size_t c = 0; c < columns_; ++c) {
       if (c) *out++ = ',';
-      if (c == 1) {
-        const char* m = kModes[static_cast<int>(row[1])];
-        const std::size_t n = std::strlen(m);
-        std::memcpy(out, m, n);
-        out += n;
+      if (mode_column_[c]) {
+        const std::string_view m = control::modeName(static_cast<control::Mode>(static_cast<int>(row[c])));
+        std::memcpy(out, m.data(), m.size());
+        out += m.size();
       } else {
         out = std::to_chars(out, end, row[c], std::chars_format::general, 9).ptr;
       }

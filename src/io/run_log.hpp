@@ -39,6 +39,7 @@ class CsvLog {
   std::FILE* file_ = nullptr;
   SignalSchema schema_;
   std::size_t columns_;
+  std::vector<char> mode_column_;  // per column: written as the mode's name (the schema says which)
   std::size_t chunk_rows_;
   std::size_t rows_ = 0;
   std::vector<double> filling_, writing_;  // the chunk being filled, the chunk being written

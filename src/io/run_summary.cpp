@@ -47,6 +47,7 @@ void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double 
       const double e = s.tension_meas[k] - s.tension_cmd[k];
       t_error_max[k] = std::max(t_error_max[k], std::abs(e));
       t_err_sq += e * e;
+      t_err_sq_k[k] += e * e;
     }
   }
   if (s.moments_meas.size() > 0) moment_max = std::max(moment_max, s.moments_meas.cwiseAbs().maxCoeff());
@@ -54,18 +55,23 @@ void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double 
   double friction = 0.0;
   for (int i = 0; i < arms; ++i) {
     friction = std::max(friction, s.grasp[i].friction_use);
-    // Slip: how far the grasp point moved on the object across the squeeze (along it, the pads only press in
-    // more or less as the grip changes; that is not sliding).
+    // Slip: how far the grasp point slid on the object, across its squeeze (as the safety monitor measures it).
     const Eigen::Vector3d p_OG = R_WO.transpose() * (s.grasp[i].p_WG - s.object.p_WC);
     if (n == 1) {
       slip_ref[i] = p_OG;
       slip_axis[i] = (R_WO.transpose() * s.grasp[i].z_W).normalized();
     }
-    const Eigen::Vector3d moved = p_OG - slip_ref[i];
-    slip_max = std::max(slip_max, (moved - moved.dot(slip_axis[i]) * slip_axis[i]).norm());
+    slip_max = std::max(slip_max, control::graspSlip(p_OG - slip_ref[i], slip_axis[i]));
   }
   friction_max = std::max(friction_max, friction);
   if (friction > margin) ++over_margin;
+}
+
+int RunSummary::Phase::worstMember(int members) const {
+  int worst = 0;
+  for (int k = 1; k < members; ++k)
+    if (t_err_sq_k[k] > t_err_sq_k[worst]) worst = k;
+  return worst;
 }
 
 RunSummary::PhaseFigures RunSummary::Phase::figures(int members) const {
@@ -79,8 +85,9 @@ RunSummary::PhaseFigures RunSummary::Phase::figures(int members) const {
   f.tracking_max_m = max_err;
   f.orientation_rms_deg = std::sqrt(angle_sq_sum / static_cast<double>(n));
   f.orientation_max_deg = max_angle;
-  f.tension_meas_mean_N = t_mean[0];
-  f.tension_meas_std_N = n > 1 ? std::sqrt(t_m2[0] / static_cast<double>(n - 1)) : 0.0;
+  const int k = f.tension_member = worstMember(members);
+  f.tension_meas_mean_N = t_mean[k];
+  f.tension_meas_std_N = n > 1 ? std::sqrt(t_m2[k] / static_cast<double>(n - 1)) : 0.0;
   f.internal_moment_meas_max_Nm = moment_max;
   f.friction_use_max = friction_max;
   f.friction_over_margin_steps = over_margin;
@@ -93,6 +100,12 @@ void RunSummary::add(const sim::Sample& s) {
   dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
   last_t_ = s.t;
   for (int k = 0; k < members_ && k < s.tension_cmd.size(); ++k) tension_cmd_[k] = s.tension_cmd[k];
+  for (int i = 0; i < arms_; ++i) {
+    const bool stuck = s.grasp[i].sticking;
+    if (stuck) ++stuck_cycles_[i];
+    if (was_stuck_[i] && !stuck) ++stick_releases_[i];
+    was_stuck_[i] = stuck;
+  }
   if (s.mode != control::Mode::kCooperative) return;
   if (coop_start_ < 0.0) coop_start_ = s.t;
   whole_.add(s, arms_, members_, margin_);
@@ -114,11 +127,12 @@ RunSummary::Figures RunSummary::figures() const {
   // not 9.999999999999897.
   f.duration_s = steps_ > 0 ? std::round((last_t_ + dt_) * 1e9) / 1e9 : 0.0;
   f.cooperative_start_s = coop_start_;
-  f.tension_cmd_N = tension_cmd_[0];
   f.friction_margin = margin_;
   f.whole = whole_.figures(members_);
   const PhaseFigures w = window_.figures(members_);
   f.window_steps = w.steps;
+  f.tension_member = w.tension_member;
+  f.tension_cmd_N = tension_cmd_[f.tension_member];
   if (w.steps > 0) {
     f.tension_error_max_N = w.tension_error_max_N;
     f.tension_error_rms_N = w.tension_error_rms_N;
@@ -186,6 +200,8 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["tracking_max_m"] = orNull(window, f.tracking_max_m);
   j["orientation_rms_deg"] = orNull(window, f.orientation_rms_deg);
   j["orientation_max_deg"] = orNull(window, f.orientation_max_deg);
+  j["tension_member"] = member_pairs_.empty() ? nlohmann::ordered_json(nullptr)
+                                              : nlohmann::ordered_json(member_pairs_[f.tension_member]);
   j["tension_cmd_N"] = f.tension_cmd_N;
   j["tension_meas_mean_N"] = orNull(window, f.tension_meas_mean_N);
   j["tension_meas_std_N"] = orNull(window, f.tension_meas_std_N);
@@ -204,6 +220,13 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["friction_use_max"] = orNull(window, f.friction_use_max);
   j["friction_over_margin_steps"] = window ? nlohmann::ordered_json(f.friction_over_margin_steps) : nullptr;
   j["grasp_slip_max_m"] = orNull(window, f.grasp_slip_max_m);
+  // The stick, per grasp over the whole run: how long it held by static friction and how often it let go.
+  nlohmann::ordered_json stick = nlohmann::ordered_json::array();
+  for (int i = 0; i < arms_; ++i)
+    stick.push_back({{"arm", i < static_cast<int>(arm_names_.size()) ? arm_names_[i] : "arm " + std::to_string(i + 1)},
+                     {"stuck_share", steps_ > 0 ? static_cast<double>(stuck_cycles_[i]) / steps_ : 0.0},
+                     {"releases", stick_releases_[i]}});
+  j["stick"] = stick;
   // The whole cooperative phase, from its first cycle: where a grasp that slips while taking the load shows.
   j["cooperative_phase"] = phaseJson(f.whole);
   // null when no arm joint has a range (the PUMAs' turn freely); degrees, as if every joint were a hinge.

@@ -35,7 +35,8 @@ class RunSummary {
     long steps = 0;          // cycles they are over (0: none, and every figure below is 0)
     double start_s = -1.0;   // its first cycle (-1: none)
     double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_rms_deg = 0.0, orientation_max_deg = 0.0;
-    double tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
+    double tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // the headline member's
+    int tension_member = 0;  // the headline member (0-based): the one furthest from its command
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
     double internal_moment_meas_max_Nm = 0.0;
@@ -50,7 +51,8 @@ class RunSummary {
     double cooperative_start_s = -1.0;  // -1: never cooperative
     long window_steps = 0;              // cycles the figures below are over
     double tracking_rms_m = 0.0, tracking_max_m = 0.0, orientation_rms_deg = 0.0, orientation_max_deg = 0.0;
-    double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // member 1
+    double tension_cmd_N = 0.0, tension_meas_mean_N = 0.0, tension_meas_std_N = 0.0;  // the headline member's
+    int tension_member = 0;  // the headline member (0-based): the one furthest from its command (RMS)
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
     double internal_moment_meas_max_Nm = 0.0;
@@ -70,6 +72,8 @@ class RunSummary {
 
   /// The cell's DOF count (from describeCell); none when an arm has fewer than 6 joints.
   const std::optional<grasp::Mobility>& mobility() const { return mobility_; }
+  /// The virtual linkage's members, 1-based arm pairs, in tension order.
+  const std::vector<std::array<int, 2>>& memberPairs() const { return member_pairs_; }
 
   /// The JSON text of summary.json; `extra` fields (wall time, scenario, ...) are added by the caller.
   std::string json(double wall_s, const std::string& scenario, const std::string& grasp_type) const;
@@ -84,9 +88,12 @@ class RunSummary {
     double sq_sum = 0.0, max_err = 0.0, angle_sq_sum = 0.0, max_angle = 0.0, t_err_sq = 0.0;
     std::array<double, kMaxMembers> t_mean{}, t_m2{};  // per member (Welford)
     std::array<double, kMaxMembers> t_error_max{};     // per member, |meas - cmd|
+    std::array<double, kMaxMembers> t_err_sq_k{};      // per member, sum of (meas - cmd)^2
+    // The headline member: the one whose tension is furthest from its command (largest RMS error).
+    int worstMember(int members) const;
     double moment_max = 0.0, friction_max = 0.0, slip_max = 0.0;
     long over_margin = 0;
-    std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref{};  // grasp points in object axes at its start
+    std::array<Eigen::Vector3d, sim::kMaxArms> slip_ref{};   // grasp points in object axes at its start
     std::array<Eigen::Vector3d, sim::kMaxArms> slip_axis{};  // their squeeze axes then, object axes
     void add(const sim::Sample& s, int arms, int members, double margin);
     PhaseFigures figures(int members) const;
@@ -98,9 +105,12 @@ class RunSummary {
   double coop_start_ = -1.0;
   int arms_ = 2, members_ = 1;
   double margin_ = 0.7;
-  std::vector<std::string> arm_names_{"robot1", "robot2"};
+  std::vector<std::string> arm_names_;  // describeCell's; without it "arm 1", "arm 2", ...
   std::vector<std::array<int, 2>> member_pairs_{{1, 2}};  // 1-based
   std::array<double, kMaxMembers> tension_cmd_{};
+  // The stick (friction grasp): per grasp, the cycles it stuck and the times it let go, over the whole run.
+  std::array<long, sim::kMaxArms> stuck_cycles_{}, stick_releases_{};
+  std::array<bool, sim::kMaxArms> was_stuck_{};
   Phase window_, whole_;
   std::string internal_forces_ = "fixed";
   std::vector<control::SafetyEvent> events_;

@@ -647,6 +647,9 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, double v) { s.loop.safety.drop_gripper_fraction = v; }));
     f.push_back(numberField("safety.max_slip", 0.0001, 1, "m, of a grasp point on the object",
                             [](Scenario& s, double v) { s.loop.safety.max_slip = v; }));
+    f.push_back(numberField("safety.max_separation", 0.0001, 1,
+                            "m: a grasp point moved this far along its squeeze on the object is off its face",
+                            [](Scenario& s, double v) { s.loop.safety.max_separation = v; }));
     f.push_back(numberField("safety.stabilise_timeout", 0.01, 3600, "s: the grasp must settle by then",
                             [](Scenario& s, double v) { s.loop.safety.stabilise_timeout = v; }));
     return f;

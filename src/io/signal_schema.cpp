@@ -11,7 +11,7 @@ std::vector<std::string> xyz(const std::string& prefix) {
   return {prefix + "_x", prefix + "_y", prefix + "_z"};
 }
 
-std::vector<std::string> numbered(const std::string& prefix, int count, const std::string& separator = "_") {
+std::vector<std::string> numbered(const std::string& prefix, int count, const char* separator = "_") {
   std::vector<std::string> out;
   for (int k = 1; k <= count; ++k) out.push_back(prefix + separator + std::to_string(k));
   return out;
@@ -27,41 +27,72 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
       moments_(internal_moments) {
   using Scope = Signal::Scope;
   const int n = static_cast<int>(arm_names_.size());
+  const std::vector<std::string> xyz_labels = {"x", "y", "z"};
   add("time", "s", Scope::kRun, -1, {"t"});
-  add("mode", "", Scope::kRun, -1, {"mode"});  // 0 stabilising, 1 cooperative, 2 safe
-  add("object.position", "m", Scope::kRun, -1, xyz("obj"));
-  add("object.orientation", "", Scope::kRun, -1, {"obj_qw", "obj_qx", "obj_qy", "obj_qz"});
-  add("object.desired_position", "m", Scope::kRun, -1, xyz("des"));
-  add("object.desired_orientation", "", Scope::kRun, -1, {"des_qw", "des_qx", "des_qy", "des_qz"});
-  for (int i = 0; i < n; ++i) add("grasp.position", "m", Scope::kGrasp, i, xyz("g" + std::to_string(i + 1)));
+  add("mode", "", Scope::kRun, -1, {"mode"}, {"mode"}, Signal::Format::kMode);
+  add("object.position", "m", Scope::kRun, -1, xyz("obj"), xyz_labels);
+  add("object.orientation", "", Scope::kRun, -1, {"obj_qw", "obj_qx", "obj_qy", "obj_qz"}, {"w", "x", "y", "z"});
+  add("object.desired_position", "m", Scope::kRun, -1, xyz("des"), {"x desired", "y desired", "z desired"});
+  add("object.desired_orientation", "", Scope::kRun, -1, {"des_qw", "des_qx", "des_qy", "des_qz"},
+      {"w desired", "x desired", "y desired", "z desired"});
+  for (int i = 0; i < n; ++i)
+    add("grasp.position", "m", Scope::kGrasp, i, xyz("g" + std::to_string(i + 1)), armLabels(i, xyz_labels));
   for (int i = 0; i < n; ++i) {
     const std::string g = std::to_string(i + 1);
-    add("grasp.force", "N", Scope::kGrasp, i, xyz("f" + g));
-    add("grasp.moment", "N m", Scope::kGrasp, i, xyz("m" + g));
+    add("grasp.force", "N", Scope::kGrasp, i, xyz("f" + g), armLabels(i, xyz_labels));
+    add("grasp.moment", "N m", Scope::kGrasp, i, xyz("m" + g), armLabels(i, xyz_labels));
   }
-  // Two arms keep the reference scene's names: one member, no number.
-  const int m = static_cast<int>(member_pairs_.size());
-  const bool one = m == 1;
-  for (int k = 0; k < m; ++k)
-    add("member.tension_commanded", "N", Scope::kMember, k,
-        {one ? "tension_cmd" : "tension_cmd_" + std::to_string(k + 1)});
-  for (int k = 0; k < m; ++k)
-    add("member.tension_measured", "N", Scope::kMember, k,
-        {one ? "tension_meas" : "tension_meas_" + std::to_string(k + 1)});
-  add("internal_moments.commanded", "N m", Scope::kRun, -1, numbered("moment_cmd", moments_));
-  add("internal_moments.measured", "N m", Scope::kRun, -1, numbered("moment_meas", moments_));
+  addMemberSignal("member.tension_commanded", "tension_cmd");
+  addMemberSignal("member.tension_measured", "tension_meas");
+  const std::vector<std::string> moment_labels = momentLabels();
+  add("internal_moments.commanded", "N m", Scope::kRun, -1, numbered("moment_cmd", moments_), moment_labels);
+  add("internal_moments.measured", "N m", Scope::kRun, -1, numbered("moment_meas", moments_), moment_labels);
   for (int i = 0; i < n; ++i)
-    add("arm.torque", "N m or N", Scope::kArm, i, numbered("tau" + std::to_string(i + 1), arm_joints_[i]));
+    add("arm.torque", "N m or N", Scope::kArm, i, numbered("tau" + std::to_string(i + 1), arm_joints_[i]),
+        numbered("joint", arm_joints_[i], " "));
   for (int i = 0; i < n; ++i)
-    add("arm.position", "rad or m", Scope::kArm, i, numbered("q" + std::to_string(i + 1), arm_joints_[i]));
+    add("arm.position", "rad or m", Scope::kArm, i, numbered("q" + std::to_string(i + 1), arm_joints_[i]),
+        numbered("joint", arm_joints_[i], " "));
   for (int i = 0; i < n; ++i)
-    add("grasp.friction_use", "", Scope::kGrasp, i, {"friction_use_" + std::to_string(i + 1)});
-  for (int i = 0; i < n; ++i) add("grasp.grip_force", "N", Scope::kGrasp, i, {"grip_" + std::to_string(i + 1)});
+    add("grasp.friction_use", "", Scope::kGrasp, i, {"friction_use_" + std::to_string(i + 1)}, {arm_names_[i]});
+  for (int i = 0; i < n; ++i)
+    add("grasp.grip_force", "N", Scope::kGrasp, i, {"grip_" + std::to_string(i + 1)}, {arm_names_[i]});
   // What the controller's wrist sensors make of the tensions (0 before the cooperative phase, or unsensed).
-  for (int k = 0; k < m; ++k)
-    add("member.tension_sensed", "N", Scope::kMember, k,
-        {one ? "tension_sensed" : "tension_sensed_" + std::to_string(k + 1)});
-  add("internal_moments.sensed", "N m", Scope::kRun, -1, numbered("moment_sensed", moments_));
+  addMemberSignal("member.tension_sensed", "tension_sensed");
+  add("internal_moments.sensed", "N m", Scope::kRun, -1, numbered("moment_sensed", moments_), moment_labels);
+  // The stick: 1 while a friction grasp holds by static friction (its weld engaged), else 0.
+  for (int i = 0; i < n; ++i)
+    add("grasp.stuck", "", Scope::kGrasp, i, {"stuck_" + std::to_string(i + 1)}, {arm_names_[i]},
+        Signal::Format::kFlag);
+}
+
+// Two arms keep the reference scene's names: one member, no number.
+void SignalSchema::addMemberSignal(const std::string& name, const std::string& prefix) {
+  const int m = static_cast<int>(member_pairs_.size());
+  for (int k = 0; k < m; ++k) {
+    const Member& p = member_pairs_[k];
+    const bool named = p[0] < static_cast<int>(arm_names_.size()) && p[1] < static_cast<int>(arm_names_.size());
+    add(name, "N", Signal::Scope::kMember, k, {m == 1 ? prefix : prefix + "_" + std::to_string(k + 1)},
+        {named ? arm_names_[p[0]] + "-" + arm_names_[p[1]] : "member " + std::to_string(k + 1)});
+  }
+}
+
+std::vector<std::string> SignalSchema::armLabels(int arm, const std::vector<std::string>& what) const {
+  std::vector<std::string> out;
+  for (const std::string& w : what) out.push_back(arm_names_[arm] + " " + w);
+  return out;
+}
+
+// Two grasps: the twist and the four bending moments; N: each grasp's moment, x y z.
+std::vector<std::string> SignalSchema::momentLabels() const {
+  if (arm_names_.size() == 2 && moments_ == 5) return {"twist", "bending y1", "bending z1", "bending y2", "bending z2"};
+  std::vector<std::string> out;
+  for (int k = 0; k < moments_; ++k) {
+    const std::size_t arm = static_cast<std::size_t>(k / 3);
+    out.push_back((arm < arm_names_.size() ? arm_names_[arm] : "grasp " + std::to_string(arm + 1)) + " " +
+                  "xyz"[k % 3]);
+  }
+  return out;
 }
 
 SignalSchema SignalSchema::of(const sim::LoopModel& model) {
@@ -80,9 +111,48 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
   return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n));
 }
 
+SignalSchema SignalSchema::fromHeader(const std::vector<std::string>& columns, std::vector<std::string> arm_names,
+                                      std::vector<Member> members) {
+  const auto has = [&](const std::string& c) { return std::find(columns.begin(), columns.end(), c) != columns.end(); };
+  if (columns.size() < 2 || columns[0] != "t" || columns[1] != "mode")
+    throw std::invalid_argument("not a coopmanip run's log: its header does not start with t,mode");
+  int arms = 0, moments = 0;
+  while (has("g" + std::to_string(arms + 1) + "_x")) ++arms;
+  if (arms < 2) throw std::invalid_argument("not a coopmanip run's log: fewer than two grasps (g1_x, g2_x)");
+  std::vector<int> joints;
+  for (int i = 1; i <= arms; ++i) {
+    int j = 0;
+    while (has("tau" + std::to_string(i) + "_" + std::to_string(j + 1))) ++j;
+    joints.push_back(j);
+  }
+  int count = has("tension_meas") ? 1 : 0;
+  while (!has("tension_meas") && has("tension_meas_" + std::to_string(count + 1))) ++count;
+  while (has("moment_meas_" + std::to_string(moments + 1))) ++moments;
+  if (static_cast<int>(arm_names.size()) != arms) {
+    arm_names.clear();
+    for (int i = 1; i <= arms; ++i) arm_names.push_back("arm " + std::to_string(i));
+  }
+  if (static_cast<int>(members.size()) != count) {
+    members.clear();
+    for (int k = 0; k < count; ++k) members.push_back({arms, arms});  // unknown pairs: labelled by number
+  }
+  const SignalSchema whole(std::move(arm_names), joints, std::move(members), moments);
+  std::vector<std::string> present;
+  for (const Signal& s : whole.signals())
+    if (std::all_of(s.columns.begin(), s.columns.end(), has) &&
+        std::find(present.begin(), present.end(), s.name) == present.end())
+      present.push_back(s.name);
+  SignalSchema out = whole.select(present);
+  for (const std::string& c : columns)
+    if (out.column(c) < 0) throw std::invalid_argument("a column coopmanip does not write: " + c);
+  return out;
+}
+
 void SignalSchema::add(std::string name, std::string unit, Signal::Scope scope, int index,
-                       std::vector<std::string> columns) {
-  Signal s{std::move(name), std::move(unit), scope, index, columns_.size(), std::move(columns)};
+                       std::vector<std::string> columns, std::vector<std::string> labels, Signal::Format format) {
+  if (labels.size() != columns.size()) labels = columns;
+  Signal s{std::move(name), std::move(unit), scope, index, columns_.size(), std::move(columns), format,
+           std::move(labels)};
   columns_.insert(columns_.end(), s.columns.begin(), s.columns.end());
   signals_.push_back(std::move(s));
 }
@@ -113,7 +183,7 @@ SignalSchema SignalSchema::select(const std::vector<std::string>& names, std::ve
     if (std::find(names.begin(), names.end(), s.name) == names.end()) continue;
     if (source)
       for (std::size_t c = 0; c < s.columns.size(); ++c) source->push_back(static_cast<int>(s.offset + c));
-    out.add(s.name, s.unit, s.scope, s.index, s.columns);
+    out.add(s.name, s.unit, s.scope, s.index, s.columns, s.labels, s.format);
   }
   return out;
 }
@@ -156,6 +226,7 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   for (int i = 0; i < n; ++i) *v++ = s.grip[i];
   for (int k = 0; k < m; ++k) *v++ = at(s.tension_sensed, k);
   for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_sensed, k);
+  for (int i = 0; i < n; ++i) *v++ = s.grasp[i].sticking ? 1.0 : 0.0;
 }
 
 }  // namespace coopmanip::io

@@ -8,7 +8,8 @@
 // g{i}_z, f{i}_x ... f{i}_z, m{i}_x ... m{i}_z (world, about the grasp point); tension_cmd, tension_meas for
 // two arms, tension_cmd_{k}, tension_meas_{k} for member k = 1 ... 3N - 6 otherwise; moment_cmd_{k},
 // moment_meas_{k} for k = 1 ... 5 (two arms) or 3N; per arm i and joint j of that arm: tau{i}_{j}, q{i}_{j};
-// friction_use_{i}.
+// friction_use_{i}, grip_{i}; tension_sensed(_{k}), moment_sensed_{k}; stuck_{i}. Each signal says how its
+// values are written (numbers, or the mode's name) and what to call each column in a plot.
 
 #include <array>
 #include <cstddef>
@@ -21,6 +22,7 @@ namespace coopmanip::io {
 
 struct Signal {
   enum class Scope { kRun, kArm, kGrasp, kMember };
+  enum class Format { kNumber, kMode, kFlag };  // kMode: control::modeName of the value; kFlag: 0 or 1
 
   std::string name;  // "object.position", "arm.torque", "member.tension_measured", ...
   std::string unit;  // "m", "N", "N m", "rad or m", ""
@@ -28,6 +30,8 @@ struct Signal {
   int index = -1;                    // the arm, grasp or member (0-based); -1 for the run's own
   std::size_t offset = 0;            // its first column in a row
   std::vector<std::string> columns;  // log.csv's names of its columns
+  Format format = Format::kNumber;
+  std::vector<std::string> labels;  // per column, what a plot calls it ("x", "joint 3", "twist", "left-right")
 };
 
 class SignalSchema {
@@ -40,6 +44,12 @@ class SignalSchema {
                std::vector<Member> members, int internal_moments);
   /// The schema of the loop's cell (its members are the loop's: sim::LoopData::sensing's).
   static SignalSchema of(const sim::LoopModel& model);
+  /// A log's header read back into the schema that wrote it: the arms, their joints, the members and the
+  /// internal moments counted from the column names. `arm_names` and `members` (from summary.json) name
+  /// them; missing, "arm 1", ... and members numbered in order. A log of an older version lacks some
+  /// signals: the schema has those the header has. Throws std::invalid_argument when it is no run's log.
+  static SignalSchema fromHeader(const std::vector<std::string>& columns, std::vector<std::string> arm_names = {},
+                                 std::vector<Member> members = {});
 
   const std::vector<Signal>& signals() const { return signals_; }
   const std::vector<std::string>& columns() const { return columns_; }
@@ -63,10 +73,13 @@ class SignalSchema {
   SignalSchema select(const std::vector<std::string>& names, std::vector<int>* source = nullptr) const;
 
  private:
-  void add(std::string name, std::string unit, Signal::Scope scope, int index,
-           std::vector<std::string> columns);
+  void add(std::string name, std::string unit, Signal::Scope scope, int index, std::vector<std::string> columns,
+           std::vector<std::string> labels = {}, Signal::Format format = Signal::Format::kNumber);
 
   SignalSchema() = default;
+  void addMemberSignal(const std::string& name, const std::string& prefix);
+  std::vector<std::string> armLabels(int arm, const std::vector<std::string>& what) const;
+  std::vector<std::string> momentLabels() const;
 
   std::vector<std::string> arm_names_;
   std::vector<int> arm_joints_;

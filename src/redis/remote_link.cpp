@@ -156,15 +156,13 @@ std::optional<CommandMessage> RemoteLink::parseCommand(
     m.torques[i] = Eigen::Map<const Eigen::VectorXd>(tau.data(), dofs_[i]);
   }
   const std::string& mode = r.at(k++);
-  if (mode == "stabilising")
-    m.mode = control::Mode::kStabilising;
-  else if (mode == "cooperative")
-    m.mode = control::Mode::kCooperative;
-  else if (mode == "safe")
-    m.mode = control::Mode::kSafe;
-  else
-    throw RedisError(command_keys_[k - 1] + ": expected stabilising, cooperative or safe, got '" + mode +
-                     "'");
+  if (!control::parseMode(mode, m.mode)) {
+    std::string expected;
+    for (control::Mode each : control::kModes)
+      expected += (expected.empty() ? "" : each == control::Mode::kSafe ? " or " : ", ") +
+                  std::string(control::modeName(each));
+    throw RedisError(command_keys_[k - 1] + ": expected " + expected + ", got '" + mode + "'");
+  }
   m.desired = v3(r.vector(k++, 3));
   if (r.at(k).find('[') == std::string::npos) {
     m.tensions.setConstant(1, r.number(k++));

@@ -95,6 +95,9 @@ LoopModel::LoopModel(const LoopConfig& config)
       safety(config.safety),
       sensor_noise(config.sensor_noise) {
   resolveDropRules(config, world, controller, safety);
+  // The stick lets go of a tilt where the controller's pad model says the pads cannot carry it.
+  for (std::size_t i = 0; i < world.arms.size(); ++i)
+    world.arms[i].pad_half_side = control::graspContact(controller.arms[i]).half_side;
   const double dt = world.mj->opt.timestep;
   const double ratio = 1.0 / (config.control_rate * dt);
   steps_per_cycle = static_cast<int>(std::lround(ratio));

@@ -149,7 +149,7 @@ void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<G
         if (f_weld.squaredNorm() + m_weld.squaredNorm() > 0.0) {
           w.f_W += f_weld;
           w.m_W += m_weld;
-          w.friction_use = detail::stickLoad(c, f_weld, m_weld, w.z_W).use;
+          w.friction_use = detail::stickLoad(c, f_weld, m_weld, w.z_W, model.arms[i].pad_half_side).use;
         }
         w.sticking = data.sticking[i];
       }

@@ -7,7 +7,7 @@
 namespace coopmanip::sim::detail {
 
 StickLoad stickLoad(const ContactSum& c, const Eigen::Vector3d& f_weld, const Eigen::Vector3d& m_weld,
-                    const Eigen::Vector3d& z_W) {
+                    const Eigen::Vector3d& z_W, double half_side) {
   StickLoad load;
   const double face = c.face_push.norm();
   // Without palm contacts the weld's whole force counts as friction.
@@ -21,7 +21,9 @@ StickLoad stickLoad(const ContactSum& c, const Eigen::Vector3d& f_weld, const Ei
   load.use = ratio((c.tangential + f_weld - push * n).norm(), capacity);
   const Eigen::Vector3d moment = c.m_W + m_weld;
   load.twist_use = ratio(std::abs(moment.dot(n)), c.torsion_capacity * (c.normal > 0 ? normal / c.normal : 0));
-  load.tilt_use = ratio((moment - moment.dot(n) * n).norm(), normal * c.reach);
+  // The tilt: what the pads' pressure carries by shifting toward their nearest edge, as the controller's pad
+  // model counts it (without a pad model: toward the farthest contact).
+  load.tilt_use = ratio((moment - moment.dot(n) * n).norm(), normal * (half_side > 0.0 ? half_side : c.reach));
   load.face_normal = face + push;
   return load;
 }
@@ -48,7 +50,7 @@ void updateSticking(const WorldModel& model, WorldData& data) {
       // contact could carry.
       Eigen::Vector3d f_weld, m_weld;
       weldWrench(model, d, sums.welds[i], sums.p_WG[i], f_weld, m_weld);
-      const StickLoad load = stickLoad(c, f_weld, m_weld, sums.z_W[i]);
+      const StickLoad load = stickLoad(c, f_weld, m_weld, sums.z_W[i], arm.pad_half_side);
       const bool holds = c.normal >= 0.5 * cfg.min_normal && load.face_normal >= 0.0 &&
                          load.use * load.use + load.twist_use * load.twist_use <= 1.0 && load.tilt_use <= 1.0;
       if (!holds) {

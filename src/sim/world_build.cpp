@@ -195,6 +195,11 @@ void settle(WorldModel& world) {
 
 WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   const std::string& file = config.scene_name;
+  // The wrist sensor correction (wrist_sensor.cpp) and the stick's per-run model copy are MuJoCo 2.2.2's.
+  if (mj_version() != kMujocoVersion)
+    throw SimError("MuJoCo " + std::to_string(mj_version() / 100) + "." + std::to_string(mj_version() / 10 % 10) +
+                   "." + std::to_string(mj_version() % 10) +
+                   " is loaded; coopmanip's simulation is written for MuJoCo 2.2.2 (Debian's libmujoco-dev)");
   mj = loadFromString(file, config.scene_xml);
   mjModel* m = mj.get();
   object_body = requireId(m, mjOBJ_BODY, config.object_body, file, "body");

@@ -33,12 +33,12 @@ void applyModelErrors(const WorldConfig& config, const WorldModel& world, mjMode
 struct StickLoad {
   double use = 0.0;                // |friction| / what the pressure (with the weld's push) allows
   double twist_use = 0.0;          // |twist| / the pads' torsional friction
-  double tilt_use = 0.0;           // |tilt| / (pressure * the farthest contact's distance)
+  double tilt_use = 0.0;           // |tilt| / (pressure * the pads' tilt lever)
   double face_normal = 0.0;        // N: the palm's pressure with the weld's push (negative: it would pull)
 };
 
 StickLoad stickLoad(const ContactSum& c, const Eigen::Vector3d& f_weld, const Eigen::Vector3d& m_weld,
-                    const Eigen::Vector3d& z_W);
+                    const Eigen::Vector3d& z_W, double half_side);
 
 /// What a weld's rows apply to the object: a force (world) and a moment about p_WG (world).
 void weldWrench(const WorldModel& model, const mjData* d, const WeldRows& rows, const Eigen::Vector3d& p_WG,

@@ -188,7 +188,6 @@ struct WebServer::Impl {
   void tick();
   void drain();
   std::shared_ptr<const std::string> frameBytes(const std::vector<double>& rows) const;
-  std::shared_ptr<const std::string> historyBytes() const;
   json status(const WsSession& s) const;
   void broadcast(const Outgoing& out);
   void join(const std::shared_ptr<WsSession>& s);
@@ -636,7 +635,13 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
   const io::SignalSchema& schema = channel.schema();
   json signals = json::array();
   for (const io::Signal& g : schema.signals())
-    signals.push_back({{"name", g.name}, {"unit", g.unit}, {"index", g.index}, {"columns", g.columns}});
+    signals.push_back({{"name", g.name},
+                       {"unit", g.unit},
+                       {"index", g.index},
+                       {"columns", g.columns},
+                       {"labels", g.labels}});
+  json modes = json::array();  // the mode column's values 0, 1, 2 by name
+  for (control::Mode m : control::kModes) modes.push_back(std::string(control::modeName(m)));
   json members = json::array();
   for (const auto& [a, b] : schema.memberPairs())
     members.push_back({a + 1, b + 1});  // 1-based, as summary.json
@@ -651,7 +656,7 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                       {"internal_forces",
                        std::string(control::internalForceModeName(scenario.loop.gains.internal_forces))},
                       {"friction_margin", scenario.loop.gains.optimiser.margin},
-                      {"modes", {"stabilising", "cooperative", "safe"}},  // the mode column's 0, 1, 2
+                      {"modes", modes},
                       {"scene", scene},
                       {"settings", settingsOf(scenario, channel.slowdown.load())},
                       {"live", live},

@@ -30,6 +30,7 @@ class SafetyMonitorTest : public ::testing::Test {
     in.t = 1.25;
     out.mode = control::Mode::kCooperative;
     out.p_WG << 0, 0, -0.16, 0.16, 0.4, 0.4;
+    out.z_WG << 0, 0, 1, -1, 0, 0;  // squeezing along y, toward each other
     in.object.p_WC = Eigen::Vector3d(0, 0, 0.4);
   }
   control::ControllerModel<2> model;
@@ -95,13 +96,29 @@ TEST_F(SafetyMonitorTest, GripperClosedPastHalfTheObjectIsADrop) {
 TEST_F(SafetyMonitorTest, AGraspSlidingOnTheObjectIsADrop) {
   control::SafetyMonitor monitor({.max_slip = 0.02});
   EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());  // takes the reference
-  out.p_WG(1, 0) += 0.015;
+  out.p_WG(1, 0) += 0.004;  // along its squeeze by 4 mm: the pads pressed in, nothing slid
   EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());
-  in.object.p_WC.y() -= 0.006;  // the object moves away under grasp 1 too: 21 mm in all
+  out.p_WG(2, 0) += 0.015;  // down the object's side
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());
+  in.object.p_WC.z() -= 0.006;  // the object moves away under grasp 1 too: 21 mm in all
   const auto e = monitor.check(model, in, out, {});
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->kind, SafetyKind::kDropped);
   EXPECT_NE(e->message.find("robot1 lost"), std::string::npos) << e->message;
+}
+
+TEST_F(SafetyMonitorTest, AHandPushedOffTheObjectsFaceIsADrop) {
+  control::SafetyMonitor monitor({.max_separation = 0.006});
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());  // takes the reference
+  out.p_WG(1, 1) += 0.005;  // grasp 2 along its squeeze (y), 5 mm
+  EXPECT_FALSE(monitor.check(model, in, out, {}).has_value());
+  out.p_WG(1, 1) += 0.002;  // 7 mm: off the face
+  const auto e = monitor.check(model, in, out, {});
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->kind, SafetyKind::kDropped);
+  EXPECT_NE(e->message.find("robot2 lost the object: its grasp point moved 7.0 mm along its squeeze"),
+            std::string::npos)
+      << e->message;
 }
 
 TEST_F(SafetyMonitorTest, SimulatorWarningsAndModelFaultsTrip) {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "support/gantry_cell.hpp"
+
 namespace {
 
 using namespace coopmanip;
@@ -79,6 +81,45 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_NEAR(w.orientation_rms_deg, std::sqrt((1000 * 9.0 + 2000 * 0.01) / 3000), 1e-9);
   EXPECT_NEAR(w.tension_error_max_N, 5.0, 1e-9);
   EXPECT_DOUBLE_EQ(w.friction_use_max, 1.0);
+}
+
+// Per grasp: the share of the run it stuck and how often it let go; the headline tension of a linkage of
+// several members is the member furthest from its command.
+TEST(RunSummary, TheStickPerGraspAndTheWorstMemberAsTheHeadline) {
+  io::RunSummary two(0.0);
+  const int stuck_1[] = {0, 1, 1, 0, 1, 1, 1, 0, 0, 1};  // engaged three times, let go twice
+  for (int k = 0; k < 10; ++k) {
+    sim::Sample s = sampleAt(k * 0.001, control::Mode::kCooperative);
+    s.grasp[0].sticking = stuck_1[k];
+    s.grasp[1].sticking = true;
+    two.add(s);
+  }
+  const nlohmann::json j = nlohmann::json::parse(two.json(0.0, "s", "friction"));
+  ASSERT_EQ(j["stick"].size(), 2u);
+  EXPECT_EQ(j["stick"][0]["arm"], "arm 1") << "a summary not told its cell numbers its arms";
+  EXPECT_EQ(j["stick"][0]["releases"], 2);
+  EXPECT_DOUBLE_EQ(j["stick"][0]["stuck_share"].get<double>(), 0.6);
+  EXPECT_EQ(j["stick"][1]["releases"], 0);
+  EXPECT_EQ(j["tension_member"], nlohmann::json::array({1, 2}));
+
+  const sim::LoopModel model(test::gantryCell(3));
+  const sim::LoopData data(model);
+  io::RunSummary three(0.0);
+  three.describeCell(model, data);
+  for (int k = 0; k < 100; ++k) {
+    sim::Sample s = sampleAt(k * 0.001, control::Mode::kCooperative);
+    s.tension_cmd.setConstant(3, -10.0);
+    s.tension_meas = s.tension_cmd;
+    s.tension_meas[1] += 0.5 * std::sin(0.3 * k);  // member 2 off by up to 0.5 N, the others by 0.1
+    s.tension_meas[0] += 0.1;
+    s.tension_meas[2] -= 0.1;
+    three.add(s);
+  }
+  const io::RunSummary::Figures f = three.figures();
+  EXPECT_EQ(f.tension_member, 1);
+  const nlohmann::json j3 = nlohmann::json::parse(three.json(0.0, "s", "weld"));
+  EXPECT_EQ(j3["tension_member"], nlohmann::json(j3["members"][1]));
+  EXPECT_NEAR(f.tension_meas_mean_N, -10.0, 0.05) << "member 2's mean, not member 1's -9.9";
 }
 
 TEST(RunSummary, ARunThatEndsBeforeTheWindowSaysSoWithNulls) {

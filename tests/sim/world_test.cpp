@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 
+#include "coopmanip/control/internal_forces.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
 
@@ -141,6 +142,84 @@ TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
     EXPECT_GT(w[i].f_W.z(), 0.0);
     EXPECT_LT(w[i].friction_use, 0.5);
   }
+}
+
+// The stick at its borderline: a torque on the box raised slowly until a sticking grasp lets go; the grasp
+// wrench it let go at is where the controller's own pad model (control::neededGrip, at the margin 1) says the
+// grip no longer suffices. Held just inside that torque, nothing lets go; just outside, a grasp does.
+struct StickRamp {
+  double release_torque = -1.0;  // N m about world x: the first release (-1: none)
+  double needed_over_grip = 0.0;  // the pad model's needed grip over the grip, for that grasp, the step before
+  long releases = 0;
+};
+
+StickRamp rampTorque(double from, double to, double per_step, int hold_steps) {
+  sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
+  std::vector<model::RobotModel> arms;
+  for (int i = 0; i < 2; ++i) {
+    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), world.arms[i].base_W,
+                      Eigen::Vector3d(0, 0, -9.8));
+    world.arms[i].pad_half_side = control::graspContact(arms[i]).half_side;
+  }
+  std::vector<model::RobotData> arm_data;
+  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
+  sim::WorldData data(world);
+  sim::reset(world, data);
+  EXPECT_TRUE(holdStill(world, data, 15.0, 300));
+  const long settled = data.stick_releases;  // the grasps settling in before the torque
+  control::InternalForceSettings at_the_limit;
+  at_the_limit.friction = world.mj->geom_friction[3 * world.arms[0].pad_geoms[0]];
+  at_the_limit.margin = 1.0;
+  at_the_limit.grip_min = 0.0;
+  StickRamp r;
+  std::vector<sim::GraspWrench> w(2);
+  std::array<double, 2> needed{};
+  const int steps = static_cast<int>((to - from) / per_step) + hold_steps;
+  for (int k = 0; k < steps; ++k) {
+    const double torque = std::min(to, from + per_step * k);
+    data.mj->xfrc_applied[6 * world.object_body + 3] = torque;
+    const long before = data.stick_releases;
+    for (int i = 0; i < 2; ++i) {  // held still, squeezed with 15 N (as holdStill, its models made once)
+      control::ArmState st;
+      sim::armState(world, data, i, st);
+      model::update(arms[i], arm_data[i], st.q, st.qd);
+      model::ArmVector tau;
+      model::multiplyMass(arms[i], arm_data[i], st.qd, tau);
+      tau = arm_data[i].g - 20.0 * tau;
+      tau[arms[i].gripperDof()] += 15.0;
+      sim::setTorques(world, data, i, tau);
+    }
+    if (!sim::step(world, data).empty()) break;
+    if (data.stick_releases > before && r.release_torque < 0.0) {
+      r.release_torque = torque;
+      for (int i = 0; i < 2; ++i)
+        if (!data.sticking[i]) r.needed_over_grip = needed[i] / 15.0;
+    }
+    sim::graspWrenches(world, data, w);
+    for (int i = 0; i < 2; ++i) {
+      const control::GraspContact c = control::graspContact(arms[i]);
+      const Eigen::Vector3d n_W =
+          model::linkPose(arms[i], arm_data[i], arms[i].endEffectorBody()).linear() * c.n_E;
+      model::Vector6 wrench;
+      wrench << w[i].f_W, w[i].m_W;
+      needed[i] = control::neededGrip(at_the_limit, c, n_W, wrench);
+    }
+
+  }
+  r.releases = data.stick_releases - settled;
+  return r;
+}
+
+TEST(World, TheStickLetsGoWhereThePadModelSaysTheGripNoLongerHolds) {
+  const StickRamp ramp = rampTorque(0.0, 8.0, 0.0005, 0);
+  ASSERT_GT(ramp.release_torque, 0.0) << "no release up to 8 N m";
+  std::printf("released at %.3f N m, the pad model's needed grip %.3f of the grip\n", ramp.release_torque,
+              ramp.needed_over_grip);
+  EXPECT_NEAR(ramp.needed_over_grip, 1.0, 0.1);
+  const StickRamp inside = rampTorque(0.0, 0.95 * ramp.release_torque, 0.0005, 1000);
+  EXPECT_EQ(inside.releases, 0) << "held at 95 % of the release torque";
+  const StickRamp outside = rampTorque(0.0, 1.05 * ramp.release_torque, 0.0005, 1000);
+  EXPECT_GT(outside.releases, 0) << "held at 105 %";
 }
 
 // The grasps' sums are of the state now: computed once after a step, whoever asks first, and again after

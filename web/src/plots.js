@@ -35,11 +35,10 @@ export function layoutFor(hello) {
     tension.push([signal('member.tension_commanded', k).columns[0], `${label}commanded`, true]);
   });
   layout.push(['tension', members.length === 1 ? 'Internal tension' : 'Internal tensions', 'N', tension]);
-  // Two grasps: the twist and the bending moments; more: each grasp's moment, x y z.
-  const moments = signal('internal_moments.measured').columns;
-  const momentLabels = arms.length === 2 ? ['twist', 'bend y1', 'bend z1', 'bend y2', 'bend z2']
-    : arms.flatMap((arm) => ['x', 'y', 'z'].map((axis) => `${arm} ${axis}`));
-  layout.push(['moments', 'Internal moments (measured)', 'N m', moments.map((c, k) => [c, momentLabels[k]])]);
+  // Two grasps: the twist and the bending moments; more: each grasp's moment, x y z (the schema's labels).
+  const moments = signal('internal_moments.measured');
+  layout.push(['moments', 'Internal moments (measured)', 'N m',
+    moments.columns.map((c, k) => [c, moments.labels[k]])]);
   arms.forEach((arm, i) => {
     const torque = signal('arm.torque', i);
     layout.push([`torques_${arm}`, `Joint torques, ${arm}`, 'N m (N)',

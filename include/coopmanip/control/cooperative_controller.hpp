@@ -57,8 +57,10 @@ enum class InternalForceMode {
 std::string_view internalForceModeName(InternalForceMode mode);
 bool parseInternalForceMode(std::string_view name, InternalForceMode& mode);
 
-/// "stabilising", "cooperative", "safe".
+/// "stabilising", "cooperative", "safe"; parse returns false for anything else. The one place modes are named.
 std::string_view modeName(Mode mode);
+bool parseMode(std::string_view name, Mode& mode);
+inline constexpr Mode kModes[] = {Mode::kStabilising, Mode::kCooperative, Mode::kSafe};
 
 /// Gains and constants, fixed for a run.
 struct ControllerGains {

@@ -37,10 +37,21 @@ struct SafetyConfig {
   std::vector<double> drop_gripper_qs;
   // Set (not NaN): an arm without its own drop at this fraction of its gripper's range, from open.
   double drop_gripper_fraction = std::numeric_limits<double>::quiet_NaN();
-  double max_slip = 0.02;  // m: a grasp point that moved this far on the object (object axes, since the
-                           // cooperative phase began) has lost the object
+  // A grasp point that slid this far on the object (graspSlip: object axes, since the cooperative phase
+  // began, across its squeeze) has lost it; one that moved this far along its squeeze no longer presses on
+  // the object's face (pads give a millimetre or two).
+  double max_slip = 0.02;         // m
+  double max_separation = 0.006;  // m
   double stabilise_timeout = 5.0;  // s: a grasp not stable by then never will be (the arms cannot reach or hold)
 };
+
+/// How far a grasp point slid on the object: its move in object axes (`moved_O`, since the reference) without
+/// its part along the grasp's squeeze axis (`squeeze_O`, unit), where pads pressed in by a changing grip move
+/// it by a millimetre or two (a Panda's fingers). The safety monitor's max_slip and the summary's
+/// grasp_slip_max_m both measure this; the part along the squeeze is the separation (max_separation).
+inline double graspSlip(const Eigen::Vector3d& moved_O, const Eigen::Vector3d& squeeze_O) {
+  return (moved_O - moved_O.dot(squeeze_O) * squeeze_O).norm();
+}
 
 /// One latched fault.
 struct SafetyEvent {
@@ -64,11 +75,16 @@ class SafetyMonitor {
   const SafetyConfig& config() const { return config_; }
 
  private:
+  // The cooperative phase's slip and separation check: what a grasp that lost the object says, if one did.
+  template <int N>
+  std::optional<std::string> slipped(const ControllerModel<N>& model, const Measurement<N>& in,
+                                     const ControlOutput<N>& out);
   SafetyConfig config_;
   bool latched_ = false;
   bool slip_reference_set_ = false;
   double stabilising_since_ = -1.0;                   // s, the first stabilising cycle seen
   std::array<Eigen::Vector3d, kMaxArms> p_OG_start_;  // grasp points in object axes when cooperation began
+  std::array<Eigen::Vector3d, kMaxArms> z_O_start_;   // their squeeze axes then, object axes
 };
 
 extern template std::optional<SafetyEvent> SafetyMonitor::check<2>(const ControllerModel<2>&,

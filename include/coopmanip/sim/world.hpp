@@ -22,6 +22,12 @@
 
 namespace coopmanip::sim {
 
+/// The MuJoCo the simulation is written for (mj_version()): 2.2.2. Its force/torque sensors misread active welds
+/// and it keeps a weld's activation in mjModel; the world corrects and copies for exactly that version, and
+/// refuses another.
+inline constexpr int kMujocoVersion = 222;
+static_assert(mjVERSION_HEADER == kMujocoVersion, "coopmanip's simulation is written for MuJoCo 2.2.2's headers");
+
 /// Most arms a world may have (as many as the controller takes).
 inline constexpr int kMaxArms = control::kMaxArms;
 
@@ -102,6 +108,9 @@ struct ArmIndex {
   int wrist_force = -1, wrist_torque = -1;  // sensordata address of the wrist sensors, -1: none
   int wrist_site = -1;                      // the site they are on
   int weld = -1;        // equality constraint id (weld grasp)
+  // The pads' tilt lever (m): their pressure holds a tilting moment up to this times the normal force, as the
+  // controller's pad model has it (control::GraspContact::half_side); 0: unknown (the farthest contact).
+  double pad_half_side = 0.0;
   model::ArmVector q0;  // initial joint positions, one per entry of qpos (rad, m)
   // The mount frame's pose, world (fixed): the calibration the controller gets.
   Eigen::Isometry3d base_W = Eigen::Isometry3d::Identity();

@@ -1,0 +1,59 @@
+// A live frame carries every body of the cell: eight Pandas round a disc (99 bodies, past the 64 frames once
+// carried).
+
+#include "io/live_channel.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/gantry_cell.hpp"
+#include "support/reference_scene.hpp"
+
+namespace {
+
+using namespace coopmanip;
+
+// The gantry cell's eight arms, each a Panda (its seven joints and two fingers at zero).
+sim::LoopConfig eightPandas() {
+  sim::LoopConfig config = test::gantryCell(8);
+  sim::Cell cell;
+  for (sim::CellArm arm : config.world.arms) {
+    arm.model_file = test::sourcePath("models/panda.xml");
+    arm.names = model::ArmNames{};
+    arm.q0.setZero(9);
+    cell.arms.push_back(arm);
+  }
+  cell.object.shape = sim::ObjectShape::kCylinder;
+  cell.object.size = Eigen::Vector3d(0.3, 0.3, 0.1);
+  cell.object.p_WO = Eigen::Vector3d(0.0, 0.0, 0.4);
+  io::SceneOptions options;
+  options.grasp = sim::GraspType::kWeld;
+  config.world.scene_xml = io::composeScene(cell, "eight_pandas", options);
+  config.world.arms = cell.arms;
+  return config;
+}
+
+TEST(LiveChannel, AFrameCarriesEveryBodyOfTheCell) {
+  const sim::LoopModel model(eightPandas());
+  sim::LoopData data(model);
+  sim::reset(model, data);
+  sim::cycle(model, data);
+  const int bodies = model.world.mj->nbody;
+  ASSERT_GT(bodies, 64);
+  // A channel holds its frame queue in itself (megabytes): on the heap, as the run keeps it.
+  const auto channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(model), bodies);
+  auto frame = std::make_unique<io::LiveFrame>();
+  channel->fill(model, data, 0, *frame);
+  EXPECT_EQ(frame->bodies, bodies);
+  const int last = bodies - 1;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(frame->poses[7 * last + k], data.world.mj->xpos[3 * last + k]) << k;
+  EXPECT_EQ(frame->poses[7 * last + 3], data.world.mj->xquat[4 * last]);
+
+  try {
+    std::make_unique<io::LiveChannel>(io::SignalSchema::of(model), io::kMaxBodies + 1);
+    ADD_FAILURE() << "a cell of more bodies than a frame carries was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("bodies; a live frame carries at most"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
