@@ -265,18 +265,9 @@ io::CaseResult caseOf(const py::dict& d) {
 
 }  // namespace
 
-PYBIND11_MODULE(_coopmanip, m) {
-  m.doc() = "coopmanip's native part; use the coopmanip package";
-  py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
-  py::register_exception<grasp::GraspError>(m, "GraspError", PyExc_ValueError);
-  py::register_exception<sim::SimError>(m, "SimError", PyExc_RuntimeError);
+namespace {
 
-  m.def("default_scenario", &defaultScenario);
-  m.def(
-      "set_data_dir", [](const std::string& dir) { dataDir() = dir; }, py::arg("dir"));
-  m.def("run_scenario", &runScenario, py::arg("scenario") = py::none(), py::arg("overrides") = py::dict(),
-        py::arg("duration") = py::none());
-
+void bindSimulation(py::module_& m) {
   py::class_<Simulation>(m, "Simulation")
       .def(py::init<const std::optional<std::string>&, const py::dict&>(), py::arg("scenario") = py::none(),
            py::arg("overrides") = py::dict())
@@ -290,7 +281,9 @@ PYBIND11_MODULE(_coopmanip, m) {
       .def_property_readonly("duration", &Simulation::duration)
       .def_property_readonly("columns", &Simulation::columns)
       .def_property_readonly("arms", &Simulation::arms);
+}
 
+void bindGrasp(py::module_& m) {
   py::class_<Grasp>(m, "GraspMatrix")
       .def(py::init(&makeGrasp), py::arg("points"), py::arg("reference") = py::none(),
            py::arg("z_axes") = py::none(), py::arg("members") = py::none())
@@ -343,7 +336,9 @@ PYBIND11_MODULE(_coopmanip, m) {
         return d;
       },
       py::arg("arm_dof"));
+}
 
+void bindStudy(py::module_& m) {
   py::class_<io::Study>(m, "Study")
       .def(py::init(&io::loadStudy), py::arg("path"))
       .def_readonly("name", &io::Study::name)
@@ -383,4 +378,22 @@ PYBIND11_MODULE(_coopmanip, m) {
             return table.path();
           },
           py::arg("folder"), py::arg("results"));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_coopmanip, m) {
+  m.doc() = "coopmanip's native part; use the coopmanip package";
+  py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<grasp::GraspError>(m, "GraspError", PyExc_ValueError);
+  py::register_exception<sim::SimError>(m, "SimError", PyExc_RuntimeError);
+
+  m.def("default_scenario", &defaultScenario);
+  m.def(
+      "set_data_dir", [](const std::string& dir) { dataDir() = dir; }, py::arg("dir"));
+  m.def("run_scenario", &runScenario, py::arg("scenario") = py::none(), py::arg("overrides") = py::dict(),
+        py::arg("duration") = py::none());
+  bindSimulation(m);
+  bindGrasp(m);
+  bindStudy(m);
 }

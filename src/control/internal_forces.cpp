@@ -260,6 +260,32 @@ double frictionUse(const InternalForceSettings& s, const InternalForceProblem& p
   return frictionUse(s, p.contact[i], p.n_W[i], padLoad(p, i, y), grip);
 }
 
+namespace {
+
+// Each grasp's grip at the solution out.y: what it needs, at most its gripper's (then out.feasible is false),
+// and the friction use it gives.
+void assignGrips(const InternalForceSettings& s, const InternalForceProblem& p, InternalForceSolution& out) {
+  const InternalVector& y = out.y;
+  for (int i = 0; i < p.grasps; ++i) {
+    const GraspContact& c = p.contact[i];
+    if (!c.has_pads) {
+      out.grip[i] = s.grip_min;
+      out.friction_use[i] = 0.0;
+      continue;
+    }
+    const Vector6 z = p.a[i] + p.B[i].leftCols(p.unknowns) * y;
+    double g = gripNeed(s, c, p.n_W[i], z).value;
+    if (g > c.grip_max) {
+      out.feasible = false;
+      g = c.grip_max;
+    }
+    out.grip[i] = g;
+    out.friction_use[i] = frictionUse(s, p, i, y, g);
+  }
+}
+
+}  // namespace
+
 void solveInternalForces(const InternalForceSettings& s, const InternalForceProblem& p,
                          InternalForceSolution& out) {
   const int m = p.unknowns;
@@ -325,22 +351,7 @@ void solveInternalForces(const InternalForceSettings& s, const InternalForceProb
     fallback();
     return;
   }
-  for (int i = 0; i < p.grasps; ++i) {
-    const GraspContact& c = p.contact[i];
-    if (!c.has_pads) {
-      out.grip[i] = s.grip_min;
-      out.friction_use[i] = 0.0;
-      continue;
-    }
-    const Vector6 z = p.a[i] + p.B[i].leftCols(m) * y;
-    double g = gripNeed(s, c, p.n_W[i], z).value;
-    if (g > c.grip_max) {
-      out.feasible = false;
-      g = c.grip_max;
-    }
-    out.grip[i] = g;
-    out.friction_use[i] = frictionUse(s, p, i, y, g);
-  }
+  assignGrips(s, p, out);
 }
 
 template <int N>

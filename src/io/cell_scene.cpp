@@ -112,224 +112,260 @@ void setCollisions(XMLElement* e, const SceneOptions& options) {
     setCollisions(child, options);
 }
 
+// Builds the world's MJCF section by section (one function each): the arms' files read, the header and
+// options, the arms' defaults and assets, the floor, light and cameras, the mounted arms, the object, and the
+// arms' own sections with one weld per arm.
+struct SceneComposer {
+  const sim::Cell& cell;
+  const SceneOptions& options;
+  std::vector<std::unique_ptr<ArmFile>> files;
+  std::vector<bool> has_defaults;
+  XMLDocument doc;
+  XMLElement* mujoco = nullptr;
+  XMLElement* world = nullptr;
+
+  void readArms() {
+    for (const sim::CellArm& arm : cell.arms) {
+      files.push_back(std::make_unique<ArmFile>());
+      readArm(arm, *files.back());
+      const ArmFile& first = *files.front();
+      const ArmFile& f = *files.back();
+      if (f.angle != first.angle || f.eulerseq != first.eulerseq || f.autolimits != first.autolimits)
+        armFail(arm, "its <compiler> (angle " + f.angle + ", eulerseq " + f.eulerseq + ", autolimits " +
+                         f.autolimits + ") differs from arm '" + cell.arms.front().name + "' (" + first.angle +
+                         ", " + first.eulerseq + ", " + first.autolimits + "): one world has one compiler");
+    }
+  }
+
+  void header(const std::string& name) {
+    doc.InsertEndChild(doc.NewComment(
+        (" The world of the cell '" + name +
+         "', composed by coopmanip from its scenario: each arm's model mounted "
+         "at its base, names prefixed with the arm's name. Standalone: MuJoCo's own tools open it. ")
+            .c_str()));
+    mujoco = element(&doc, "mujoco", {{"model", name}});
+    element(mujoco, "compiler",
+            {{"angle", files.empty() ? "radian" : files.front()->angle},
+             {"eulerseq", files.empty() ? "XYZ" : files.front()->eulerseq},
+             {"autolimits", files.empty() ? "true" : files.front()->autolimits}});
+    // The friction grasp holds only with the Newton solver, elliptic cones and impratio 10 (docs/models.md).
+    element(mujoco, "option",
+            {{"timestep", options.timestep ? fmt(*options.timestep) : std::string("0.001")},
+             {"gravity", "0 0 -9.8"},
+             {"solver", "Newton"},
+             {"cone", "elliptic"},
+             {"impratio", options.impratio ? fmt(*options.impratio) : std::string("10")},
+             {"iterations", "50"}});
+    const int n = static_cast<int>(cell.arms.size());
+    element(
+        mujoco, "size",
+        {{"njmax", std::to_string(300 * std::max(n, 2))}, {"nconmax", std::to_string(60 * std::max(n, 2))}});
+    XMLElement* visual = element(mujoco, "visual");
+    element(visual, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
+    element(visual, "quality", {{"shadowsize", "2048"}});
+  }
+
+  void defaults() {
+    // Each arm's default classes, as class "<arm>" (its top-level defaults) and "<arm>_<class>" under it.
+    XMLElement* defaults = nullptr;
+    has_defaults.assign(cell.arms.size(), false);
+    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+      const XMLElement* d = files[i]->root->FirstChildElement("default");
+      if (!d) continue;
+      if (!defaults) defaults = element(mujoco, "default");
+      XMLElement* copy = d->DeepClone(&doc)->ToElement();
+      prefixNames(copy, cell.arms[i].name);
+      copy->SetAttribute("class", cell.arms[i].name.c_str());
+      defaults->InsertEndChild(copy);
+      has_defaults[i] = true;
+    }
+  }
+
+  void assets() {
+    XMLElement* asset = element(mujoco, "asset");
+    element(asset, "texture",
+            {{"name", "grid"},
+             {"type", "2d"},
+             {"builtin", "checker"},
+             {"rgb1", "0.82 0.82 0.84"},
+             {"rgb2", "0.72 0.72 0.75"},
+             {"width", "300"},
+             {"height", "300"}});
+    element(asset, "material",
+            {{"name", "floor"}, {"texture", "grid"}, {"texrepeat", "6 6"}, {"reflectance", "0.05"}});
+    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+      const XMLElement* a = files[i]->root->FirstChildElement("asset");
+      if (!a) continue;
+      for (const XMLElement* c = a->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        XMLElement* copy = c->DeepClone(&doc)->ToElement();
+        prefixNames(copy, cell.arms[i].name);
+        const fs::path& dir = std::string(c->Name()) == "mesh" ? files[i]->meshdir : files[i]->texturedir;
+        for (const char* attr :
+             {"file", "fileright", "fileleft", "fileup", "filedown", "filefront", "fileback"})
+          if (const char* value = copy->Attribute(attr))
+            copy->SetAttribute(attr, fs::absolute(dir / value).lexically_normal().string().c_str());
+        asset->InsertEndChild(copy);
+      }
+    }
+  }
+
+  void floorAndCameras() {
+    // Where the cell is: around the object, out to the farthest base. The floor is centred on the world origin.
+    const Eigen::Vector3d& p_WO = cell.object.p_WO;
+    double reach = 0.0, extent = p_WO.head<2>().cwiseAbs().maxCoeff();
+    for (const sim::CellArm& arm : cell.arms) {
+      reach = std::max(reach, (arm.p_WB - p_WO).head<2>().norm());
+      extent = std::max(extent, arm.p_WB.head<2>().cwiseAbs().maxCoeff());
+    }
+    const double half_floor = std::max(1.5, extent + 0.9);
+    const double back = std::max(1.5, 1.6 * reach);  // camera distance
+    const Eigen::Vector3d look = p_WO + Eigen::Vector3d(0.0, 0.0, 0.1);
+
+    world = element(mujoco, "worldbody");
+    element(world, "light",
+            {{"name", "sun"},
+             {"pos", "0.5 0 3"},
+             {"dir", "-0.2 0 -1"},
+             {"directional", "true"},
+             {"diffuse", "0.7 0.7 0.7"}});
+    element(world, "geom",
+            {{"name", "ground"},
+             {"type", "box"},
+             {"size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05")},
+             {"pos", "0 0 0"},
+             {"material", "floor"}});
+    element(
+        world, "camera",
+        {{"name", "front"}, {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0))}, {"xyaxes", "0 1 0 0 0 1"}});
+    element(world, "camera",
+            {{"name", "top"},
+             {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5))},
+             {"xyaxes", "0 1 0 -1.5 0 " + fmt(back)}});  // looking down at the object
+  }
+
+  void mountArms() {
+    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+      const sim::CellArm& arm = cell.arms[i];
+      XMLElement* mount = element(world, "body", {{"name", arm.name}, {"pos", fmt(arm.p_WB)}});
+      if (!arm.q_WB.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
+        mount->SetAttribute("quat", fmt(arm.q_WB).c_str());
+      if (has_defaults[i]) mount->SetAttribute("childclass", arm.name.c_str());
+      const XMLElement* wb = files[i]->root->FirstChildElement("worldbody");
+      for (const XMLElement* c = wb->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        XMLElement* copy = c->DeepClone(&doc)->ToElement();
+        prefixNames(copy, arm.name);
+        setCollisions(copy, options);
+        mount->InsertEndChild(copy);
+      }
+    }
+  }
+
+  void object() {
+    const sim::CellObject& o = cell.object;
+    // The body's frame sits at the whole object's COM (the main shape's centre when it has no parts).
+    const sim::ObjectMassProperties props = sim::objectMassProperties(o);
+    const Eigen::Vector3d p_WC = o.parts.empty() ? o.p_WO : Eigen::Vector3d(o.p_WO + o.q_WO * props.com);
+    XMLElement* object = element(world, "body", {{"name", "object"}, {"pos", fmt(p_WC)}});
+    if (!o.q_WO.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
+      object->SetAttribute("quat", fmt(o.q_WO).c_str());
+    element(object, "freejoint", {{"name", "object"}});
+    const Eigen::Matrix3d& I = props.I_C;
+    if (o.parts.empty() || I.isDiagonal(0.0))
+      element(object, "inertial",
+              {{"pos", "0 0 0"}, {"mass", fmt(o.mass)}, {"diaginertia", fmt(Eigen::Vector3d(I.diagonal()))}});
+    else
+      element(object, "inertial",
+              {{"pos", "0 0 0"},
+               {"mass", fmt(o.mass)},
+               {"fullinertia", fmt(Eigen::Vector3d(I.diagonal())) + " " + fmt(I(0, 1)) + " " + fmt(I(0, 2)) +
+                                   " " + fmt(I(1, 2))}});
+    const auto stiff = [&](XMLElement* g) {  // the main shape's contact: stiff (the friction grasp needs it)
+      g->SetAttribute("solref", "0.008 1");
+      g->SetAttribute("solimp", "0.99 0.999 0.001");
+      g->SetAttribute("friction",
+                      ((options.friction ? fmt(*options.friction) : "0.5") + " 0.005 0.0001").c_str());
+      g->SetAttribute("condim", "3");
+      g->SetAttribute("rgba", "0.85 0.55 0.2 1");
+    };
+    for (std::size_t k = 0; k < o.parts.size(); ++k) {
+      XMLElement* part = element(object, "geom",
+                                 {{"name", "object_part" + std::to_string(k + 1)},
+                                  {"type", "box"},
+                                  {"pos", fmt(Eigen::Vector3d(o.parts[k].position - props.com))},
+                                  {"size", fmt(Eigen::Vector3d(o.parts[k].size / 2.0))}});
+      stiff(part);
+    }
+    XMLElement* geom = element(object, "geom", {{"name", "object"}});
+    if (!o.parts.empty()) geom->SetAttribute("pos", fmt(Eigen::Vector3d(-props.com)).c_str());
+    if (o.shape == sim::ObjectShape::kBox) {
+      geom->SetAttribute("type", "box");
+      geom->SetAttribute("size", fmt(Eigen::Vector3d(o.size / 2.0)).c_str());
+    } else {
+      geom->SetAttribute("type", "cylinder");
+      geom->SetAttribute("size", (fmt(o.size.x() / 2.0) + " " + fmt(o.size.z() / 2.0)).c_str());
+    }
+    stiff(geom);  // stiff contacts: the friction grasp needs them (docs/models.md)
+  }
+
+  void armSections() {
+    const std::vector<WeldPose>* welds = options.welds.empty() ? nullptr : &options.welds;
+    // The arms' own contact, tendon and equality sections, then one weld per arm.
+    const auto merge = [&](const char* section, bool classed) {
+      XMLElement* out = nullptr;
+      for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+        const XMLElement* s = files[i]->root->FirstChildElement(section);
+        if (!s) continue;
+        if (!out) out = element(mujoco, section);
+        for (const XMLElement* c = s->FirstChildElement(); c; c = c->NextSiblingElement()) {
+          XMLElement* copy = c->DeepClone(&doc)->ToElement();
+          prefixNames(copy, cell.arms[i].name);
+          if (classed && has_defaults[i] && !copy->Attribute("class"))
+            copy->SetAttribute("class", cell.arms[i].name.c_str());
+          out->InsertEndChild(copy);
+        }
+      }
+      return out;
+    };
+    merge("contact", false);
+    merge("tendon", true);
+    XMLElement* equality = merge("equality", true);
+    if (!equality) equality = element(mujoco, "equality");
+    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
+      const sim::CellArm& arm = cell.arms[i];
+      XMLElement* weld = element(equality, "weld",
+                                 {{"name", (arm.name + "_grasp")},
+                                  {"body1", (arm.name + "_" + arm.names.end_effector_body)},
+                                  {"body2", "object"},
+                                  {"active", options.grasp == sim::GraspType::kWeld ? "true" : "false"}});
+      if (welds && i < welds->size())
+        weld->SetAttribute("relpose", (fmt((*welds)[i].p_EO) + " " + fmt((*welds)[i].q_EO)).c_str());
+      weld->SetAttribute("solref", "0.002 1");
+      weld->SetAttribute("solimp", "0.9999 0.9999 0.001");
+    }
+    merge("actuator", true);
+    merge("sensor", false);
+    if (!options.initial_qpos.empty()) {  // MuJoCo's viewer opens at qpos0: the cell's own pose is this key
+      std::string qpos;
+      for (double v : options.initial_qpos) qpos += (qpos.empty() ? "" : " ") + fmt(v);
+      element(element(mujoco, "keyframe"), "key", {{"name", "initial"}, {"qpos", qpos}});
+    }
+  }
+};
+
 }  // namespace
 
 std::string composeScene(const sim::Cell& cell, const std::string& name, const SceneOptions& options) {
-  const std::vector<WeldPose>* welds = options.welds.empty() ? nullptr : &options.welds;
-  std::vector<std::unique_ptr<ArmFile>> files;
-  for (const sim::CellArm& arm : cell.arms) {
-    files.push_back(std::make_unique<ArmFile>());
-    readArm(arm, *files.back());
-    const ArmFile& first = *files.front();
-    const ArmFile& f = *files.back();
-    if (f.angle != first.angle || f.eulerseq != first.eulerseq || f.autolimits != first.autolimits)
-      armFail(arm, "its <compiler> (angle " + f.angle + ", eulerseq " + f.eulerseq + ", autolimits " +
-                       f.autolimits + ") differs from arm '" + cell.arms.front().name + "' (" + first.angle +
-                       ", " + first.eulerseq + ", " + first.autolimits + "): one world has one compiler");
-  }
-
-  XMLDocument doc;
-  doc.InsertEndChild(doc.NewComment(
-      (" The world of the cell '" + name +
-       "', composed by coopmanip from its scenario: each arm's model mounted "
-       "at its base, names prefixed with the arm's name. Standalone: MuJoCo's own tools open it. ")
-          .c_str()));
-  XMLElement* mujoco = element(&doc, "mujoco", {{"model", name}});
-  element(mujoco, "compiler",
-          {{"angle", files.empty() ? "radian" : files.front()->angle},
-           {"eulerseq", files.empty() ? "XYZ" : files.front()->eulerseq},
-           {"autolimits", files.empty() ? "true" : files.front()->autolimits}});
-  // The friction grasp holds only with the Newton solver, elliptic cones and impratio 10 (docs/models.md).
-  element(mujoco, "option",
-          {{"timestep", options.timestep ? fmt(*options.timestep) : std::string("0.001")},
-           {"gravity", "0 0 -9.8"},
-           {"solver", "Newton"},
-           {"cone", "elliptic"},
-           {"impratio", options.impratio ? fmt(*options.impratio) : std::string("10")},
-           {"iterations", "50"}});
-  const int n = static_cast<int>(cell.arms.size());
-  element(
-      mujoco, "size",
-      {{"njmax", std::to_string(300 * std::max(n, 2))}, {"nconmax", std::to_string(60 * std::max(n, 2))}});
-  XMLElement* visual = element(mujoco, "visual");
-  element(visual, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
-  element(visual, "quality", {{"shadowsize", "2048"}});
-
-  // Each arm's default classes, as class "<arm>" (its top-level defaults) and "<arm>_<class>" under it.
-  XMLElement* defaults = nullptr;
-  std::vector<bool> has_defaults(cell.arms.size(), false);
-  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
-    const XMLElement* d = files[i]->root->FirstChildElement("default");
-    if (!d) continue;
-    if (!defaults) defaults = element(mujoco, "default");
-    XMLElement* copy = d->DeepClone(&doc)->ToElement();
-    prefixNames(copy, cell.arms[i].name);
-    copy->SetAttribute("class", cell.arms[i].name.c_str());
-    defaults->InsertEndChild(copy);
-    has_defaults[i] = true;
-  }
-
-  XMLElement* asset = element(mujoco, "asset");
-  element(asset, "texture",
-          {{"name", "grid"},
-           {"type", "2d"},
-           {"builtin", "checker"},
-           {"rgb1", "0.82 0.82 0.84"},
-           {"rgb2", "0.72 0.72 0.75"},
-           {"width", "300"},
-           {"height", "300"}});
-  element(asset, "material",
-          {{"name", "floor"}, {"texture", "grid"}, {"texrepeat", "6 6"}, {"reflectance", "0.05"}});
-  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
-    const XMLElement* a = files[i]->root->FirstChildElement("asset");
-    if (!a) continue;
-    for (const XMLElement* c = a->FirstChildElement(); c; c = c->NextSiblingElement()) {
-      XMLElement* copy = c->DeepClone(&doc)->ToElement();
-      prefixNames(copy, cell.arms[i].name);
-      const fs::path& dir = std::string(c->Name()) == "mesh" ? files[i]->meshdir : files[i]->texturedir;
-      for (const char* attr :
-           {"file", "fileright", "fileleft", "fileup", "filedown", "filefront", "fileback"})
-        if (const char* value = copy->Attribute(attr))
-          copy->SetAttribute(attr, fs::absolute(dir / value).lexically_normal().string().c_str());
-      asset->InsertEndChild(copy);
-    }
-  }
-
-  // Where the cell is: around the object, out to the farthest base. The floor is centred on the world origin.
-  const Eigen::Vector3d& p_WO = cell.object.p_WO;
-  double reach = 0.0, extent = p_WO.head<2>().cwiseAbs().maxCoeff();
-  for (const sim::CellArm& arm : cell.arms) {
-    reach = std::max(reach, (arm.p_WB - p_WO).head<2>().norm());
-    extent = std::max(extent, arm.p_WB.head<2>().cwiseAbs().maxCoeff());
-  }
-  const double half_floor = std::max(1.5, extent + 0.9);
-  const double back = std::max(1.5, 1.6 * reach);  // camera distance
-  const Eigen::Vector3d look = p_WO + Eigen::Vector3d(0.0, 0.0, 0.1);
-
-  XMLElement* world = element(mujoco, "worldbody");
-  element(world, "light",
-          {{"name", "sun"},
-           {"pos", "0.5 0 3"},
-           {"dir", "-0.2 0 -1"},
-           {"directional", "true"},
-           {"diffuse", "0.7 0.7 0.7"}});
-  element(world, "geom",
-          {{"name", "ground"},
-           {"type", "box"},
-           {"size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05")},
-           {"pos", "0 0 0"},
-           {"material", "floor"}});
-  element(
-      world, "camera",
-      {{"name", "front"}, {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0))}, {"xyaxes", "0 1 0 0 0 1"}});
-  element(world, "camera",
-          {{"name", "top"},
-           {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5))},
-           {"xyaxes", "0 1 0 -1.5 0 " + fmt(back)}});  // looking down at the object
-
-  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
-    const sim::CellArm& arm = cell.arms[i];
-    XMLElement* mount = element(world, "body", {{"name", arm.name}, {"pos", fmt(arm.p_WB)}});
-    if (!arm.q_WB.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
-      mount->SetAttribute("quat", fmt(arm.q_WB).c_str());
-    if (has_defaults[i]) mount->SetAttribute("childclass", arm.name.c_str());
-    const XMLElement* wb = files[i]->root->FirstChildElement("worldbody");
-    for (const XMLElement* c = wb->FirstChildElement(); c; c = c->NextSiblingElement()) {
-      XMLElement* copy = c->DeepClone(&doc)->ToElement();
-      prefixNames(copy, arm.name);
-      setCollisions(copy, options);
-      mount->InsertEndChild(copy);
-    }
-  }
-
-  const sim::CellObject& o = cell.object;
-  // The body's frame sits at the whole object's COM (the main shape's centre when it has no parts).
-  const sim::ObjectMassProperties props = sim::objectMassProperties(o);
-  const Eigen::Vector3d p_WC = o.parts.empty() ? o.p_WO : Eigen::Vector3d(o.p_WO + o.q_WO * props.com);
-  XMLElement* object = element(world, "body", {{"name", "object"}, {"pos", fmt(p_WC)}});
-  if (!o.q_WO.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
-    object->SetAttribute("quat", fmt(o.q_WO).c_str());
-  element(object, "freejoint", {{"name", "object"}});
-  const Eigen::Matrix3d& I = props.I_C;
-  if (o.parts.empty() || I.isDiagonal(0.0))
-    element(object, "inertial",
-            {{"pos", "0 0 0"}, {"mass", fmt(o.mass)}, {"diaginertia", fmt(Eigen::Vector3d(I.diagonal()))}});
-  else
-    element(object, "inertial",
-            {{"pos", "0 0 0"},
-             {"mass", fmt(o.mass)},
-             {"fullinertia", fmt(Eigen::Vector3d(I.diagonal())) + " " + fmt(I(0, 1)) + " " + fmt(I(0, 2)) +
-                                 " " + fmt(I(1, 2))}});
-  const auto stiff = [&](XMLElement* g) {  // the main shape's contact: stiff (the friction grasp needs it)
-    g->SetAttribute("solref", "0.008 1");
-    g->SetAttribute("solimp", "0.99 0.999 0.001");
-    g->SetAttribute("friction",
-                    ((options.friction ? fmt(*options.friction) : "0.5") + " 0.005 0.0001").c_str());
-    g->SetAttribute("condim", "3");
-    g->SetAttribute("rgba", "0.85 0.55 0.2 1");
-  };
-  for (std::size_t k = 0; k < o.parts.size(); ++k) {
-    XMLElement* part = element(object, "geom",
-                               {{"name", "object_part" + std::to_string(k + 1)},
-                                {"type", "box"},
-                                {"pos", fmt(Eigen::Vector3d(o.parts[k].position - props.com))},
-                                {"size", fmt(Eigen::Vector3d(o.parts[k].size / 2.0))}});
-    stiff(part);
-  }
-  XMLElement* geom = element(object, "geom", {{"name", "object"}});
-  if (!o.parts.empty()) geom->SetAttribute("pos", fmt(Eigen::Vector3d(-props.com)).c_str());
-  if (o.shape == sim::ObjectShape::kBox) {
-    geom->SetAttribute("type", "box");
-    geom->SetAttribute("size", fmt(Eigen::Vector3d(o.size / 2.0)).c_str());
-  } else {
-    geom->SetAttribute("type", "cylinder");
-    geom->SetAttribute("size", (fmt(o.size.x() / 2.0) + " " + fmt(o.size.z() / 2.0)).c_str());
-  }
-  stiff(geom);  // stiff contacts: the friction grasp needs them (docs/models.md)
-
-  // The arms' own contact, tendon and equality sections, then one weld per arm.
-  const auto merge = [&](const char* section, bool classed) {
-    XMLElement* out = nullptr;
-    for (std::size_t i = 0; i < cell.arms.size(); ++i) {
-      const XMLElement* s = files[i]->root->FirstChildElement(section);
-      if (!s) continue;
-      if (!out) out = element(mujoco, section);
-      for (const XMLElement* c = s->FirstChildElement(); c; c = c->NextSiblingElement()) {
-        XMLElement* copy = c->DeepClone(&doc)->ToElement();
-        prefixNames(copy, cell.arms[i].name);
-        if (classed && has_defaults[i] && !copy->Attribute("class"))
-          copy->SetAttribute("class", cell.arms[i].name.c_str());
-        out->InsertEndChild(copy);
-      }
-    }
-    return out;
-  };
-  merge("contact", false);
-  merge("tendon", true);
-  XMLElement* equality = merge("equality", true);
-  if (!equality) equality = element(mujoco, "equality");
-  for (std::size_t i = 0; i < cell.arms.size(); ++i) {
-    const sim::CellArm& arm = cell.arms[i];
-    XMLElement* weld = element(equality, "weld",
-                               {{"name", (arm.name + "_grasp")},
-                                {"body1", (arm.name + "_" + arm.names.end_effector_body)},
-                                {"body2", "object"},
-                                {"active", options.grasp == sim::GraspType::kWeld ? "true" : "false"}});
-    if (welds && i < welds->size())
-      weld->SetAttribute("relpose", (fmt((*welds)[i].p_EO) + " " + fmt((*welds)[i].q_EO)).c_str());
-    weld->SetAttribute("solref", "0.002 1");
-    weld->SetAttribute("solimp", "0.9999 0.9999 0.001");
-  }
-  merge("actuator", true);
-  merge("sensor", false);
-  if (!options.initial_qpos.empty()) {  // MuJoCo's viewer opens at qpos0: the cell's own pose is this key
-    std::string qpos;
-    for (double v : options.initial_qpos) qpos += (qpos.empty() ? "" : " ") + fmt(v);
-    element(element(mujoco, "keyframe"), "key", {{"name", "initial"}, {"qpos", qpos}});
-  }
-
+  SceneComposer c{cell, options};
+  c.readArms();
+  c.header(name);
+  c.defaults();
+  c.assets();
+  c.floorAndCameras();
+  c.mountArms();
+  c.object();
+  c.armSections();
   tinyxml2::XMLPrinter printer;
-  doc.Print(&printer);
+  c.doc.Print(&printer);
   return printer.CStr();
 }
 

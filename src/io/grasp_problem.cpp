@@ -120,23 +120,8 @@ bool isPlainText(const std::string& text) {
   return true;
 }
 
-}  // namespace
-
-GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source, e.mark.line + 1, "", "not valid YAML: " + e.msg);
-  }
-  const Reader in(source);
-  if (!root.IsDefined() || root.IsNull()) in.fail(root, "", "the file is empty; expected a map with 'grasps'");
-  in.onlyKeys(root, "", {"reference", "grasps", "members", "resultant", "internal"});
-
-  GraspProblem problem;
-  problem.source = source;
-
-  // Grasps.
+// grasps: each a name, a position, optionally a z axis and the arm's DOF (all or none of the last two).
+void readGrasps(const Reader& in, const YAML::Node& root, GraspProblem& problem) {
   const YAML::Node grasps = root["grasps"];
   if (!grasps) in.fail(root, "grasps", "missing; expected a list of at least 2 grasps");
   if (!grasps.IsSequence() || grasps.size() < 2)
@@ -177,14 +162,12 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
   if (!problem.arm_dof.empty() && static_cast<int>(problem.arm_dof.size()) != n)
     in.fail(grasps, "grasps", "arm_dof given for " + std::to_string(problem.arm_dof.size()) + " of " +
                                   std::to_string(n) + " grasps; give it for all or none");
+}
 
-  // Reference point.
-  if (root["reference"]) problem.layout.p_WO = in.vector3(root["reference"], "reference");
-
-  // Members, 1-based in the file.
+// members: 1-based pairs [i, j], one per member (3N - 6, or 1 for two grasps); absent: the library's.
+void readMembers(const Reader& in, const YAML::Node& root, int n, const std::string& member_rule,
+                 GraspProblem& problem) {
   const int member_count = grasp::memberCount(n);
-  const std::string member_rule = n == 2 ? "1 for 2 grasps" : "3N - 6 = " + std::to_string(member_count) +
-                                                                 " for " + std::to_string(n) + " grasps";
   if (const YAML::Node members = root["members"]) {
     if (!members.IsSequence() || static_cast<int>(members.size()) != member_count)
       in.fail(members, "members", "expected a list of " + member_rule + " pairs [i, j], got " +
@@ -204,15 +187,12 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
     }
     problem.layout.members = pairs;
   }
+}
 
-  // Resultant.
-  if (const YAML::Node r = root["resultant"]) {
-    in.onlyKeys(r, "resultant", {"force", "moment"});
-    if (r["force"]) problem.resultant.head<3>() = in.vector3(r["force"], "resultant.force");
-    if (r["moment"]) problem.resultant.tail<3>() = in.vector3(r["moment"], "resultant.moment");
-  }
-
-  // Internal forces.
+// internal: the tensions (one for all, or one per member) and the internal moments.
+void readInternal(const Reader& in, const YAML::Node& root, int n, const std::string& member_rule,
+                  GraspProblem& problem) {
+  const int member_count = grasp::memberCount(n);
   const int moment_count = grasp::internalMomentCount(n);
   problem.tensions = Eigen::VectorXd::Zero(member_count);
   problem.internal_moments = Eigen::VectorXd::Zero(moment_count);
@@ -231,6 +211,36 @@ GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& 
           in.numbers(m, "internal.moments", moment_count,
                      std::to_string(moment_count) + " numbers (" + (n == 2 ? "5 for 2 grasps" : "3N for N >= 3") + ")");
   }
+}
+
+}  // namespace
+
+GraspProblem parseGraspProblem(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source, e.mark.line + 1, "", "not valid YAML: " + e.msg);
+  }
+  const Reader in(source);
+  if (!root.IsDefined() || root.IsNull()) in.fail(root, "", "the file is empty; expected a map with 'grasps'");
+  in.onlyKeys(root, "", {"reference", "grasps", "members", "resultant", "internal"});
+
+  GraspProblem problem;
+  problem.source = source;
+  readGrasps(in, root, problem);
+  const int n = static_cast<int>(problem.names.size());
+  if (root["reference"]) problem.layout.p_WO = in.vector3(root["reference"], "reference");
+  const int member_count = grasp::memberCount(n);
+  const std::string member_rule = n == 2 ? "1 for 2 grasps" : "3N - 6 = " + std::to_string(member_count) +
+                                                                 " for " + std::to_string(n) + " grasps";
+  readMembers(in, root, n, member_rule, problem);
+  if (const YAML::Node r = root["resultant"]) {
+    in.onlyKeys(r, "resultant", {"force", "moment"});
+    if (r["force"]) problem.resultant.head<3>() = in.vector3(r["force"], "resultant.force");
+    if (r["moment"]) problem.resultant.tail<3>() = in.vector3(r["moment"], "resultant.moment");
+  }
+  readInternal(in, root, n, member_rule, problem);
   return problem;
 }
 

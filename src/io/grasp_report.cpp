@@ -114,12 +114,13 @@ GraspAnalysis analyse(const GraspProblem& problem) {
   return a;
 }
 
-std::string textReport(const GraspAnalysis& a) {
+namespace {
+
+// The grasps, their reference point, the members and (two grasps) the bending axes.
+void reportLayout(std::ostringstream& os, const GraspAnalysis& a) {
   const auto& g = a.grasp;
   const auto& names = a.problem.names;
-  const int n = g.graspCount(), members = g.memberCount(), moments = g.internalMomentCount();
-  std::ostringstream os;
-
+  const int n = g.graspCount(), members = g.memberCount();
   os << "Virtual linkage analysis of " << a.problem.source << "\n";
   os << n << " grasps; reference point O = " << vec(g.reference()) << " m"
      << (a.problem.layout.p_WO ? "" : " (centroid of the grasp points)") << "\n\n";
@@ -148,7 +149,12 @@ std::string textReport(const GraspAnalysis& a) {
          << subscript(i + 1) << " = z" << subscript(i + 1) << " × " << (i == 0 ? "e₁₂" : "(-e₁₂)") << " = "
          << vec(g.bendingAxesY().col(i)) << "\n";
   }
+}
 
+// G in symbols, with its blocks' sizes.
+void reportSymbolic(std::ostringstream& os, const GraspAnalysis& a) {
+  const auto& g = a.grasp;
+  const int n = g.graspCount(), members = g.memberCount(), moments = g.internalMomentCount();
   // The symbolic form and the block dimensions.
   const std::string n3 = std::to_string(3 * n), n6 = std::to_string(6 * n), M = std::to_string(members),
                     K = std::to_string(moments);
@@ -180,7 +186,12 @@ std::string textReport(const GraspAnalysis& a) {
        << ", the column of member (i,j) is -e_ij in block i and +e_ij in block j)\n"
        << "  Ĩ   = I" << subscript(3 * n) << "   " << K << "×" << n3 << "   (all grasp moments are internal)\n";
   os << "  zero blocks: " << M << "×" << n3 << " (right of Ē) and " << K << "×" << n3 << " (left of Ĩ)\n\n";
+}
 
+// G's blocks in numbers.
+void reportMatrices(std::ostringstream& os, const GraspAnalysis& a) {
+  const auto& g = a.grasp;
+  const int n = g.graspCount(), members = g.memberCount(), moments = g.internalMomentCount();
   const auto f_cols = stackedLabels("f", n), m_cols = stackedLabels("m", n);
   const std::vector<std::string> w_rows = {"F_rx", "F_ry", "F_rz", "M_rx", "M_ry", "M_rz"};
   printMatrix(os, "W_f", g.Wf(), w_rows, f_cols);
@@ -189,7 +200,13 @@ std::string textReport(const GraspAnalysis& a) {
   printMatrix(os, "Ē", g.Ebar(), indexedLabels("t", members), f_cols);
   printMatrix(os, "Ĩ", g.Itilde(), indexedLabels("τ", moments), m_cols);
   os << "(the assembled G is in --json)\n\n";
+}
 
+// The requested resultant and internal forces, the grasp wrenches that make them, and G back.
+void reportWrenches(std::ostringstream& os, const GraspAnalysis& a) {
+  const auto& g = a.grasp;
+  const auto& names = a.problem.names;
+  const int n = g.graspCount();
   os << "Requested: F_r = " << vec(a.problem.resultant.head<3>()) << " N, M_r = " << vec(a.problem.resultant.tail<3>())
      << " N·m, t = " << vec(a.problem.tensions) << " N, τ = "
      << (a.problem.internal_moments.isZero(0.0) ? std::string("0") : vec(a.problem.internal_moments)) << " N·m\n\n";
@@ -201,7 +218,12 @@ std::string textReport(const GraspAnalysis& a) {
   os << "\nRecomputed from these wrenches through G: F_r = " << vec(a.resultant_back.head<3>())
      << " N, M_r = " << vec(a.resultant_back.tail<3>()) << " N·m, t = " << vec(a.tensions_back) << " N, τ = "
      << (a.moments_back.isZero(1e-12) ? std::string("0") : vec(a.moments_back)) << " N·m\n";
+}
 
+// The cell's DOF count, when the arms' joints are given.
+void reportMobility(std::ostringstream& os, const GraspAnalysis& a) {
+  const auto& g = a.grasp;
+  const int members = g.memberCount(), moments = g.internalMomentCount();
   if (a.mobility) {
     const auto& mob = *a.mobility;
     os << "\nMobility (rigid grasps; arms of " << joinInts(a.problem.arm_dof) << " DOF):\n"
@@ -212,6 +234,17 @@ std::string textReport(const GraspAnalysis& a) {
        << "  redundant                 " << pad(std::to_string(mob.redundant), 3) << "   (per arm: "
        << joinInts(mob.per_arm) << "; what each arm can still move with the object held still)\n";
   }
+}
+
+}  // namespace
+
+std::string textReport(const GraspAnalysis& a) {
+  std::ostringstream os;
+  reportLayout(os, a);
+  reportSymbolic(os, a);
+  reportMatrices(os, a);
+  reportWrenches(os, a);
+  reportMobility(os, a);
   return os.str();
 }
 

@@ -136,18 +136,10 @@ std::vector<std::string> Study::overrides(const StudyCase& c) const {
   return out;
 }
 
-Study loadStudy(const std::string& path) {
-  Study study;
-  study.source = path;
-  study.name = fs::path(path).stem().string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path, 0, "", "cannot read the study file");
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
-  }
+namespace {
+
+// The file's top-level keys, and scenario, duration and set.
+void readBase(const std::string& path, const YAML::Node& root, Study& study) {
   if (!root.IsMap())
     fail(path, root, "", "expected a map (scenario, duration, set, parameters, samples, seed, repeat)");
   static const std::set<std::string> known{"scenario", "duration", "set",   "parameters",
@@ -181,6 +173,10 @@ Study loadStudy(const std::string& path) {
     if (!set.IsMap()) fail(path, set, "set", "expected a map of scenario paths to values");
     for (const auto& kv : set) study.settings.push_back(kv.first.Scalar() + "=" + flowText(kv.second));
   }
+}
+
+// parameters (each a list or a distribution), samples, seed and repeat.
+void readParameters(const std::string& path, const YAML::Node& root, Study& study) {
   const YAML::Node parameters = root["parameters"];
   if (!parameters || !parameters.IsMap() || parameters.size() == 0)
     fail(path, parameters ? parameters : root, "parameters",
@@ -204,8 +200,10 @@ Study loadStudy(const std::string& path) {
     study.seed = static_cast<std::uint64_t>(integer(path, seed, "seed", 0, 2147483647));
   if (const YAML::Node repeat = root["repeat"])
     study.repeat = static_cast<int>(integer(path, repeat, "repeat", 1, 1000));
+}
 
-  // The draws: samples x (every distribution, in the file's order), the same for every grid point.
+// The draws: samples x (every distribution, in the file's order), the same for every grid point.
+std::vector<std::vector<std::string>> drawSamples(const Study& study) {
   std::vector<std::vector<std::string>> draws(std::max(1L, study.samples));
   std::mt19937_64 rng(study.seed);
   for (long s = 0; s < study.samples; ++s)
@@ -223,7 +221,13 @@ Study loadStudy(const std::string& path) {
               p.values[static_cast<std::size_t>(unit(rng) * static_cast<double>(p.values.size()))]);
           break;
       }
+  return draws;
+}
 
+// The cases: the grid of the lists (the last varies fastest) x the draws x the repeats.
+void makeCases(const std::string& path, const YAML::Node& root, const std::vector<std::vector<std::string>>& draws,
+               Study& study) {
+  const YAML::Node parameters = root["parameters"];
   long grid = 1;
   for (const StudyParameter& p : study.parameters)
     if (p.kind == StudyParameter::Kind::kList) {
@@ -255,8 +259,11 @@ Study loadStudy(const std::string& path) {
                                                                                      : draws[s][drawn++]);
         study.cases.push_back(std::move(c));
       }
+}
 
-  // Every value any case takes, checked once against the base scenario with the settings.
+// Every value any case takes, checked once against the base scenario with the settings.
+void checkValues(const std::string& path, const YAML::Node& root, const std::vector<std::vector<std::string>>& draws,
+                 Study& study) {
   try {
     const Scenario base = loadScenario(study.scenario, study.settings);
     study.base_sensor_seed = base.loop.sensor_noise.seed;
@@ -299,7 +306,10 @@ Study loadStudy(const std::string& path) {
     }
     ++drawn;
   }
+}
 
+// What the results depend on: the scenario file's text, the duration and every case's overrides.
+std::string fingerprintOf(const Study& study) {
   Fingerprint f;
   std::ifstream scenario_file(study.scenario, std::ios::binary);
   std::ostringstream text;
@@ -308,7 +318,29 @@ Study loadStudy(const std::string& path) {
   f.add(numberText(study.duration));
   for (const StudyCase& c : study.cases)
     for (const std::string& o : study.overrides(c)) f.add(o);
-  study.fingerprint = f.hex();
+  return f.hex();
+}
+
+}  // namespace
+
+Study loadStudy(const std::string& path) {
+  Study study;
+  study.source = path;
+  study.name = fs::path(path).stem().string();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path, 0, "", "cannot read the study file");
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
+  }
+  readBase(path, root, study);
+  readParameters(path, root, study);
+  const std::vector<std::vector<std::string>> draws = drawSamples(study);
+  makeCases(path, root, draws, study);
+  checkValues(path, root, draws, study);
+  study.fingerprint = fingerprintOf(study);
   return study;
 }
 

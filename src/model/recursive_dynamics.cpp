@@ -88,10 +88,20 @@ std::optional<Tree> treeOf(const mjModel* m) {
   return t;
 }
 
-void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double* bias) {
-  const int nb = m->nbody, nv = m->nv;
+// What the stages pass on, per body (indexed by body; s_ang, s_lin by dof): its frame, its COM, its motion
+// subspace about the tree's COM and its inertia about it.
+struct TreeWork {
   std::array<Matrix3d, kMaxTreeBodies> R;
-  std::array<Vector3d, kMaxTreeBodies> p, ci;
+  std::array<Vector3d, kMaxTreeBodies> p, ci, s_ang, s_lin;
+  std::array<Inertia, kMaxTreeBodies> I;
+};
+
+// Forward kinematics, as mj_kinematics: the world, then each body from its parent; and the sites.
+inline void kinematicsStage(const mjModel* m, const Tree& tree, mjData* d, TreeWork& t) {
+  const int nb = m->nbody;
+  auto& R = t.R;
+  auto& p = t.p;
+  auto& ci = t.ci;
   R[0].setIdentity();
   p[0].setZero();
   ci[0].setZero();
@@ -138,7 +148,12 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
     store3(p[site.body] + R[site.body] * site.pos, d->site_xpos + 3 * s);
     storeMat(R[site.body] * site.R, d->site_xmat + 9 * s);
   }
+}
 
+// Subtree centres of mass, as mj_comPos; returns the tree's.
+inline Vector3d comStage(const mjModel* m, const Tree& tree, mjData* d, const TreeWork& t) {
+  const int nb = m->nbody;
+  const auto& ci = t.ci;
   // Subtree centres of mass, as mj_comPos: mass-weighted COMs summed up the tree.
   std::array<Vector3d, kMaxTreeBodies> sub;
   sub[0].setZero();
@@ -150,11 +165,17 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
     sub[b] = c;
     store3(c, d->subtree_com + 3 * b);
   }
-  const Vector3d c = sub[tree.root];
+  return sub[tree.root];
+}
 
-  // Motion subspaces about c (cdof) and the bodies' inertias about c, world axes.
-  std::array<Vector3d, kMaxTreeBodies> s_ang, s_lin;
-  std::array<Inertia, kMaxTreeBodies> I;
+// Motion subspaces about c (cdof) and the bodies' inertias about c, world axes.
+inline void motionStage(const mjModel* m, const Tree& tree, mjData* d, const Vector3d& c, TreeWork& t) {
+  const int nb = m->nbody;
+  const auto& R = t.R;
+  const auto& ci = t.ci;
+  auto& s_ang = t.s_ang;
+  auto& s_lin = t.s_lin;
+  auto& I = t.I;
   for (int b = 1; b < nb; ++b) {
     const TreeBody& body = tree.bodies[b];
     if (body.dof >= 0) {
@@ -189,7 +210,14 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
         Io(x, y) = Io(y, x) = v;
       }
   }
+}
 
+// Velocities (mj_comVel) and the bias forces (mj_rne at qacc = 0).
+inline void biasStage(const mjModel* m, const Tree& tree, mjData* d, const TreeWork& t, double* bias) {
+  const int nb = m->nbody;
+  const auto& s_ang = t.s_ang;
+  const auto& s_lin = t.s_lin;
+  const auto& I = t.I;
   // Velocities (mj_comVel) and the bias forces (mj_rne at qacc = 0): accelerations down the tree from the
   // world's -g, each body's momentum rate, summed back up and projected on each dof.
   std::array<Vector3d, kMaxTreeBodies> w, v, a_ang, a_lin, f_ang, f_lin;
@@ -237,7 +265,14 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
     const int k = tree.bodies[b].dof;
     if (k >= 0) bias[k] = s_ang[k].dot(f_ang[b]) + s_lin[k].dot(f_lin[b]);
   }
+}
 
+// Composite rigid bodies (mj_crb) and the mass matrix.
+inline void massStage(const mjModel* m, const Tree& tree, mjData* d, TreeWork& t, double* M) {
+  const int nb = m->nbody, nv = m->nv;
+  const auto& s_ang = t.s_ang;
+  const auto& s_lin = t.s_lin;
+  auto& I = t.I;
   // Composite rigid bodies (mj_crb), in place: the bodies' own inertias have served the bias forces above,
   // and each now gathers its subtree's (children come after their parents). A separate copy was read back
   // right after the inertias' element-wise stores, a stall per body (perf). Then the mass matrix: M(i, j) =
@@ -258,6 +293,15 @@ void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double
       d->qM[adr++] = v;
     }
   }
+}
+
+void treeStages(const mjModel* m, const Tree& tree, mjData* d, double* M, double* bias) {
+  TreeWork t;
+  kinematicsStage(m, tree, d, t);
+  const Vector3d c = comStage(m, tree, d, t);
+  motionStage(m, tree, d, c, t);
+  biasStage(m, tree, d, t, bias);
+  massStage(m, tree, d, t, M);
 }
 
 }  // namespace coopmanip::model::detail

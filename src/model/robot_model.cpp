@@ -72,6 +72,13 @@ void factorInPlace(int n, double* L) {
   }
 }
 
+// True when `body` is `root` or below it.
+bool inSubtree(const mjModel* m, int body, int root) {
+  for (int b = body; b > 0; b = m->body_parentid[b])
+    if (b == root) return true;
+  return false;
+}
+
 }  // namespace
 
 RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_WB,
@@ -79,64 +86,76 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
     : X_WB_(X_WB), X_BW_(X_WB.inverse()) {
   model_ = loadWithoutGeoms(mjcf_path);
   model_->nstack = twinStack(model_->nv);
-  {
-    // Every body must carry its own <inertial>: without geoms MuJoCo would otherwise see a massless body.
-    const std::optional<std::string> text = detail::readText(mjcf_path);
-    if (!text) throw ModelError("cannot read arm model " + mjcf_path);
-    std::string error;
-    MjModelPtr full = detail::loadMjcfText(mjcf_path, detail::withKinematicsSizes(*text), error);
-    if (!full) throw ModelError("cannot load arm model " + mjcf_path + ": " + error);
-    for (int b = 1; b < full->nbody; ++b)
-      if (std::abs(full->body_mass[b] - model_->body_mass[b]) > 1e-12 * (1.0 + full->body_mass[b]))
-        throw ModelError(mjcf_path + ": body '" + mj_id2name(full.get(), mjOBJ_BODY, b) +
-                         "' takes its mass from its geoms; give it an <inertial>");
-    // What the model says a joint's torque may be: its actuators' force range or a motor's control range,
-    // through the gear.
-    torque_limits_.setConstant(full->nv, std::numeric_limits<double>::infinity());
-    for (int a = 0; a < full->nu; ++a) {
-      if (full->actuator_trntype[a] != mjTRN_JOINT) continue;
-      const int dof = full->jnt_dofadr[full->actuator_trnid[2 * a]];
-      const double gear = std::abs(full->actuator_gear[6 * a]);
-      const double* force = full->actuator_forcerange + 2 * a;
-      const double* ctrl = full->actuator_ctrlrange + 2 * a;
-      double limit = std::numeric_limits<double>::infinity();
-      if (full->actuator_forcelimited[a])
-        limit = gear * std::max(std::abs(force[0]), std::abs(force[1]));
-      else if (full->actuator_ctrllimited[a] && full->actuator_gaintype[a] == mjGAIN_FIXED &&
-               full->actuator_biastype[a] == mjBIAS_NONE)
-        limit = gear * std::abs(full->actuator_gainprm[mjNGAIN * a]) *
-                std::max(std::abs(ctrl[0]), std::abs(ctrl[1]));
-      torque_limits_[dof] = std::min(torque_limits_[dof], limit);
-    }
-    // The hand's pads: geoms that collide with the object (contype or conaffinity bit 0) on the end effector
-    // or below it, placed at the model's reference pose (fingers open) in end-effector axes.
-    const int ee = mj_name2id(full.get(), mjOBJ_BODY, names.end_effector_body.c_str());
-    if (ee >= 0) {
-      full->nstack = twinStack(full->nv);  // kinematics only
-      MjDataPtr d(mj_makeData(full.get()));
-      mj_kinematics(full.get(), d.get());
-      const Eigen::Matrix3d R_WE = rotationOfXmat(d->xmat + 9 * ee);
-      const Eigen::Vector3d p_WE = vec3(d->xpos + 3 * ee);
-      for (int g = 0; g < full->ngeom; ++g) {
-        if (!((full->geom_contype[g] | full->geom_conaffinity[g]) & 1)) continue;
-        bool below_ee = false;
-        for (int b = full->geom_bodyid[g]; b > 0 && !below_ee; b = full->body_parentid[b]) below_ee = b == ee;
-        if (!below_ee) continue;
-        Pad pad;
-        pad.body = full->geom_bodyid[g];
-        pad.on_hand = pad.body == ee;
-        pad.p_E = R_WE.transpose() * (vec3(d->geom_xpos + 3 * g) - p_WE);
-        pad.R_E = R_WE.transpose() * rotationOfXmat(d->geom_xmat + 9 * g);
-        const int type = full->geom_type[g];
-        pad.shape = type == mjGEOM_BOX       ? PadShape::kBox
-                    : type == mjGEOM_SPHERE  ? PadShape::kSphere
-                    : type == mjGEOM_CAPSULE ? PadShape::kCapsule
-                                             : PadShape::kOther;
-        pad.size = vec3(full->geom_size + 3 * g);
-        pads_.push_back(pad);
-      }
+  readFullModel(mjcf_path, names);
+  indexJoints(mjcf_path, names);
+  readLimits(mjcf_path, torque_limits);
+  // The arm's MuJoCo world is its base frame: gravity in base axes.
+  const Eigen::Vector3d g_B = X_WB.linear().transpose() * g_W;
+  for (int k = 0; k < 3; ++k) model_->opt.gravity[k] = g_B[k];
+}
+
+// What only the model with its geoms says: every body's own inertial, the actuators' torque limits, the pads.
+void RobotModel::readFullModel(const std::string& mjcf_path, const ArmNames& names) {
+  // Every body must carry its own <inertial>: without geoms MuJoCo would otherwise see a massless body.
+  const std::optional<std::string> text = detail::readText(mjcf_path);
+  if (!text) throw ModelError("cannot read arm model " + mjcf_path);
+  std::string error;
+  MjModelPtr full = detail::loadMjcfText(mjcf_path, detail::withKinematicsSizes(*text), error);
+  if (!full) throw ModelError("cannot load arm model " + mjcf_path + ": " + error);
+  for (int b = 1; b < full->nbody; ++b)
+    if (std::abs(full->body_mass[b] - model_->body_mass[b]) > 1e-12 * (1.0 + full->body_mass[b]))
+      throw ModelError(mjcf_path + ": body '" + mj_id2name(full.get(), mjOBJ_BODY, b) +
+                       "' takes its mass from its geoms; give it an <inertial>");
+  // What the model says a joint's torque may be: its actuators' force range or a motor's control range,
+  // through the gear.
+  torque_limits_.setConstant(full->nv, std::numeric_limits<double>::infinity());
+  for (int a = 0; a < full->nu; ++a) {
+    if (full->actuator_trntype[a] != mjTRN_JOINT) continue;
+    const int dof = full->jnt_dofadr[full->actuator_trnid[2 * a]];
+    const double gear = std::abs(full->actuator_gear[6 * a]);
+    const double* force = full->actuator_forcerange + 2 * a;
+    const double* ctrl = full->actuator_ctrlrange + 2 * a;
+    double limit = std::numeric_limits<double>::infinity();
+    if (full->actuator_forcelimited[a])
+      limit = gear * std::max(std::abs(force[0]), std::abs(force[1]));
+    else if (full->actuator_ctrllimited[a] && full->actuator_gaintype[a] == mjGAIN_FIXED &&
+             full->actuator_biastype[a] == mjBIAS_NONE)
+      limit = gear * std::abs(full->actuator_gainprm[mjNGAIN * a]) *
+              std::max(std::abs(ctrl[0]), std::abs(ctrl[1]));
+    torque_limits_[dof] = std::min(torque_limits_[dof], limit);
+  }
+  // The hand's pads: geoms that collide with the object (contype or conaffinity bit 0) on the end effector
+  // or below it, placed at the model's reference pose (fingers open) in end-effector axes.
+  const int ee = mj_name2id(full.get(), mjOBJ_BODY, names.end_effector_body.c_str());
+  if (ee >= 0) {
+    full->nstack = twinStack(full->nv);  // kinematics only
+    MjDataPtr d(mj_makeData(full.get()));
+    mj_kinematics(full.get(), d.get());
+    const Eigen::Matrix3d R_WE = rotationOfXmat(d->xmat + 9 * ee);
+    const Eigen::Vector3d p_WE = vec3(d->xpos + 3 * ee);
+    for (int g = 0; g < full->ngeom; ++g) {
+      if (!((full->geom_contype[g] | full->geom_conaffinity[g]) & 1)) continue;
+      bool below_ee = false;
+      for (int b = full->geom_bodyid[g]; b > 0 && !below_ee; b = full->body_parentid[b]) below_ee = b == ee;
+      if (!below_ee) continue;
+      Pad pad;
+      pad.body = full->geom_bodyid[g];
+      pad.on_hand = pad.body == ee;
+      pad.p_E = R_WE.transpose() * (vec3(d->geom_xpos + 3 * g) - p_WE);
+      pad.R_E = R_WE.transpose() * rotationOfXmat(d->geom_xmat + 9 * g);
+      const int type = full->geom_type[g];
+      pad.shape = type == mjGEOM_BOX       ? PadShape::kBox
+                  : type == mjGEOM_SPHERE  ? PadShape::kSphere
+                  : type == mjGEOM_CAPSULE ? PadShape::kCapsule
+                                           : PadShape::kOther;
+      pad.size = vec3(full->geom_size + 3 * g);
+      pads_.push_back(pad);
     }
   }
+}
+
+// The end effector, grasp and wrist sites, the hand's bodies, the gripper and the finger joints.
+void RobotModel::indexJoints(const std::string& mjcf_path, const ArmNames& names) {
   const mjModel* m = model_.get();
   if (m->nv < 1 || m->nv > kMaxArmDof)
     throw ModelError(mjcf_path + ": an arm needs 1 to " + std::to_string(kMaxArmDof) +
@@ -154,11 +173,8 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
   if (!names.wrist_site.empty()) wrist_site_ = mj_name2id(m, mjOBJ_SITE, names.wrist_site.c_str());
   if (wrist_site_ >= 0) {
     const int hand = m->site_bodyid[wrist_site_];
-    for (int b = 1; b < m->nbody; ++b) {
-      bool below = false;
-      for (int a = b; a > 0 && !below; a = m->body_parentid[a]) below = a == hand;
-      if (below) hand_bodies_.push_back(b);
-    }
+    for (int b = 1; b < m->nbody; ++b)
+      if (inSubtree(m, b, hand)) hand_bodies_.push_back(b);
   }
   joint_passive_only_ = m->ntendon == 0 && m->opt.density == 0.0 && m->opt.viscosity == 0.0;
   if (auto tree = detail::treeOf(m)) tree_ = std::make_shared<const detail::Tree>(std::move(*tree));
@@ -171,9 +187,7 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
   // The fingers: the gripper joint and every joint below the end-effector body; the arm's joints come first.
   arm_dof_ = m->nv;
   for (int j = 0; j < m->njnt; ++j) {
-    bool below_ee = false;
-    for (int b = m->body_parentid[m->jnt_bodyid[j]]; b > 0 && !below_ee; b = m->body_parentid[b])
-      below_ee = b == ee_body_;
+    const bool below_ee = inSubtree(m, m->body_parentid[m->jnt_bodyid[j]], ee_body_);  // its body under the hand
     const int dof = m->jnt_dofadr[j];
     if (dof == gripper_dof_ || below_ee)
       arm_dof_ = std::min(arm_dof_, dof);
@@ -182,6 +196,11 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
                        "' of the arm comes after a finger joint; the fingers' joints must come last");
   }
   if (arm_dof_ < 1) throw ModelError(mjcf_path + ": the arm has no joint of its own, only fingers");
+}
+
+// The joints' ranges, speed limits (custom numeric velocity_limits) and torque limits (given, or the model's).
+void RobotModel::readLimits(const std::string& mjcf_path, const ArmVector& torque_limits) {
+  const mjModel* m = model_.get();
   q_min_.setConstant(m->nv, -std::numeric_limits<double>::infinity());
   q_max_.setConstant(m->nv, std::numeric_limits<double>::infinity());
   for (int j = 0; j < m->njnt; ++j) {
@@ -211,9 +230,6 @@ RobotModel::RobotModel(const std::string& mjcf_path, const Eigen::Isometry3d& X_
                      std::to_string(m->nv) + " joints (one, or one per joint)");
   if (!(torque_limits_.array() > 0.0).all())
     throw ModelError(mjcf_path + ": a torque limit that is not positive");
-  // The arm's MuJoCo world is its base frame: gravity in base axes.
-  const Eigen::Vector3d g_B = X_WB.linear().transpose() * g_W;
-  for (int k = 0; k < 3; ++k) model_->opt.gravity[k] = g_B[k];
 }
 
 RobotData::RobotData(const RobotModel& model) : mj(mj_makeData(model.mj())) {

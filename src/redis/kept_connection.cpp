@@ -1,6 +1,19 @@
 #include "redis/kept_connection.hpp"
 
+#include <cstdarg>
+#include <cstdio>
+
 namespace coopmanip::redis {
+
+void sayTo(const std::function<void(const std::string&)>& to, const char* format, ...) {
+  if (!to) return;
+  char text[512];
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  to(text);
+}
 
 bool KeptConnection::up() {
   if (client_.connected()) return true;

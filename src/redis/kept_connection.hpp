@@ -10,6 +10,10 @@
 
 namespace coopmanip::redis {
 
+/// A printf-formatted line to `to` (a terminal's teller), if it is set.
+void sayTo(const std::function<void(const std::string&)>& to, const char* format, ...)
+    __attribute__((format(printf, 2, 3)));
+
 class KeptConnection {
  public:
   explicit KeptConnection(Client& client) : client_(client) {}

@@ -13,15 +13,6 @@ RemoteController::RemoteController(KeptConnection& connection, RemoteLink& keys,
   restart();
 }
 
-void RemoteController::say(const std::function<void(const std::string&)>& to, const char* format, ...) const {
-  if (!to) return;
-  char text[512];
-  std::va_list args;
-  va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
-  va_end(args);
-  to(text);
-}
 
 void RemoteController::restart() {
   controller_ = std::make_unique<control::ControllerData<sim::kN>>(model_.controller);
@@ -53,7 +44,7 @@ std::optional<SensorMessage> RemoteController::readSensors() {
     if (values_[0] != last_rejected_) {  // once per sensor message
       ++rejected_;
       last_rejected_ = values_[0].value_or("");
-      say(warn, "rejected the sensor message of %s = %s: %s; not acting on it", keys_.keys().sim_time.c_str(),
+      sayTo(warn, "rejected the sensor message of %s = %s: %s; not acting on it", keys_.keys().sim_time.c_str(),
           last_rejected_.c_str(), e.what());
     }
     return std::nullopt;
@@ -65,12 +56,12 @@ void RemoteController::answer(const SensorMessage& sensors) {
   if (auto tripped = safety_->check(model_.controller, sensors.measurement, out_, {})) {
     control::latchSafe(model_.controller, *controller_, sensors.measurement, out_);
     ++events_;
-    say(tell, "t = %.3f s: safety: %s: %s; latched the safe controller", tripped->t,
+    sayTo(tell, "t = %.3f s: safety: %s: %s; latched the safe controller", tripped->t,
         std::string(control::safetyKindName(tripped->kind)).c_str(), tripped->message.c_str());
   }
   if (out_.mode != mode_) {
     mode_ = out_.mode;
-    say(tell, "t = %.3f s: mode %s", sensors.t, std::string(control::modeName(mode_)).c_str());
+    sayTo(tell, "t = %.3f s: mode %s", sensors.t, std::string(control::modeName(mode_)).c_str());
   }
   command_.t = sensors.t;
   command_.torques = out_.torques;
@@ -93,7 +84,7 @@ bool RemoteController::poll() {
   if (!sensors || sensors->t == last_t_) {
     if (!stale_ && last_t_ >= 0.0 && now - last_fresh_ > std::chrono::duration<double>(stale_limit_)) {
       stale_ = true;
-      say(tell,
+      sayTo(tell,
           "the sensor data is stale (sim time stuck at %.3f s for more than %.0f ms); not commanding until it "
           "moves",
           last_t_, 1e3 * stale_limit_);
@@ -102,10 +93,10 @@ bool RemoteController::poll() {
     return true;
   }
   if (sensors->t < last_t_) {  // a new simulation run
-    say(tell, "sim time went back to %.3f s: a new run; the controller starts over", sensors->t);
+    sayTo(tell, "sim time went back to %.3f s: a new run; the controller starts over", sensors->t);
     restart();
   }
-  if (stale_) say(tell, "fresh sensor data again at t = %.3f s", sensors->t);
+  if (stale_) sayTo(tell, "fresh sensor data again at t = %.3f s", sensors->t);
   stale_ = false;
   last_t_ = sensors->t;
   last_fresh_ = now;

@@ -45,8 +45,6 @@ class RemoteController {
   std::optional<SensorMessage> readSensors();
   void answer(const SensorMessage& sensors);
   void restart();
-  void say(const std::function<void(const std::string&)>& to, const char* format, ...) const
-      __attribute__((format(printf, 3, 4)));
 
   KeptConnection& connection_;
   RemoteLink& keys_;

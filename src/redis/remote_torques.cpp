@@ -18,15 +18,6 @@ RemoteTorques::RemoteTorques(KeptConnection& connection, RemoteLink& keys, const
     : connection_(connection), keys_(keys), scenario_(scenario), model_(model), watchdog_(watchdog),
       safe_(model.controller) {}
 
-void RemoteTorques::say(const std::function<void(const std::string&)>& to, const char* format, ...) const {
-  if (!to) return;
-  char text[512];
-  std::va_list args;
-  va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
-  va_end(args);
-  to(text);
-}
 
 void RemoteTorques::publishSensors(const sim::LoopData& data) {
   sensors_.t = data.measurement.t;
@@ -49,7 +40,7 @@ void RemoteTorques::awaitCommand(double t, Clock::time_point deadline) {
       if (e.what() != last_rejected_) {  // one line per distinct problem, not one per cycle
         ++rejected_;
         last_rejected_ = e.what();
-        say(warn, "rejected a torque command: %s; not applied", e.what());
+        sayTo(warn, "rejected a torque command: %s; not applied", e.what());
       }
       return;
     }
@@ -62,12 +53,12 @@ void RemoteTorques::hold(sim::LoopData& data) {
   const control::Measurement<sim::kN>& in = data.measurement;
   if (!holding_) {
     if (command_)
-      say(tell,
+      sayTo(tell,
           "t = %.3f s: watchdog: the last torque command answers t = %.3f s (%.1f ms old, limit %.1f ms); "
           "holding the arms with the safe controller",
           in.t, command_->t, 1e3 * (in.t - command_->t), 1e3 * watchdog_);
     else
-      say(tell, "t = %.3f s: watchdog: no torque command yet; holding the arms with the safe controller", in.t);
+      sayTo(tell, "t = %.3f s: watchdog: no torque command yet; holding the arms with the safe controller", in.t);
   }
   holding_ = true;
   if (safe_.mode == control::Mode::kSafe)
@@ -90,7 +81,7 @@ void RemoteTorques::answer(run::Session& session) {
                       (holding_ ? Clock::duration::zero() : seconds(0.003)));
   if (!command_ || command_->t < t) ++late_;  // this cycle runs on an older answer (or none)
   if (!(command_ && t - command_->t <= watchdog_ + 1e-9)) return hold(data);
-  if (holding_) say(tell, "t = %.3f s: watchdog: fresh torque commands again; applying them", t);
+  if (holding_) sayTo(tell, "t = %.3f s: watchdog: fresh torque commands again; applying them", t);
   holding_ = false;
   data.output.torques = command_->torques;
   data.output.mode = command_->mode;

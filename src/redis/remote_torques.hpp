@@ -36,8 +36,6 @@ class RemoteTorques : public run::TorqueSource {
   void publishSensors(const sim::LoopData& data);
   void awaitCommand(double t, run::Session::Clock::time_point deadline);
   void hold(sim::LoopData& data);
-  void say(const std::function<void(const std::string&)>& to, const char* format, ...) const
-      __attribute__((format(printf, 3, 4)));
 
   KeptConnection& connection_;
   RemoteLink& keys_;

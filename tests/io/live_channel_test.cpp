@@ -12,28 +12,8 @@ namespace {
 
 using namespace coopmanip;
 
-// The gantry cell's eight arms, each a Panda (its seven joints and two fingers at zero).
-sim::LoopConfig eightPandas() {
-  sim::LoopConfig config = test::gantryCell(8);
-  sim::Cell cell;
-  for (sim::CellArm arm : config.world.arms) {
-    arm.model_file = test::sourcePath("models/panda.xml");
-    arm.names = model::ArmNames{};
-    arm.q0.setZero(9);
-    cell.arms.push_back(arm);
-  }
-  cell.object.shape = sim::ObjectShape::kCylinder;
-  cell.object.size = Eigen::Vector3d(0.3, 0.3, 0.1);
-  cell.object.p_WO = Eigen::Vector3d(0.0, 0.0, 0.4);
-  io::SceneOptions options;
-  options.grasp = sim::GraspType::kWeld;
-  config.world.scene_xml = io::composeScene(cell, "eight_pandas", options);
-  config.world.arms = cell.arms;
-  return config;
-}
-
 TEST(LiveChannel, AFrameCarriesEveryBodyOfTheCell) {
-  const sim::LoopModel model(eightPandas());
+  const sim::LoopModel model(test::ringCell(8, test::sourcePath("models/panda.xml"), 9, "panda", {}));
   sim::LoopData data(model);
   sim::reset(model, data);
   sim::cycle(model, data);

@@ -19,12 +19,7 @@ namespace {
 using namespace coopmanip;
 namespace fs = std::filesystem;
 
-control::Setpoint<sim::kN> squeeze(double tension) {
-  control::Setpoint<sim::kN> s;
-  s.internal_tensions.setConstant(1, tension);
-  s.internal_moments.setZero(grasp::internalMomentCount(3));
-  return s;
-}
+using test::squeeze;
 
 TEST(Run, StepsToItsDurationAndStartsOverExactly) {
   const sim::LoopModel model(test::gantryCell(3));

@@ -102,27 +102,36 @@ TEST(World, TheWeldPoseIsFixedOnceWhenTheModelIsBuilt) {
 // Holds both arms still with their gravity torques (from a MuJoCo-independent source: the controller's arm
 // models) and joint damping, plus `gripper_force` on the grippers, for `steps` sim steps. False if MuJoCo
 // warned.
-bool holdStill(const sim::WorldModel& world, sim::WorldData& data, double gripper_force, int steps) {
+// The two PUMAs' own models (MuJoCo-independent: the controller's), made once, holding their arms still.
+struct StillHold {
   std::vector<model::RobotModel> arms;
   std::vector<model::RobotData> arm_data;
-  for (int i = 0; i < 2; ++i)
-    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), world.arms[i].base_W,
-                      Eigen::Vector3d(0, 0, -9.8));
-  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
-  for (int k = 0; k < steps; ++k) {
-    for (int i = 0; i < 2; ++i) {
-      control::ArmState s;
-      sim::armState(world, data, i, s);
-      model::update(arms[i], arm_data[i], s.q, s.qd);
-      model::ArmVector tau;
-      model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
-      tau = arm_data[i].g - 20.0 * tau;
-      tau[arms[i].gripperDof()] += gripper_force;
-      sim::setTorques(world, data, i, tau);
-    }
-    if (!sim::step(world, data).empty()) return false;
+  explicit StillHold(const sim::WorldModel& world) {
+    for (int i = 0; i < 2; ++i)
+      arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), world.arms[i].base_W,
+                        Eigen::Vector3d(0, 0, -9.8));
+    for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
   }
-  return true;
+  bool hold(const sim::WorldModel& world, sim::WorldData& data, double gripper_force, int steps) {
+    for (int k = 0; k < steps; ++k) {
+      for (int i = 0; i < 2; ++i) {
+        control::ArmState s;
+        sim::armState(world, data, i, s);
+        model::update(arms[i], arm_data[i], s.q, s.qd);
+        model::ArmVector tau;
+        model::multiplyMass(arms[i], arm_data[i], s.qd, tau);
+        tau = arm_data[i].g - 20.0 * tau;
+        tau[arms[i].gripperDof()] += gripper_force;
+        sim::setTorques(world, data, i, tau);
+      }
+      if (!sim::step(world, data).empty()) return false;
+    }
+    return true;
+  }
+};
+
+bool holdStill(const sim::WorldModel& world, sim::WorldData& data, double gripper_force, int steps) {
+  return StillHold(world).hold(world, data, gripper_force, steps);
 }
 
 TEST(World, HeldStillTheGripsCarryTheWeightAndSqueezeVertically) {
@@ -155,17 +164,13 @@ struct StickRamp {
 
 StickRamp rampTorque(double from, double to, double per_step, int hold_steps) {
   sim::WorldModel world(referenceWorld(sim::GraspType::kFriction));
-  std::vector<model::RobotModel> arms;
-  for (int i = 0; i < 2; ++i) {
-    arms.emplace_back(test::sourcePath("models/puma560_gripper.xml"), world.arms[i].base_W,
-                      Eigen::Vector3d(0, 0, -9.8));
-    world.arms[i].pad_half_side = control::graspContact(arms[i]).half_side;
-  }
-  std::vector<model::RobotData> arm_data;
-  for (int i = 0; i < 2; ++i) arm_data.emplace_back(arms[i]);
+  StillHold still(world);
+  std::vector<model::RobotModel>& arms = still.arms;
+  std::vector<model::RobotData>& arm_data = still.arm_data;
+  for (int i = 0; i < 2; ++i) world.arms[i].pad_half_side = control::graspContact(arms[i]).half_side;
   sim::WorldData data(world);
   sim::reset(world, data);
-  EXPECT_TRUE(holdStill(world, data, 15.0, 300));
+  EXPECT_TRUE(still.hold(world, data, 15.0, 300));
   const long settled = data.stick_releases;  // the grasps settling in before the torque
   control::InternalForceSettings at_the_limit;
   at_the_limit.friction = world.mj->geom_friction[3 * world.arms[0].pad_geoms[0]];
@@ -179,17 +184,7 @@ StickRamp rampTorque(double from, double to, double per_step, int hold_steps) {
     const double torque = std::min(to, from + per_step * k);
     data.mj->xfrc_applied[6 * world.object_body + 3] = torque;
     const long before = data.stick_releases;
-    for (int i = 0; i < 2; ++i) {  // held still, squeezed with 15 N (as holdStill, its models made once)
-      control::ArmState st;
-      sim::armState(world, data, i, st);
-      model::update(arms[i], arm_data[i], st.q, st.qd);
-      model::ArmVector tau;
-      model::multiplyMass(arms[i], arm_data[i], st.qd, tau);
-      tau = arm_data[i].g - 20.0 * tau;
-      tau[arms[i].gripperDof()] += 15.0;
-      sim::setTorques(world, data, i, tau);
-    }
-    if (!sim::step(world, data).empty()) break;
+    if (!still.hold(world, data, 15.0, 1)) break;
     if (data.stick_releases > before && r.release_torque < 0.0) {
       r.release_torque = torque;
       for (int i = 0; i < 2; ++i)

@@ -508,10 +508,12 @@ TEST_F(WebServerAccess, OnlyThePagesOwnOriginMayOpenTheWebSocket) {
   EXPECT_EQ(handshakeStatus(port, ws, "http://localhost:" + port_), 101u);
   EXPECT_EQ(handshakeStatus(port, ws, "HTTP://LOCALHOST:" + port_), 101u) << "origins compare without case";
   EXPECT_EQ(handshakeStatus(port, ws, "http://[::1]:" + port_), 101u);
-  for (const std::string& foreign : std::vector<std::string>{
-           "http://evil.example", "https://evil.example:" + port_, "http://127.0.0.1:1" + port_,
-           "http://127.0.0.1", "https://127.0.0.1:" + port_, "null", "http://localhost.evil.example:" + port_,
-           "http://127.0.0.1:" + port_ + ".evil.example"})
+  const std::vector<std::string> foreign_origins = {
+      "http://evil.example", "https://evil.example:" + port_, "http://127.0.0.1:1" + port_,
+      "http://127.0.0.1", "https://127.0.0.1:" + port_, "null", "http://localhost.evil.example:" + port_,
+      "http://127.0.0.1:" + port_ + ".evil.example",
+  };
+  for (const std::string& foreign : foreign_origins)
     EXPECT_EQ(handshakeStatus(port, ws, foreign), 403u) << foreign;
   // A program (no Origin) with the token may; the refused ones never became pages.
   EXPECT_EQ(handshakeStatus(port, ws, ""), 101u);

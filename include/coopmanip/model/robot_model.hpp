@@ -125,6 +125,10 @@ class RobotModel {
   const detail::Tree* tree() const { return tree_.get(); }
 
  private:
+  void readFullModel(const std::string& mjcf_path, const ArmNames& names);
+  void indexJoints(const std::string& mjcf_path, const ArmNames& names);
+  void readLimits(const std::string& mjcf_path, const ArmVector& torque_limits);
+
   MjModelPtr model_;
   std::shared_ptr<const detail::Tree> tree_;
   Eigen::Isometry3d X_WB_, X_BW_;
