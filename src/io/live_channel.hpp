@@ -29,7 +29,7 @@ inline constexpr int kMaxLiveColumns = 8 + 2 * grasp::memberCount(control::kMaxA
                                        2 * grasp::internalMomentCount(control::kMaxArms) +
                                        control::kMaxArms * (model::kMaxArmDof + 2);
 /// The most bodies a frame carries: eight arms of up to 18 bodies each (a Panda with its hand and fingers has
-/// 11), their mounts, the object and the world. A cell with more is refused when its channel is made.
+/// 10), their mounts, the object and the world. A cell with more is refused when its channel is made.
 inline constexpr int kMaxBodies = 8 * 19 + 2;
 
 /// One snapshot of the loop: a plot sample and the pose of every body and grasp frame.

@@ -1,5 +1,5 @@
-// A live frame carries every body of the cell: eight Pandas round a disc (99 bodies, past the 64 frames once
-// carried).
+// A live frame carries every body of the cell: eight Pandas round a disc (10 bodies each, their mounts, the disc
+// and the world: 90, past the 64 frames once carried).
 
 #include "io/live_channel.hpp"
 
