@@ -76,6 +76,8 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
   find_package(urdfdom REQUIRED)   # arms from URDF (io/urdf_arm.hpp)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)  # run.log_format: hdf5 (io/log_hdf5.cpp; Debian's serial HDF5)
   add_library(coopmanip_io STATIC
     src/io/cell_poses.cpp
     src/io/cell_scene.cpp
@@ -87,6 +89,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/live_link.cpp
     src/io/live_command.cpp
     src/io/live_setting.cpp
+    src/io/log_hdf5.cpp
     src/io/plots.cpp
     src/io/pose_samples_file.cpp
     src/io/run_log.cpp
@@ -101,7 +104,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(Threads REQUIRED)
   find_package(Boost 1.81 REQUIRED)  # lockfree queues (live_channel), Beast (src/web)
   target_link_libraries(coopmanip_io PUBLIC coopmanip::coopmanip yaml-cpp nlohmann_json::nlohmann_json Boost::headers
-    Threads::Threads PRIVATE tinyxml2::tinyxml2 urdfdom::urdfdom_model)
+    Threads::Threads PRIVATE tinyxml2::tinyxml2 urdfdom::urdfdom_model PkgConfig::HDF5)
   target_compile_options(coopmanip_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   set_target_properties(coopmanip_io PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 endif()

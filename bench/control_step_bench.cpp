@@ -195,7 +195,7 @@ Scene loopScene(benchmark::State& state) {
 void BM_ClosedLoopCycle(benchmark::State& state) {
   Scene s = loopScene(state);
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_log.csv").string();
-  io::CsvLog log(path, io::SignalSchema::of(*s.model));
+  io::RunLog log(path, io::SignalSchema::of(*s.model));
   io::RunSummary summary;
   for (auto _ : state) {
     s.next(state);
@@ -203,6 +203,36 @@ void BM_ClosedLoopCycle(benchmark::State& state) {
     log.append(s.data->sample);
     summary.add(s.data->sample);
   }
+  state.counters["realtime_factor"] =
+      benchmark::Counter(s.model->control_period, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// What the log costs the run: the reference scene's closed-loop cycles with the summary and Arg 0: no log (the
+// baseline), 1: log.csv of every cycle, 2: log.h5 of every cycle, 3: log.csv at 100 Hz, 4: log.h5 at 100 Hz.
+// The writer thread formats and compresses on the other core; the loop pays for its row. (The file's size is
+// not measured here: the scene returns to its snapshot every second, which flatters compression. Sizes are
+// measured on real runs: docs/run.md, "The log".)
+void BM_LoggedCycle(benchmark::State& state) {
+  Scene s(false);
+  const int arg = static_cast<int>(state.range(0));
+  const io::SignalSchema cell = io::SignalSchema::of(*s.model);
+  io::LogSettings settings;
+  settings.rate = arg >= 3 ? 100.0 : 0.0;
+  const bool hdf5 = arg == 2 || arg == 4;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / (hdf5 ? "coopmanip_bench_log.h5" : "coopmanip_bench_log.csv")).string();
+  std::unique_ptr<io::RunLog> log;
+  if (arg > 0)
+    log = std::make_unique<io::RunLog>(path, cell, io::LogSelection(cell, settings, 1000.0),
+                                       hdf5 ? io::LogFormat::kHdf5 : io::LogFormat::kCsv);
+  io::RunSummary summary;
+  for (auto _ : state) {
+    s.next(state);
+    sim::cycle(*s.model, *s.data);
+    if (log) log->append(s.data->sample);
+    summary.add(s.data->sample);
+  }
+  log.reset();
   state.counters["realtime_factor"] =
       benchmark::Counter(s.model->control_period, benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -271,5 +301,6 @@ BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStati
 BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
+BENCHMARK(BM_LoggedCycle)->DenseRange(0, 4)->ComputeStatistics("max", worst);
 BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_StepStages)->Arg(0)->Arg(1)->Arg(2)->Iterations(3000);

@@ -115,7 +115,7 @@ class Flood {
 void liveLoop(benchmark::State& state, int pages, double flood_rate) {
   bench::Scene s(false);
   const std::string path = (std::filesystem::temp_directory_path() / "coopmanip_bench_live_log.csv").string();
-  io::CsvLog log(path, io::SignalSchema::of(*s.model));
+  io::RunLog log(path, io::SignalSchema::of(*s.model));
   io::RunSummary summary;
   auto channel = std::make_unique<io::LiveChannel>(io::SignalSchema::of(*s.model));
   std::unique_ptr<web::WebServer> server;

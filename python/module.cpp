@@ -174,27 +174,33 @@ class Simulation {
   std::vector<double> row_;
 };
 
-// Each cycle's row of the log into an array of cycles x columns.
+// Each logged cycle's row (run.log_rate, run.log_signals) into an array of rows x columns.
 struct LogRows : run::Observer {
-  const io::SignalSchema& schema;
+  const io::SignalSchema& cell;
+  const io::LogSelection& selection;
   double* out;
-  LogRows(const io::SignalSchema& s, double* o) : schema(s), out(o) {}
+  std::vector<double> row;
+  long cycles = 0, rows = 0;
+  LogRows(const io::SignalSchema& c, const io::LogSelection& s, double* o) : cell(c), selection(s), out(o), row(c.width()) {}
   void stepped(run::Session& session, const control::SafetyEvent*) override {
-    schema.fill(session.sample(), out + (session.current().cycles() - 1) * static_cast<long>(schema.width()));
+    if (cycles++ % selection.every != 0) return;
+    cell.fill(session.sample(), row.data());
+    selection.gather(row.data(), out + rows++ * static_cast<long>(selection.schema.width()));
   }
 };
 
-// A whole run: (summary.json's text, the log's columns, the log as a cycles x columns array).
+// A whole run: (summary.json's text, the log's columns, the log as a rows x columns array).
 py::tuple runScenario(const std::optional<std::string>& scenario, const py::dict& overrides,
                       std::optional<double> duration) {
   const io::Scenario s = loadScenario(scenario, overrides, duration);
   const sim::LoopModel model(s.loop);
   run::Session session(model, s.setpoint, s.duration);
-  io::RunRecord record("", session.current(), s.name);  // the summary; the log goes to the array
-  const io::SignalSchema& schema = record.schema();
-  py::array_t<double> log(
-      {static_cast<py::ssize_t>(session.current().totalCycles()), static_cast<py::ssize_t>(schema.width())});
-  LogRows rows(schema, log.mutable_data());
+  io::RunRecord record("", session.current(), s.name, s.log);  // the summary; the log goes to the array
+  const io::LogSelection& selection = record.logSelection();
+  const long every = selection.every;
+  py::array_t<double> log({static_cast<py::ssize_t>((session.current().totalCycles() + every - 1) / every),
+                           static_cast<py::ssize_t>(selection.schema.width())});
+  LogRows rows(record.schema(), selection, log.mutable_data());
   session.observe(record);
   session.observe(rows);
   std::string json;
@@ -203,7 +209,15 @@ py::tuple runScenario(const std::optional<std::string>& scenario, const py::dict
     session.run();
     json = record.json();
   }
-  return py::make_tuple(jsonLoads(json), schema.columns(), log);
+  return py::make_tuple(jsonLoads(json), selection.schema.columns(), log);
+}
+
+// A log file read back, whatever its format: (its columns, its rows x columns array; the mode as a number).
+py::tuple readLogFile(const std::string& path) {
+  io::LogTable table = io::readLog(path);
+  py::array_t<double> values({static_cast<py::ssize_t>(table.rows()), static_cast<py::ssize_t>(table.columns.size())});
+  std::copy(table.values.begin(), table.values.end(), values.mutable_data());
+  return py::make_tuple(table.columns, values);
 }
 
 using Grasp = grasp::GraspMatrix<grasp::kDynamic>;
@@ -393,6 +407,7 @@ PYBIND11_MODULE(_coopmanip, m) {
       "set_data_dir", [](const std::string& dir) { dataDir() = dir; }, py::arg("dir"));
   m.def("run_scenario", &runScenario, py::arg("scenario") = py::none(), py::arg("overrides") = py::dict(),
         py::arg("duration") = py::none());
+  m.def("read_log", &readLogFile, py::arg("path"));
   bindSimulation(m);
   bindGrasp(m);
   bindStudy(m);

@@ -16,6 +16,7 @@ packages=(
   libmujoco-samples              # MuJoCo's own tools (mujoco-compile, -testspeed): tests open the exported cell with them
   libcli11-dev                   # the command line
   nlohmann-json3-dev             # JSON output
+  libhdf5-dev                    # run.log_format: hdf5 (log.h5, one compressed table)
   libgtest-dev libgmock-dev      # tests
   libbenchmark-dev               # benchmarks
   libnlopt-dev                   # a general solver, the baseline the optimal internal forces are checked against
@@ -33,6 +34,7 @@ packages=(
   python3-numpy python3-pandas   # its arrays and the Dask path's table
   python3-distributed            # Dask: a study on a cluster (coopmanip.dask)
   python3-pytest                 # the Python module's tests
+  python3-h5py                   # ...which open log.h5 as robot-learning datasets are read
 )
 
 missing=()

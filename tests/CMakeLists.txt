@@ -110,9 +110,9 @@ if(TARGET coopmanip_app)
   # The simulation and the controller as two processes pace themselves in real time: alone, not beside others.
   coopmanip_add_test_binary(coopmanip_app_tests SERIAL "SimAndControl.*"
     SOURCES apps/batch_command_test.cpp apps/check_command_test.cpp apps/grasp_command_test.cpp apps/run_command_test.cpp apps/scene_command_test.cpp apps/video_plot_test.cpp
-      apps/redis_run_test.cpp
+      apps/redis_run_test.cpp apps/log_settings_test.cpp
       support/run_command.cpp support/redis_server.cpp
-    LIBS nlohmann_json::nlohmann_json coopmanip::coopmanip)
+    LIBS nlohmann_json::nlohmann_json coopmanip_io)
   add_dependencies(coopmanip_app_tests coopmanip_app)
   target_compile_definitions(coopmanip_app_tests PRIVATE COOPMANIP_BIN="$<TARGET_FILE:coopmanip_app>")
 endif()

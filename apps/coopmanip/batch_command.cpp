@@ -16,6 +16,7 @@
 #include "io/study.hpp"
 #include "io/study_run.hpp"
 #include "plot_command.hpp"
+#include "run_command.hpp"
 #include "stop_signal.hpp"
 
 namespace coopmanip::app {
@@ -30,6 +31,7 @@ struct BatchCommandOptions {
   std::string out;
   std::string shard = "0/1";
   bool keep_logs = false;
+  std::string log_format;  // --log-format: each kept log's
   bool plots = false;
   std::string plot_size = "1280x720";
   std::vector<std::string> merge_dirs;
@@ -90,6 +92,7 @@ bool readBatchInput(const BatchCommandOptions& o, io::BatchOptions& options, int
   }
   try {
     study = io::loadStudy(o.study);
+    study.settings = withLogFormat(study.settings, o.log_format);
   } catch (const io::InputError& e) {
     std::cerr << "coopmanip batch: " << e.what() << "\n";
     return false;
@@ -174,7 +177,8 @@ void addBatchCommand(CLI::App& app, int& exit_code) {
       "--shard", o->shard,
       "Run every N-th case from the K-th (0-based): one shard of a cluster's job array; default 0/1");
   cmd->add_flag("--keep-logs", o->keep_logs,
-                "Keep each case's log.csv and summary.json in DIR/cases/<case>/");
+                "Keep each case's log (log.csv or log.h5) and summary.json in DIR/cases/<case>/");
+  addLogFormatOption(cmd, o->log_format);
   cmd->add_flag("--plots", o->plots, "Plot every figure against each parameter (gnuplot): DIR/plots/*.png");
   cmd->add_option("--plot-size", o->plot_size, "Plot size WIDTHxHEIGHT; default 1280x720");
   CLI::App* merge = cmd->add_subcommand("merge", "Join shards' folders into one results.csv");

@@ -33,6 +33,7 @@ struct RemoteOptions {
   double slowdown = 1.0;
   std::vector<std::string> settings;
   std::string out;
+  std::string log_format;  // sim: --log-format
   double watchdog = 0.02;  // s: sim time (sim) or wall time (control)
 };
 
@@ -87,9 +88,10 @@ void printSimFigures(const io::RunRecord& record, const redis::RemoteTorques& to
   std::printf(
       "%.1f s in %.2f s\n"
       "%ld cycles, %llu on an older command than their own (or none), %llu commands rejected\n"
-      "results: %s (log.csv, summary.json)\n",
+      "results: %s (%s, summary.json)\n",
       f.duration_s, record.wallSeconds(), cycles, static_cast<unsigned long long>(torques.late()),
-      static_cast<unsigned long long>(torques.rejected()), out.string().c_str());
+      static_cast<unsigned long long>(torques.rejected()), out.string().c_str(),
+      std::filesystem::path(record.logPath()).filename().string().c_str());
 }
 
 int simulate(const RemoteOptions& o) {
@@ -97,7 +99,7 @@ int simulate(const RemoteOptions& o) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
   std::unique_ptr<redis::Client> client;
-  if (!loadScenarioAndModel(who, o.scenario, o.settings, o.duration, scenario, model) ||
+  if (!loadScenarioAndModel(who, o.scenario, withLogFormat(o.settings, o.log_format), o.duration, scenario, model) ||
       !connectOrSay(who, o.redis, client))
     return 2;
   const fs::path out =
@@ -109,9 +111,10 @@ int simulate(const RemoteOptions& o) {
   run::Session session(*model, scenario.setpoint, scenario.duration, {o.slowdown, false});
   std::unique_ptr<io::RunRecord> record;
   try {
-    record = std::make_unique<io::RunRecord>(out.string(), session.current(), scenario.name);
+    record = std::make_unique<io::RunRecord>(out.string(), session.current(), scenario.name, scenario.log,
+                                             io::logContext(scenario));
   } catch (const io::InputError& e) {
-    std::cerr << who << ": --out: " << e.what() << "\n";
+    std::cerr << who << ": " << (e.field().empty() ? "--out: " : "") << e.what() << "\n";
     return 2;
   }
   redis::RemoteLink keys(o.prefix, record->schema());
@@ -201,6 +204,7 @@ void addRemoteCommands(CLI::App& app, int& exit_code) {
   sim->add_option("--slowdown", sim_options->slowdown, "Run this many times slower than real time")
       ->check(CLI::Range(0.01, 1000.0));
   sim->add_option("--out", sim_options->out, "Output folder; default: results/<scenario>-sim-<timestamp>");
+  addLogFormatOption(sim, sim_options->log_format);
   sim->add_option(
          "--watchdog", sim_options->watchdog,
          "Hold the arms with the safe controller when the newest torque command is older than this (s "

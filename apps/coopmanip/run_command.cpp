@@ -44,6 +44,7 @@ struct RunOptions {
   double slowdown = 1.0;
   std::string out;
   std::vector<std::string> settings;
+  std::string log_format;  // --log-format: run.log_format's value, after the --set ones
   std::string record;  // .mp4, empty: no video
   std::string camera = "front";
   std::string video_size = "1280x720";
@@ -63,6 +64,16 @@ struct RunOptions {
 
 
 }  // namespace
+
+void addLogFormatOption(CLI::App* cmd, std::string& format) {
+  cmd->add_option("--log-format", format, "The log's format: csv (log.csv) or hdf5 (log.h5); default: run.log_format")
+      ->check(CLI::IsMember({"csv", "hdf5"}));
+}
+
+std::vector<std::string> withLogFormat(std::vector<std::string> settings, const std::string& format) {
+  if (!format.empty()) settings.push_back("run.log_format=" + format);
+  return settings;
+}
 
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
                           double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model) {
@@ -266,13 +277,14 @@ fs::path makeOutputFolder(const std::string& asked, const std::string& name) {
 }
 
 std::unique_ptr<io::RunRecord> openRecord(const fs::path& out, const run::Session& session,
-                                          const std::string& name) {
+                                          const io::Scenario& scenario) {
   try {
-    auto record = std::make_unique<io::RunRecord>(out.string(), session.current(), name);
+    auto record = std::make_unique<io::RunRecord>(out.string(), session.current(), scenario.name, scenario.log,
+                                                  io::logContext(scenario));
     record->on_problem = [](const std::string& problem) { std::cerr << "coopmanip run: " << problem; };
     return record;
-  } catch (const io::InputError& e) {
-    std::cerr << "coopmanip run: --out: " << e.what() << "\n";
+  } catch (const io::InputError& e) {  // a log setting that does not fit the cell, or a file not made
+    std::cerr << "coopmanip run: " << (e.field().empty() ? "--out: " : "") << e.what() << "\n";
     return nullptr;
   }
 }
@@ -280,8 +292,8 @@ std::unique_ptr<io::RunRecord> openRecord(const fs::path& out, const run::Sessio
 int runScenario(const RunOptions& options) {
   io::Scenario scenario;
   std::unique_ptr<sim::LoopModel> model;
-  if (!loadScenarioAndModel("coopmanip run", options.scenario, options.settings, options.duration, scenario,
-                            model) ||
+  if (!loadScenarioAndModel("coopmanip run", options.scenario, withLogFormat(options.settings, options.log_format),
+                            options.duration, scenario, model) ||
       !checkBeforeRun(scenario, *model))
     return 2;
   const fs::path out = makeOutputFolder(options.out, scenario.name);
@@ -296,7 +308,7 @@ int runScenario(const RunOptions& options) {
   const bool staying = page.link && !options.headless;  // the page stays up after the run
   run::Session session(*model, scenario.setpoint, scenario.duration,
                        {options.headless ? 0.0 : options.slowdown, staying});
-  const std::unique_ptr<io::RunRecord> record = openRecord(out, session, scenario.name);
+  const std::unique_ptr<io::RunRecord> record = openRecord(out, session, scenario);
   if (!record) return 2;
   if (page.channel) page.channel->setLogPath(record->logPath());
   const std::unique_ptr<video::VideoRecorder> recorder = openVideo(options, video, *model);
@@ -389,6 +401,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   addOutputOptions(cmd, *options);
   cmd->add_option("--set", options->settings, "Override a scenario value by its dotted path (key=value); repeatable")
       ->allow_extra_args(false);
+  addLogFormatOption(cmd, options->log_format);
   std::string settings = "Settings for --set (and scenario files):\n";
   for (const io::ScenarioField& f : io::scenarioFields())
     settings.append("  ").append(f.path).append(": ").append(f.expected).append("\n");

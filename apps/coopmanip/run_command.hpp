@@ -20,6 +20,11 @@ void addRunCommand(CLI::App& app, int& exit_code);
 bool loadScenarioAndModel(const char* who, const std::string& file, const std::vector<std::string>& settings,
                           double duration, io::Scenario& scenario, std::unique_ptr<sim::LoopModel>& model);
 
+/// Adds `--log-format csv|hdf5` (run.log_format for this run) into `format`.
+void addLogFormatOption(CLI::App* cmd, std::string& format);
+/// The --set settings followed by run.log_format=FORMAT when --log-format was given.
+std::vector<std::string> withLogFormat(std::vector<std::string> settings, const std::string& format);
+
 /// "20261212-091500", local time: output folder names.
 std::string timestamp();
 

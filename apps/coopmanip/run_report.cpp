@@ -38,7 +38,8 @@ void printFigures(const io::RunRecord& record, const std::filesystem::path& out)
         f.friction_use_max);
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
-  std::printf("results: %s (log.csv, summary.json)\n", out.string().c_str());
+  std::printf("results: %s (%s, summary.json)\n", out.string().c_str(),
+              out.empty() ? "log.csv" : std::filesystem::path(record.logPath()).filename().string().c_str());
   std::fflush(stdout);
 }
 

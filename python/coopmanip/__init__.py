@@ -19,7 +19,7 @@ ValueError) with the library's one-line messages.
 import os as _os
 
 from ._coopmanip import (GraspError, GraspMatrix, InputError, SimError, Simulation, Study, default_scenario,
-                         mobility, run_scenario, set_data_dir)
+                         mobility, read_log as _read_log, run_scenario, set_data_dir)
 
 # Installed (cmake --install): the models and scenarios are in <prefix>/share/coopmanip, four folders up from
 # <prefix>/lib/python3/dist-packages/coopmanip.
@@ -27,12 +27,13 @@ _installed = _os.path.normpath(_os.path.join(_os.path.dirname(__file__), *[_os.p
 if _os.path.isdir(_os.path.join(_installed, "scenarios")):
     set_data_dir(_installed)
 
-__all__ = ["run", "RunResult", "Simulation", "GraspMatrix", "mobility", "Study", "InputError", "GraspError",
+__all__ = ["run", "read_log", "RunResult", "Simulation", "GraspMatrix", "mobility", "Study", "InputError", "GraspError",
            "SimError", "default_scenario"]
 
 
 class RunResult:
-    """A finished run: `summary` (the dict summary.json holds) and `log` (log.csv's column name -> numpy array)."""
+    """A finished run: `summary` (the dict summary.json holds) and `log` (the log's column name -> numpy array: the
+    signals and the rate of run.log_signals and run.log_rate)."""
 
     def __init__(self, summary, columns, data):
         self.summary = summary
@@ -48,3 +49,10 @@ def run(scenario=None, overrides=None, duration=None):
     """Runs a scenario (default: scenarios/two_puma_box.yaml) headless with these overrides ({path: value}, the
     paths of --set) for `duration` s (default: the scenario's)."""
     return RunResult(*run_scenario(scenario, dict(overrides or {}), duration))
+
+
+def read_log(path):
+    """A run's log file, log.csv or log.h5, read back: column name -> numpy array (the mode as its number:
+    0 stabilising, 1 cooperative, 2 safe)."""
+    columns, data = _read_log(str(path))
+    return {name: data[:, i] for i, name in enumerate(columns)}

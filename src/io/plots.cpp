@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,10 @@
 #include <sstream>
 #include <system_error>
 
+#include <unistd.h>
+
+#include "io/input_error.hpp"
+#include "io/run_log.hpp"
 #include "io/signal_schema.hpp"
 #include "io/study_run.hpp"
 
@@ -57,19 +62,53 @@ struct Series {
 };
 
 // The log's columns, from its header: the plots find their signals by name (io/signal_schema.hpp).
-std::vector<std::string> header(const fs::path& log) {
-  std::ifstream in(log);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> columns;
-  std::stringstream cells(line);
-  for (std::string c; std::getline(cells, c, ',');) columns.push_back(c);
-  return columns;
+// The run's log: log.csv, else log.h5.
+fs::path findLog(const fs::path& dir) {
+  std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
+  for (const char* name : {"log.csv", "log.h5"})
+    if (fs::is_regular_file(dir / name, ec)) return dir / name;
+  throw PlotError((dir / "log.csv").string() + ": no such file, nor log.h5 (a run folder written by coopmanip run)");
 }
+
+// gnuplot reads CSV: an HDF5 log is written out as one in the temporary folder for the plots' while.
+class PlottableLog {
+ public:
+  explicit PlottableLog(const fs::path& log) {
+    try {
+      table_ = readLog(log.string());
+    } catch (const InputError& e) {
+      throw PlotError(e.what());
+    }
+    if (log.extension() == ".csv") {
+      csv_ = log;
+      return;
+    }
+    std::error_code ec;
+    csv_ = fs::temp_directory_path(ec) / ("coopmanip-plot-" + std::to_string(::getpid()) + "-" +
+                                          std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".csv");
+    temporary_ = true;
+    std::ofstream out(csv_);
+    out << csvText(table_);
+    if (!out.flush()) throw PlotError("cannot write " + csv_.string() + " to plot " + log.string());
+  }
+  ~PlottableLog() {
+    std::error_code ec;
+    if (temporary_) fs::remove(csv_, ec);
+  }
+  PlottableLog(const PlottableLog&) = delete;
+  PlottableLog& operator=(const PlottableLog&) = delete;
+  const fs::path& csv() const { return csv_; }
+  const std::vector<std::string>& columns() const { return table_.columns; }
+
+ private:
+  LogTable table_;
+  fs::path csv_;
+  bool temporary_ = false;
+};
 
 // The log's schema, read back from its header with the arms' names and the members summary.json lists (a
 // log without its summary: arm 1, arm 2, ...).
-SignalSchema logSchema(const fs::path& dir, const fs::path& log) {
+SignalSchema logSchema(const fs::path& dir, const fs::path& log, const std::vector<std::string>& columns) {
   std::vector<std::string> names;
   std::vector<SignalSchema::Member> members;
   std::ifstream in(dir / "summary.json");
@@ -81,7 +120,7 @@ SignalSchema logSchema(const fs::path& dir, const fs::path& log) {
       if (m.is_array() && m.size() == 2 && m[0].is_number_integer() && m[1].is_number_integer())
         members.push_back({m[0].get<int>() - 1, m[1].get<int>() - 1});
   try {
-    return SignalSchema::fromHeader(header(log), names, members);
+    return SignalSchema::fromHeader(columns, names, members);
   } catch (const std::invalid_argument& e) {
     throw PlotError(log.string() + ": " + e.what());
   }
@@ -115,46 +154,54 @@ void begin(std::ostringstream& g, const fs::path& file, const std::string& title
 std::vector<std::string> writePlots(const std::string& run_dir, const std::string& scenario, int width,
                                     int height) {
   const fs::path dir(run_dir);
-  const fs::path log = dir / "log.csv";
-  std::error_code ec;  // a name the file system refuses (too long, ...) is no file either
-  if (!fs::is_regular_file(log, ec))
-    throw PlotError(log.string() + ": no such file (a run folder written by coopmanip run)");
+  const fs::path log = findLog(dir);
   checkPlotting(width, height);
+  const PlottableLog data(log);
+  const SignalSchema schema = logSchema(dir, log, data.columns());
 
   std::vector<std::string> files;
   std::ostringstream g;
   g << "set datafile separator \",\"\nset terminal pngcairo size " << width << "," << height
     << " noenhanced font \"sans,11\"\nset grid\nset key outside right top\n";
-  const std::string L = log.string();
+  const std::string L = data.csv().string();
 
-  // Object position against desired: three panels.
-  const fs::path position = dir / "position.png";
-  g << "set output " << quoted(position.string()) << "\nset multiplot layout 3,1 title "
-    << quoted(scenario + ": object position (world)") << "\n"
-    << "set xlabel \"\"\n";
+  // Object position against desired: three panels (the axes the log has).
   const char* axes[] = {"x", "y", "z"};
-  for (int a = 0; a < 3; ++a) {
-    if (a == 2) g << "set xlabel \"t (s)\"\n";
-    g << "set ylabel " << quoted(std::string(axes[a]) + " (m)") << "\n";
-    const std::string obj = std::string("obj_") + axes[a], des = std::string("des_") + axes[a];
-    const std::string t1 = std::string(axes[a]), t2 = std::string(axes[a]) + " desired";
-    plot(g, L, {{obj.c_str(), t1.c_str(), "lw 2"}, {des.c_str(), t2.c_str(), "dt 2 lw 2"}});
+  std::vector<int> present;
+  for (int a = 0; a < 3; ++a)
+    if (schema.column(std::string("obj_") + axes[a]) >= 0) present.push_back(a);
+  if (!present.empty()) {
+    const fs::path position = dir / "position.png";
+    g << "set output " << quoted(position.string()) << "\nset multiplot layout " << present.size() << ",1 title "
+      << quoted(scenario + ": object position (world)") << "\n"
+      << "set xlabel \"\"\n";
+    for (int a : present) {
+      if (a == present.back()) g << "set xlabel \"t (s)\"\n";
+      g << "set ylabel " << quoted(std::string(axes[a]) + " (m)") << "\n";
+      const std::string obj = std::string("obj_") + axes[a], des = std::string("des_") + axes[a];
+      std::vector<Series> series = {{obj, axes[a], "lw 2"}};
+      if (schema.column(des) >= 0) series.push_back({des, std::string(axes[a]) + " desired", "dt 2 lw 2"});
+      plot(g, L, series);
+    }
+    g << "unset multiplot\n";
+    files.push_back(position.string());
   }
-  g << "unset multiplot\n";
-  files.push_back(position.string());
 
-  const SignalSchema schema = logSchema(dir, log);
-  const fs::path tension = dir / "tension.png";
-  begin(g, tension, scenario + ": internal tension", "tension (N, negative: compression)");
   std::vector<Series> tensions = seriesOf(schema, "member.tension_measured", "lw 2", " measured");
   for (const Series& c : seriesOf(schema, "member.tension_commanded", "dt 2 lw 1", " commanded")) tensions.push_back(c);
-  plot(g, L, tensions);
-  files.push_back(tension.string());
+  if (!tensions.empty()) {
+    const fs::path tension = dir / "tension.png";
+    begin(g, tension, scenario + ": internal tension", "tension (N, negative: compression)");
+    plot(g, L, tensions);
+    files.push_back(tension.string());
+  }
 
-  const fs::path moment_plot = dir / "internal_moments.png";
-  begin(g, moment_plot, scenario + ": internal moments, measured", "moment (N m)");
-  plot(g, L, seriesOf(schema, "internal_moments.measured", "lw 2"));
-  files.push_back(moment_plot.string());
+  if (const std::vector<Series> moments = seriesOf(schema, "internal_moments.measured", "lw 2"); !moments.empty()) {
+    const fs::path moment_plot = dir / "internal_moments.png";
+    begin(g, moment_plot, scenario + ": internal moments, measured", "moment (N m)");
+    plot(g, L, moments);
+    files.push_back(moment_plot.string());
+  }
 
   const std::vector<std::string>& names = schema.armNames();
   for (std::size_t arm = 0; arm < names.size(); ++arm) {
@@ -168,12 +215,15 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
     files.push_back(torques.string());
   }
 
-  const fs::path friction = dir / "friction_use.png";
-  begin(g, friction, scenario + ": friction use of each grasp", "|tangential| / (mu normal)");
-  plot(g, L, seriesOf(schema, "grasp.friction_use", "lw 2"));
-  files.push_back(friction.string());
+  if (const std::vector<Series> uses = seriesOf(schema, "grasp.friction_use", "lw 2"); !uses.empty()) {
+    const fs::path friction = dir / "friction_use.png";
+    begin(g, friction, scenario + ": friction use of each grasp", "|tangential| / (mu normal)");
+    plot(g, L, uses);
+    files.push_back(friction.string());
+  }
 
-  runGnuplot(g.str(), files, L);
+  if (files.empty()) throw PlotError(log.string() + ": none of the signals the plots draw is in this log");
+  runGnuplot(g.str(), files, log.string());
   return files;
 }
 

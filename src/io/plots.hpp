@@ -1,6 +1,6 @@
 #pragma once
 
-// PNG plots of a run, drawn by gnuplot from the run's log.csv: object position against desired, tension
+// PNG plots of a run, drawn by gnuplot from the run's log (log.csv, or log.h5 written out as CSV first): object position against desired, tension
 // commanded against measured, internal moments, each arm's joint torques, each grasp's friction use.
 
 #include <stdexcept>
@@ -15,7 +15,7 @@ class PlotError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Writes the plots into `run_dir` from `run_dir/log.csv`, each `width` x `height` pixels, titled after
+/// Writes the plots into `run_dir` from its log (the signals it has), each `width` x `height` pixels, titled after
 /// `scenario`. Returns the paths written. Throws PlotError.
 std::vector<std::string> writePlots(const std::string& run_dir, const std::string& scenario, int width,
                                     int height);

@@ -9,17 +9,22 @@ namespace coopmanip::io {
 
 namespace fs = std::filesystem;
 
-RunRecord::RunRecord(const std::string& folder, const run::Run& run, std::string scenario_name)
+RunRecord::RunRecord(const std::string& folder, const run::Run& run, std::string scenario_name,
+                     const LogSettings& log, LogContext context)
     : folder_(folder),
       scenario_(std::move(scenario_name)),
       grasp_(sim::graspTypeName(run.model().world.grasp)),
       schema_(SignalSchema::of(run.model())),
-      log_(folder.empty() ? nullptr : std::make_unique<CsvLog>(logPath(), schema_)),
+      selection_(schema_, log, 1.0 / run.model().control_period),
+      format_(log.format),
+      context_(std::move(context)),
       start_(std::chrono::steady_clock::now()) {
+  if (context_.control_rate == 0.0) context_.control_rate = 1.0 / run.model().control_period;
+  if (!folder.empty()) log_ = std::make_unique<RunLog>(logPath(), schema_, selection_, format_, context_);
   summary_.describeCell(run.model(), run.data());
 }
 
-std::string RunRecord::logPath() const { return (fs::path(folder_) / "log.csv").string(); }
+std::string RunRecord::logPath() const { return (fs::path(folder_) / logFileName(format_)).string(); }
 
 double RunRecord::wallSeconds() const {
   if (wall_at_finish_ >= 0.0) return wall_at_finish_;
@@ -61,8 +66,8 @@ void RunRecord::restarted(run::Session& session) {
   try {
     startOver(session.segment(), session.current());
   } catch (const InputError& e) {  // the run so far is safe in log.N.csv: stop, do not crash
-    report("cannot start a new log after the reset (" + std::string(e.what()) + "); stopping, the run so far is in log." +
-           std::to_string(session.segment()) + ".csv\n");
+    report("cannot start a new log after the reset (" + std::string(e.what()) + "); stopping, the run so far is in " +
+           logFileName(format_, session.segment()) + "\n");
     session.stop();
   }
 }
@@ -72,7 +77,7 @@ void RunRecord::startOver(int n, const run::Run& run) {
   if (!folder_.empty()) {
     std::error_code ec;
     const fs::path folder(folder_);
-    fs::rename(folder / "log.csv", folder / ("log." + std::to_string(n) + ".csv"), ec);
+    fs::rename(folder / logFileName(format_), folder / logFileName(format_, n), ec);
     if (problem.empty())
       fs::rename(folder / "summary.json", folder / ("summary." + std::to_string(n) + ".json"), ec);
   }
@@ -81,7 +86,7 @@ void RunRecord::startOver(int n, const run::Run& run) {
   start_ = std::chrono::steady_clock::now();
   wall_at_finish_ = -1.0;
   if (!folder_.empty())
-    log_ = std::make_unique<CsvLog>(logPath(), schema_);  // throws InputError: the old record stays as it is
+    log_ = std::make_unique<RunLog>(logPath(), schema_, selection_, format_, context_);  // throws InputError: the old record stays
   finished_ = false;
 }
 

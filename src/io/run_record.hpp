@@ -1,8 +1,9 @@
 #pragma once
 
-// What a run leaves in its folder: log.csv, one row per control cycle, and summary.json, its figures and
-// safety events, written when the record is finished. One record per stretch of the run between resets
-// (startOver() keeps the earlier one as log.N.csv, summary.N.json). Without a folder it keeps the summary only
+// What a run leaves in its folder: its log (log.csv or log.h5, of the signals and at the rate its settings
+// choose: run_log.hpp) and summary.json, its figures and safety events from every cycle, written when the
+// record is finished. One record per stretch of the run between resets (startOver() keeps the earlier one as
+// log.N.csv or log.N.h5, summary.N.json). Without a folder it keeps the summary only
 // (a batch case whose log is not kept, the Python module). A run session's observer: `coopmanip run`,
 // `coopmanip sim`, batch cases and Python record through it alike.
 
@@ -21,9 +22,11 @@ namespace coopmanip::io {
 
 class RunRecord : public run::Observer {
  public:
-  /// Starts log.csv in `folder` (which must exist) for the run's cell; an empty folder: the summary only.
-  /// Throws InputError when the log cannot be created.
-  RunRecord(const std::string& folder, const run::Run& run, std::string scenario_name);
+  /// Starts the log in `folder` (which must exist) for the run's cell, as `log` says; an empty folder: the
+  /// summary only. Throws InputError when the log cannot be created or its settings do not fit the cell (a
+  /// rate that does not divide the control rate, a signal it does not have).
+  RunRecord(const std::string& folder, const run::Run& run, std::string scenario_name, const LogSettings& log = {},
+            LogContext context = {});
 
   // As a session's observer: the clock starts with the session, every cycle is added, a stretch's end
   // finishes the record, a reset starts it over (a log that cannot be started stops the session).
@@ -45,7 +48,7 @@ class RunRecord : public run::Observer {
   std::string finish();
   bool finished() const { return finished_; }
 
-  /// Finishes this record, keeps it as log.N.csv and summary.N.json, and starts a new log.csv for `run`
+  /// Finishes this record, keeps it as log.N.csv (.h5) and summary.N.json, and starts a new log for `run`
   /// (already reset). Throws InputError when the new log cannot be created (the old one is kept).
   void startOver(int n, const run::Run& run);
 
@@ -56,12 +59,16 @@ class RunRecord : public run::Observer {
   void startClock() { start_ = std::chrono::steady_clock::now(); }
   double wallSeconds() const;  // since the record started (or startClock())
   std::string logPath() const;
-  const SignalSchema& schema() const { return schema_; }
+  const SignalSchema& schema() const { return schema_; }  // the cell's signals, every one
+  const LogSelection& logSelection() const { return selection_; }  // what of them the log keeps, how often
 
  private:
   std::string folder_, scenario_, grasp_;
   SignalSchema schema_;
-  std::unique_ptr<CsvLog> log_;
+  LogSelection selection_;
+  LogFormat format_;
+  LogContext context_;
+  std::unique_ptr<RunLog> log_;
   RunSummary summary_;
   std::chrono::steady_clock::time_point start_;
   bool finished_ = false;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <memory>
 #include <numbers>
@@ -633,6 +635,25 @@ const std::vector<Field>& fields() {
     f.push_back(choiceField("run.check", {"off", "warn", "strict"}, [](Scenario& s, const std::string& v) {
       s.check = v == "off" ? TaskCheck::kOff : v == "strict" ? TaskCheck::kStrict : TaskCheck::kWarn;
     }));
+    f.push_back(numberField("run.log_rate", 0, 1e6,
+                            "Hz, a divisor of control.rate: the log keeps every k-th cycle (0: every cycle)",
+                            [](Scenario& s, double v) { s.log.rate = v; }));
+    f.push_back({{"run.log_signals",
+                  "a list of the log's signals: signal names (object.position) or column names (obj_x), globs "
+                  "allowed (obj_*, tension_*); time always; default: every signal"},
+                 [](Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+                   const std::string expected = "a list of signal or column names (globs allowed: [obj_*, tension_*])";
+                   if (!n.IsSequence() || n.size() == 0) fail(at, n, f, "expected " + expected + ", got " + describe(n));
+                   s.log.signals.clear();
+                   for (const YAML::Node& name : n) {
+                     if (!name.IsScalar() || name.Scalar().empty())
+                       fail(at, name, f, "expected " + expected + ", got " + describe(name));
+                     s.log.signals.push_back(name.Scalar());
+                   }
+                 }});
+    f.push_back(choiceField("run.log_format", {"csv", "hdf5"}, [](Scenario& s, const std::string& v) {
+      parseLogFormat(v, s.log.format);
+    }));
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",
                             [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
     f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",
@@ -942,8 +963,13 @@ void applySetting(Scenario& scenario, const std::string& assignment, const std::
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   Scenario s;
   s.source = path;
+  s.log.source = path;
   s.name = fs::path(path).stem().string();
   const Origin at{path, fs::path(path).parent_path().string()};
+  {
+    std::ifstream file(path, std::ios::binary);
+    s.text.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -968,8 +994,19 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& o
     field->set(s, at, node, key);
   }
   for (const std::string& o : overrides) applySetting(s, o, "--set");
+  s.overrides = overrides;
   finish(s);
   return s;
+}
+
+LogContext logContext(const Scenario& s) {
+  LogContext c;
+  c.scenario_name = s.name;
+  c.scenario_text = s.text;
+  for (const std::string& o : s.overrides) c.overrides += o + "\n";
+  c.scene_xml = s.loop.world.scene_xml;
+  c.control_rate = s.loop.control_rate;
+  return c;
 }
 
 }  // namespace coopmanip::io

@@ -12,6 +12,7 @@
 
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/cell_scene.hpp"
+#include "io/run_log.hpp"
 
 namespace coopmanip::io {
 
@@ -64,7 +65,14 @@ struct Scenario {
   std::vector<GraspDeclaration> grasps;  // object.grasps, as declared
   std::vector<SolvedPose> solved;        // the arms whose initial pose was solved, in arm order
   TaskCheck check = TaskCheck::kWarn;    // run.check
+  LogSettings log;                       // run.log_rate, run.log_signals, run.log_format
+  std::string text;                      // the scenario file as written
+  std::vector<std::string> overrides;    // the --set assignments applied to it, in order
 };
+
+/// What an HDF5 log records of the scenario: its name, its file's text and overrides (as given), the world it
+/// composed (as resolved), the control rate.
+LogContext logContext(const Scenario& scenario);
 
 /// One settable field: its dotted path, what it takes, and its unit.
 struct ScenarioField {

@@ -19,6 +19,34 @@ std::vector<std::string> numbered(const std::string& prefix, int count, const ch
 
 }  // namespace
 
+std::string signalDescription(const std::string& name) {
+  static const std::vector<std::pair<std::string, std::string>> table = {
+      {"time", "sim time at the start of the control cycle"},
+      {"mode", "the controller's phase (stabilising, cooperative, safe)"},
+      {"object.position", "the object frame's origin (its centre of mass), world, measured"},
+      {"object.orientation", "the object frame's orientation as a unit quaternion [w, x, y, z], world, measured"},
+      {"object.desired_position", "the trajectory's object position this cycle, world"},
+      {"object.desired_orientation", "the trajectory's object orientation (quaternion [w, x, y, z]), world"},
+      {"grasp.position", "the grasp point (the arm's grasp site) from the simulated arm, world"},
+      {"grasp.force", "the force the hand applies to the object at its grasp point, world, from the contacts"},
+      {"grasp.moment", "the moment the hand applies to the object about its grasp point, world"},
+      {"member.tension_commanded", "the virtual linkage member's tension asked this cycle (negative: compression)"},
+      {"member.tension_measured", "the member's tension the measured grasp wrenches make (negative: compression)"},
+      {"internal_moments.commanded", "the internal moments asked this cycle"},
+      {"internal_moments.measured", "the internal moments the measured grasp wrenches make"},
+      {"arm.torque", "the torque (force, for a slide) sent to each joint of the arm this cycle"},
+      {"arm.position", "each joint's measured position"},
+      {"grasp.friction_use", "the grasp's tangential force over mu times its normal force (1: sliding)"},
+      {"grasp.grip_force", "the grip force commanded on the arm's gripper this cycle"},
+      {"member.tension_sensed", "the member's tension the controller's wrist sensors make of the grasp"},
+      {"internal_moments.sensed", "the internal moments the controller's wrist sensors make of the grasp"},
+      {"grasp.stuck", "1 while the friction grasp holds by static friction (the stick engaged), else 0"},
+  };
+  for (const auto& [n, d] : table)
+    if (n == name) return d;
+  return "";
+}
+
 SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
                            std::vector<Member> members, int internal_moments)
     : arm_names_(std::move(arm_names)),
@@ -111,48 +139,88 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
   return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n));
 }
 
+namespace {
+
+// The number in `c` between `prefix` and `suffix` ("tau12_3": prefix "tau", suffix "_3" gives 12), or 0.
+int numberBetween(const std::string& c, const std::string& prefix, const std::string& suffix) {
+  if (c.size() <= prefix.size() + suffix.size() || c.compare(0, prefix.size(), prefix) != 0 ||
+      c.compare(c.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return 0;
+  const std::string digits = c.substr(prefix.size(), c.size() - prefix.size() - suffix.size());
+  if (digits.size() > 3 || !std::all_of(digits.begin(), digits.end(), [](char d) { return d >= '0' && d <= '9'; }))
+    return 0;
+  return std::stoi(digits);
+}
+
+// What a header says of its cell: arms, each arm's joints, members, internal moments (the largest numbers
+// its columns carry; a log of chosen signals has some of them only).
+struct HeaderCounts {
+  int arms = 0, members = 0, moments = 0;
+  std::vector<int> joints;
+};
+
+HeaderCounts countHeader(const std::vector<std::string>& columns) {
+  HeaderCounts n;
+  n.joints.assign(64, 0);
+  for (const std::string& c : columns) {
+    for (const char* p : {"g", "f", "m"})
+      for (const char* axis : {"_x", "_y", "_z"}) n.arms = std::max(n.arms, numberBetween(c, p, axis));
+    for (const char* p : {"friction_use_", "grip_", "stuck_"}) n.arms = std::max(n.arms, numberBetween(c, p, ""));
+    for (const char* p : {"tau", "q"}) {
+      const auto underscore = c.rfind('_');
+      if (underscore == std::string::npos) continue;
+      const int arm = numberBetween(c.substr(0, underscore), p, "");
+      const int joint = numberBetween(c, c.substr(0, underscore + 1), "");
+      if (arm > 0 && arm < 64 && joint > 0) {
+        n.arms = std::max(n.arms, arm);
+        n.joints[arm - 1] = std::max(n.joints[arm - 1], joint);
+      }
+    }
+    for (const char* p : {"tension_cmd", "tension_meas", "tension_sensed"}) {
+      if (c == p) n.members = std::max(n.members, 1);
+      n.members = std::max(n.members, numberBetween(c, std::string(p) + "_", ""));
+    }
+    for (const char* p : {"moment_cmd_", "moment_meas_", "moment_sensed_"})
+      n.moments = std::max(n.moments, numberBetween(c, p, ""));
+  }
+  n.joints.resize(std::min(n.arms, 64));
+  return n;
+}
+
+}  // namespace
+
 SignalSchema SignalSchema::fromHeader(const std::vector<std::string>& columns, std::vector<std::string> arm_names,
                                       std::vector<Member> members) {
-  const auto has = [&](const std::string& c) { return std::find(columns.begin(), columns.end(), c) != columns.end(); };
-  if (columns.size() < 2 || columns[0] != "t" || columns[1] != "mode")
-    throw std::invalid_argument("not a coopmanip run's log: its header does not start with t,mode");
-  int arms = 0, moments = 0;
-  while (has("g" + std::to_string(arms + 1) + "_x")) ++arms;
-  if (arms < 2) throw std::invalid_argument("not a coopmanip run's log: fewer than two grasps (g1_x, g2_x)");
-  std::vector<int> joints;
-  for (int i = 1; i <= arms; ++i) {
-    int j = 0;
-    while (has("tau" + std::to_string(i) + "_" + std::to_string(j + 1))) ++j;
-    joints.push_back(j);
-  }
-  int count = has("tension_meas") ? 1 : 0;
-  while (!has("tension_meas") && has("tension_meas_" + std::to_string(count + 1))) ++count;
-  while (has("moment_meas_" + std::to_string(moments + 1))) ++moments;
+  if (columns.empty() || columns[0] != "t")
+    throw std::invalid_argument("not a coopmanip run's log: its header does not start with t");
+  HeaderCounts n = countHeader(columns);
+  const int arms = std::max(n.arms, static_cast<int>(arm_names.size()));
+  n.joints.resize(arms, 0);
   if (static_cast<int>(arm_names.size()) != arms) {
     arm_names.clear();
     for (int i = 1; i <= arms; ++i) arm_names.push_back("arm " + std::to_string(i));
   }
-  if (static_cast<int>(members.size()) != count) {
+  if (static_cast<int>(members.size()) != n.members) {
     members.clear();
-    for (int k = 0; k < count; ++k) members.push_back({arms, arms});  // unknown pairs: labelled by number
+    for (int k = 0; k < n.members; ++k) members.push_back({arms, arms});  // unknown pairs: labelled by number
   }
-  const SignalSchema whole(std::move(arm_names), joints, std::move(members), moments);
-  std::vector<std::string> present;
-  for (const Signal& s : whole.signals())
-    if (std::all_of(s.columns.begin(), s.columns.end(), has) &&
-        std::find(present.begin(), present.end(), s.name) == present.end())
-      present.push_back(s.name);
-  SignalSchema out = whole.select(present);
-  for (const std::string& c : columns)
-    if (out.column(c) < 0) throw std::invalid_argument("a column coopmanip does not write: " + c);
-  return out;
+  const SignalSchema whole(std::move(arm_names), n.joints, std::move(members), n.moments);
+  std::vector<int> present;
+  for (const std::string& c : columns) {
+    const int k = whole.column(c);
+    if (k < 0) throw std::invalid_argument("a column coopmanip does not write: " + c);
+    present.push_back(k);
+  }
+  std::sort(present.begin(), present.end());
+  return whole.selectColumns(present);
 }
 
 void SignalSchema::add(std::string name, std::string unit, Signal::Scope scope, int index,
                        std::vector<std::string> columns, std::vector<std::string> labels, Signal::Format format) {
   if (labels.size() != columns.size()) labels = columns;
+  std::string description = signalDescription(name);
   Signal s{std::move(name), std::move(unit), scope, index, columns_.size(), std::move(columns), format,
-           std::move(labels)};
+           std::move(labels), std::move(description)};
   columns_.insert(columns_.end(), s.columns.begin(), s.columns.end());
   signals_.push_back(std::move(s));
 }
@@ -184,6 +252,25 @@ SignalSchema SignalSchema::select(const std::vector<std::string>& names, std::ve
     if (source)
       for (std::size_t c = 0; c < s.columns.size(); ++c) source->push_back(static_cast<int>(s.offset + c));
     out.add(s.name, s.unit, s.scope, s.index, s.columns, s.labels, s.format);
+  }
+  return out;
+}
+
+SignalSchema SignalSchema::selectColumns(const std::vector<int>& columns) const {
+  SignalSchema out;
+  out.arm_names_ = arm_names_;
+  out.arm_joints_ = arm_joints_;
+  out.member_pairs_ = member_pairs_;
+  out.moments_ = moments_;
+  out.selection_ = true;
+  for (const Signal& s : signals_) {
+    std::vector<std::string> names, labels;
+    for (std::size_t c = 0; c < s.columns.size(); ++c)
+      if (std::binary_search(columns.begin(), columns.end(), static_cast<int>(s.offset + c))) {
+        names.push_back(s.columns[c]);
+        labels.push_back(s.labels[c]);
+      }
+    if (!names.empty()) out.add(s.name, s.unit, s.scope, s.index, std::move(names), std::move(labels), s.format);
   }
   return out;
 }

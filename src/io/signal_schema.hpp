@@ -32,7 +32,12 @@ struct Signal {
   std::vector<std::string> columns;  // log.csv's names of its columns
   Format format = Format::kNumber;
   std::vector<std::string> labels;  // per column, what a plot calls it ("x", "joint 3", "twist", "left-right")
+  std::string description;          // one sentence: what it is, in which frame (signalDescription)
 };
+
+/// What the signal of that name is ("the object frame's position, world"); empty for a name coopmanip does
+/// not write.
+std::string signalDescription(const std::string& name);
 
 class SignalSchema {
  public:
@@ -71,6 +76,8 @@ class SignalSchema {
   /// anew from 0; `source`, if given, gets each selected column's column in this schema. Throws
   /// std::invalid_argument for a name the schema does not have.
   SignalSchema select(const std::vector<std::string>& names, std::vector<int>* source = nullptr) const;
+  /// These columns (ascending) of this schema: each signal with those of its columns chosen, numbered anew.
+  SignalSchema selectColumns(const std::vector<int>& columns) const;
 
  private:
   void add(std::string name, std::string unit, Signal::Scope scope, int index, std::vector<std::string> columns,

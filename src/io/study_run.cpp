@@ -201,7 +201,7 @@ CaseResult runCase(const Study& study, long index, const std::string& log_dir,
       std::error_code ec;
       fs::create_directories(log_dir, ec);
     }
-    RunRecord record(log_dir, session.current(), scenario.name);
+    RunRecord record(log_dir, session.current(), scenario.name, scenario.log, logContext(scenario));
     session.observe(record);
     session.run([stop] { return stop && stop->load(std::memory_order_relaxed); });
     if (!session.done()) {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/log_hdf5.hpp"
 #include "io/live_setting.hpp"
 
 namespace coopmanip::web {
@@ -469,11 +470,21 @@ http::message_generator WebServer::Impl::respond(http::request<http::string_body
   if (targetPath(target) == "/ws")
     return plain(http::status::bad_request, "/ws takes a WebSocket upgrade", version);
   if (targetPath(target) == "/api/log.csv") {
-    // The run's log so far, up to its last whole row (the loop's writer thread may be mid-row).
-    std::ifstream file(channel.logPath(), std::ios::binary);
-    std::string body((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-    if (!file.good() && !file.eof()) return plain(http::status::not_found, "no log yet", version);
-    body.resize(body.rfind('\n') == std::string::npos ? 0 : body.rfind('\n') + 1);
+    // The run's log so far as CSV, whatever its format: up to its last whole row (the loop's writer thread may
+    // be mid-row), or an HDF5 log's rows written so far.
+    std::string body;
+    if (io::isHdf5File(channel.logPath())) {
+      try {
+        body = io::csvText(io::readLog(channel.logPath()));
+      } catch (const io::InputError&) {
+        return plain(http::status::not_found, "no log yet", version);
+      }
+    } else {
+      std::ifstream file(channel.logPath(), std::ios::binary);
+      body.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+      if (!file.good() && !file.eof()) return plain(http::status::not_found, "no log yet", version);
+      body.resize(body.rfind('\n') == std::string::npos ? 0 : body.rfind('\n') + 1);
+    }
     http::response<http::string_body> res{http::status::ok, version};
     res.set(http::field::content_type, "text/csv; charset=utf-8");
     res.set(http::field::content_disposition, "attachment; filename=\"" + scenario.name + "-log.csv\"");

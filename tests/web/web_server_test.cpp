@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "io/live_channel.hpp"
+#include "io/run_log.hpp"
 #include "io/scenario.hpp"
 #include "support/cell_yaml.hpp"
 #include "support/reference_scene.hpp"
@@ -224,6 +225,32 @@ TEST_F(WebServerTest, ServesTheRunLogUpToTheLastWholeRow) {
   EXPECT_EQ(r.status, 200u);
   EXPECT_EQ(r.type, "text/csv; charset=utf-8");
   EXPECT_EQ(r.body, "t,x\n0,1\n0.001,1.5\n");
+}
+
+// Download CSV of a run whose log is HDF5: its rows written so far, as CSV, the mode by name.
+TEST_F(WebServerTest, ServesAnHdf5RunLogAsCsv) {
+  const fs::path log = fs::temp_directory_path() / "coopmanip-web-log.h5";
+  sim::LoopData data(*model_);
+  data.setpoint = scenario_->setpoint;
+  sim::reset(*model_, data);
+  const io::SignalSchema schema = io::SignalSchema::of(*model_);
+  {
+    io::RunLog file(log.string(), schema, io::LogSelection(schema), io::LogFormat::kHdf5);
+    for (int k = 0; k < 50; ++k) {
+      sim::cycle(*model_, data);
+      file.append(data.sample);
+    }
+  }
+  channel_->setLogPath(log.string());
+  const Response r = get(server_->port(), "/api/log.csv");
+  EXPECT_EQ(r.status, 200u);
+  EXPECT_EQ(r.type, "text/csv; charset=utf-8");
+  std::string header;
+  for (const std::string& c : schema.columns()) header += (header.empty() ? "" : ",") + c;
+  EXPECT_EQ(r.body.substr(0, r.body.find('\n')), header);
+  EXPECT_EQ(std::count(r.body.begin(), r.body.end(), '\n'), 51);
+  EXPECT_NE(r.body.find("\n0.049,stabilising,"), std::string::npos) << r.body.substr(r.body.rfind("\n", r.body.size() - 2));
+  EXPECT_EQ(r.body, io::csvText(io::readLog(log.string())));
 }
 
 TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
