@@ -237,6 +237,35 @@ void BM_LoggedCycle(benchmark::State& state) {
       benchmark::Counter(s.model->control_period, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The log alone, as fast as it takes rows: a second of real cycles' samples appended over and over (the time
+// running on), Arg 1: log.csv,
+// 2: log.h5. The append blocks when the writer thread is a chunk behind, so this is the slower of the loop's
+// copy and the writer's formatting or compression per row: against BM_LoggedCycle/0 in the same run, the most
+// a log could cost the loop if the writer had no core of its own.
+void BM_LogAppend(benchmark::State& state) {
+  Scene s(false);
+  std::vector<sim::Sample> second;
+  for (int k = 0; k < kRestoreEvery; ++k) {
+    sim::cycle(*s.model, *s.data);
+    second.push_back(s.data->sample);
+  }
+  const bool hdf5 = state.range(0) == 2;
+  const io::SignalSchema cell = io::SignalSchema::of(*s.model);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / (hdf5 ? "coopmanip_bench_rows.h5" : "coopmanip_bench_rows.csv")).string();
+  {
+    io::RunLog log(path, cell, io::LogSelection(cell), hdf5 ? io::LogFormat::kHdf5 : io::LogFormat::kCsv);
+    long k = 0;
+    for (auto _ : state) {
+      sim::Sample& sample = second[k % kRestoreEvery];
+      sample.t = 0.001 * static_cast<double>(k++);
+      log.append(sample);
+    }
+    log.flush();
+  }
+  state.counters["rows_per_s"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // mj_step alone on the same motion: the recorded torques written to qfrc_applied, then one step per cycle.
 void BM_BareStep(benchmark::State& state) {
   Scene s = loopScene(state);
@@ -302,5 +331,6 @@ BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_LoggedCycle)->DenseRange(0, 4)->ComputeStatistics("max", worst);
+BENCHMARK(BM_LogAppend)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_BareStep)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_StepStages)->Arg(0)->Arg(1)->Arg(2)->Iterations(3000);
