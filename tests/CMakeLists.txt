@@ -40,6 +40,7 @@ coopmanip_add_test_binary(coopmanip_io_tests CORE
   SOURCES
     io/cell_scene_test.cpp
     io/cell_poses_test.cpp
+    io/feasibility_report_test.cpp
     io/grasp_problem_test.cpp
     io/grasp_report_test.cpp
     io/run_log_test.cpp

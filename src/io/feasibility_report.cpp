@@ -1,5 +1,6 @@
 #include "io/feasibility_report.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -25,8 +26,23 @@ sim::FeasibilityReport checkScenario(const Scenario& scenario, const sim::LoopMo
     if (const sim::ObjectGrasp* g = sim::graspOf(scenario.cell.object, scenario.cell.arms[i].name))
       X_CG[i] = Eigen::Translation3d(-com) * g->X_OG;
   sim::FeasibilityOptions options;
-  options.duration = scenario.duration;
+  options.duration = checkedSpan(scenario.setpoint.trajectory, scenario.duration);
   return sim::checkFeasibility(model, scenario.setpoint, X_CG, options);
+}
+
+double checkedSpan(const control::TrajectoryConfig& trajectory, double duration) {
+  using Type = control::TrajectoryType;
+  double span = duration;
+  switch (trajectory.type) {
+    case Type::kSine:
+    case Type::kCircleXY:
+    case Type::kCircleYZ:
+    case Type::kPointToPoint: span = trajectory.period; break;
+    case Type::kHold: span = 0.0; break;
+    case Type::kWaypoints:
+    case Type::kFile: span = trajectory.path ? trajectory.path->endTime() : 0.0; break;
+  }
+  return std::min(duration, span);
 }
 
 std::string verdictLine(const sim::FeasibilityReport& report, const sim::LoopModel& model, double duration) {

@@ -52,7 +52,7 @@ TEST(CheckCommand, JsonHasEveryArmsFiguresAndTheFailures) {
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   const auto j = nlohmann::json::parse(ok.out);
   EXPECT_TRUE(j["feasible"].get<bool>());
-  EXPECT_EQ(j["samples"], 1001);
+  EXPECT_EQ(j["samples"], 301) << "the sine's 3 s period at 100 Hz: the rest of the 10 s repeats it";
   ASSERT_EQ(j["arms"].size(), 2u);
   EXPECT_EQ(j["arms"][0]["name"], "robot1");
   EXPECT_GT(j["arms"][0]["manipulability"].get<double>(), 0.05);
