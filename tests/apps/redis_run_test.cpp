@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "io/run_log.hpp"
 #include "support/redis_server.hpp"
 #include "support/run_command.hpp"
 #include "support/scratch.hpp"
@@ -240,6 +241,21 @@ TEST(SimAndControl, ThreeArmsCarryTheTableThroughRedis) {
   EXPECT_LE(a["tracking_max_m"].get<double>(), 3e-3);
   EXPECT_LE(a["tension_error_max_N"].get<double>(), 0.5);
   EXPECT_EQ(server.cli("EXISTS coopmanip::far::torque_command"), "1");
+}
+
+TEST(SimAndControl, TheSimulationLogsAtItsRateInItsFormat) {
+  RedisServer server;
+  const std::string out = freshDir("sim-hdf5");
+  Spawned control(kBin + " control --redis " + server.address());
+  const CommandResult sim = runCommand(kBin + " sim --redis " + server.address() +
+                                       " --duration 2 --log-format hdf5 --set run.log_rate=100 --out " + out);
+  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+  EXPECT_EQ(control.wait(), 0) << control.out();
+  EXPECT_NE(sim.out.find("(log.h5, summary.json)"), std::string::npos) << sim.out;
+  const coopmanip::io::LogTable log = coopmanip::io::readLog(out + "/log.h5");
+  ASSERT_EQ(log.rows(), 200u);
+  EXPECT_NEAR(log.at(199, log.column("t")), 1.99, 1e-9);
+  EXPECT_EQ(readJson(out + "/summary.json")["control_steps"], 2000) << "the summary sees every cycle";
 }
 
 TEST(SimAndControl, TheSimulationHoldsTheArmsWhenTheControllerStopsAndResumes) {
