@@ -102,4 +102,27 @@ TEST(RunRecord, LeavesTheLogAndTheSummaryAndKeepsEarlierOnesOnStartingOver) {
   fs::remove_all(folder);
 }
 
+// The same record kept as HDF5 at a tenth of the control rate: log.1.h5 beside the new log.h5 after a reset.
+TEST(RunRecord, AnHdf5RecordAtItsLogRateStartsOverBesideTheOldOne) {
+  const fs::path folder = coopmanip::test::freshDir("run_record", "three_gantries_h5", true);
+  const sim::LoopModel model(test::gantryCell(3));
+  run::Run run(model, squeeze(-10.0), 0.2);
+  io::LogSettings log;
+  log.rate = 100;
+  log.format = io::LogFormat::kHdf5;
+  io::RunRecord record(folder.string(), run, "three_gantries", log);
+  EXPECT_EQ(record.logPath(), (folder / "log.h5").string());
+  while (!run.done()) record.add(run.sample(), run.step());
+  run.reset(squeeze(-10.0));
+  record.startOver(1, run);
+  for (int k = 0; k < 50; ++k) record.add(run.sample(), run.step());
+  EXPECT_EQ(record.finish(), "");
+  EXPECT_EQ(io::readLog((folder / "log.1.h5").string()).rows(), 20u);
+  EXPECT_EQ(io::readLog((folder / "log.h5").string()).rows(), 5u);
+  EXPECT_FALSE(fs::exists(folder / "log.csv"));
+  std::ifstream in(folder / "summary.1.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["control_steps"], 200) << "the summary of every cycle";
+  fs::remove_all(folder);
+}
+
 }  // namespace
