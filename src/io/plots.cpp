@@ -187,40 +187,29 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
     files.push_back(position.string());
   }
 
+  // One plot of these series, when the log has any.
+  const auto draw = [&](const char* file, const std::string& title, const char* ylabel, const std::vector<Series>& series) {
+    if (series.empty()) return;
+    begin(g, dir / file, scenario + ": " + title, ylabel);
+    plot(g, L, series);
+    files.push_back((dir / file).string());
+  };
   std::vector<Series> tensions = seriesOf(schema, "member.tension_measured", "lw 2", " measured");
   for (const Series& c : seriesOf(schema, "member.tension_commanded", "dt 2 lw 1", " commanded")) tensions.push_back(c);
-  if (!tensions.empty()) {
-    const fs::path tension = dir / "tension.png";
-    begin(g, tension, scenario + ": internal tension", "tension (N, negative: compression)");
-    plot(g, L, tensions);
-    files.push_back(tension.string());
-  }
-
-  if (const std::vector<Series> moments = seriesOf(schema, "internal_moments.measured", "lw 2"); !moments.empty()) {
-    const fs::path moment_plot = dir / "internal_moments.png";
-    begin(g, moment_plot, scenario + ": internal moments, measured", "moment (N m)");
-    plot(g, L, moments);
-    files.push_back(moment_plot.string());
-  }
+  draw("tension.png", "internal tension", "tension (N, negative: compression)", tensions);
+  draw("internal_moments.png", "internal moments, measured", "moment (N m)",
+       seriesOf(schema, "internal_moments.measured", "lw 2"));
 
   const std::vector<std::string>& names = schema.armNames();
   for (std::size_t arm = 0; arm < names.size(); ++arm) {
     const Signal* torque = schema.find("arm.torque", static_cast<int>(arm));
     if (!torque) continue;
-    const fs::path torques = dir / ("torques_" + names[arm] + ".png");
-    begin(g, torques, scenario + ": joint torques, " + names[arm], "torque (N m; slides: N)");
     std::vector<Series> series;
     for (std::size_t c = 0; c < torque->columns.size(); ++c) series.push_back({torque->columns[c], torque->labels[c], "lw 1.5"});
-    plot(g, L, series);
-    files.push_back(torques.string());
+    draw(("torques_" + names[arm] + ".png").c_str(), "joint torques, " + names[arm], "torque (N m; slides: N)", series);
   }
-
-  if (const std::vector<Series> uses = seriesOf(schema, "grasp.friction_use", "lw 2"); !uses.empty()) {
-    const fs::path friction = dir / "friction_use.png";
-    begin(g, friction, scenario + ": friction use of each grasp", "|tangential| / (mu normal)");
-    plot(g, L, uses);
-    files.push_back(friction.string());
-  }
+  draw("friction_use.png", "friction use of each grasp", "|tangential| / (mu normal)",
+       seriesOf(schema, "grasp.friction_use", "lw 2"));
 
   if (files.empty()) throw PlotError(log.string() + ": none of the signals the plots draw is in this log");
   runGnuplot(g.str(), files, log.string());

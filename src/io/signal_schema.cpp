@@ -240,20 +240,12 @@ SignalSchema SignalSchema::select(const std::vector<std::string>& names, std::ve
   for (const std::string& name : names)
     if (std::none_of(signals_.begin(), signals_.end(), [&](const Signal& s) { return s.name == name; }))
       throw std::invalid_argument("no signal named " + name);
-  SignalSchema out;
-  out.arm_names_ = arm_names_;
-  out.arm_joints_ = arm_joints_;
-  out.member_pairs_ = member_pairs_;
-  out.moments_ = moments_;
-  out.selection_ = true;
-  if (source) source->clear();
-  for (const Signal& s : signals_) {
-    if (std::find(names.begin(), names.end(), s.name) == names.end()) continue;
-    if (source)
-      for (std::size_t c = 0; c < s.columns.size(); ++c) source->push_back(static_cast<int>(s.offset + c));
-    out.add(s.name, s.unit, s.scope, s.index, s.columns, s.labels, s.format);
-  }
-  return out;
+  std::vector<int> columns;
+  for (const Signal& s : signals_)
+    if (std::find(names.begin(), names.end(), s.name) != names.end())
+      for (std::size_t c = 0; c < s.columns.size(); ++c) columns.push_back(static_cast<int>(s.offset + c));
+  if (source) *source = columns;
+  return selectColumns(columns);
 }
 
 SignalSchema SignalSchema::selectColumns(const std::vector<int>& columns) const {

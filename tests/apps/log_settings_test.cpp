@@ -104,13 +104,15 @@ TEST(LogSettings, AnHdf5RunCutOffKeepsEveryChunkItWrote) {
   coopmanip::test::Spawned run(std::string(COOPMANIP_BIN) +
                                " run --no-web --slowdown 0.25 --duration 60 --log-format hdf5 --out " + out);
   const fs::path log = fs::path(out) / "log.h5";
+  // A log of one row is its header and attributes: the first chunk (8192 cycles: 2 s at 4x real time) makes
+  // the file 100 kB larger than that at least; the next is 2 s away: kill between the two.
+  const std::string empty = freshDir("cut_empty");
+  ASSERT_EQ(coopmanip("run --headless --duration 0.001 --log-format hdf5 --out " + empty).exit_code, 0);
+  const auto header = fs::file_size(fs::path(empty) / "log.h5");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   std::error_code ec;
-  while (!fs::exists(log, ec) && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  const auto opened = fs::file_size(log, ec);
-  // The first chunk (8192 cycles: 2 s at 4x real time) lands; the next is 2 s away: kill between the two.
-  while (fs::file_size(log, ec) == opened && std::chrono::steady_clock::now() < deadline)
+  while ((!fs::exists(log, ec) || fs::file_size(log, ec) < header + 100000) &&
+         std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
   run.signal(SIGKILL);
