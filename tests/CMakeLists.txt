@@ -86,6 +86,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests CORE
     sim/world_test.cpp
     sim/closed_loop_test.cpp
     sim/feasibility_test.cpp
+    sim/environment_test.cpp
     support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)

@@ -217,6 +217,8 @@ struct SceneComposer {
       reach = std::max(reach, (arm.p_WB - p_WO).head<2>().norm());
       extent = std::max(extent, arm.p_WB.head<2>().cwiseAbs().maxCoeff());
     }
+    for (const sim::CellSupport& support : cell.environment)  // the floor under every support
+      extent = std::max(extent, support.p_W.head<2>().cwiseAbs().maxCoeff() + support.size.head<2>().norm() / 2.0);
     const double half_floor = std::max(1.5, extent + 0.9);
     const double back = std::max(1.5, 1.6 * reach);  // camera distance
     const Eigen::Vector3d look = p_WO + Eigen::Vector3d(0.0, 0.0, 0.1);
@@ -305,6 +307,33 @@ struct SceneComposer {
       geom->SetAttribute("size", (fmt(o.size.x() / 2.0) + " " + fmt(o.size.z() / 2.0)).c_str());
     }
     stiff(geom);  // stiff contacts: the friction grasp needs them (docs/models.md)
+    if (!cell.environment.empty())  // the object meets the arms (bit 1) and the supports (bit 2)
+      for (XMLElement* g = object->FirstChildElement("geom"); g; g = g->NextSiblingElement("geom")) {
+        g->SetAttribute("contype", 3);
+        g->SetAttribute("conaffinity", 3);
+      }
+  }
+
+  // The supports: fixed boxes of the world body, on collision bit 2, which only the object shares (and the
+  // arms, bit 1, for a support that collides with them).
+  void environment() {
+    for (const sim::CellSupport& support : cell.environment) {
+      const double mu = std::isfinite(support.friction) ? support.friction : options.friction.value_or(0.5);
+      XMLElement* g = element(world, "geom",
+                              {{"name", support.name},
+                               {"type", "box"},
+                               {"pos", fmt(support.p_W)},
+                               {"size", fmt(Eigen::Vector3d(support.size / 2.0))},
+                               {"friction", fmt(mu) + " 0.005 0.0001"},
+                               {"condim", "3"},
+                               {"solref", "0.008 1"},
+                               {"solimp", "0.99 0.999 0.001"},
+                               {"rgba", "0.55 0.5 0.45 1"}});
+      if (!support.q_W.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
+        g->SetAttribute("quat", fmt(support.q_W).c_str());
+      g->SetAttribute("contype", support.collides_with_arms ? 3 : 2);
+      g->SetAttribute("conaffinity", support.collides_with_arms ? 3 : 2);
+    }
   }
 
   void armSections() {
@@ -363,6 +392,7 @@ std::string composeScene(const sim::Cell& cell, const std::string& name, const S
   c.floorAndCameras();
   c.mountArms();
   c.object();
+  c.environment();
   c.armSections();
   tinyxml2::XMLPrinter printer;
   c.doc.Print(&printer);

@@ -302,6 +302,63 @@ std::string armNames(const Scenario& s) {
 }
 
 // object.grasps: {<arm>: {face: +x, offset: [...]} | {position: [...], rpy_deg: [...] | quaternion: [...]}}.
+constexpr const char* kReservedNames[] = {"object", "ground", "front", "top", "sun", "world"};
+
+// One support of `environment`: {name, position, size, rpy_deg, friction, collides_with_arms}.
+sim::CellSupport readSupport(const Scenario& s, const Origin& at, const YAML::Node& box, const std::string& here) {
+  static const std::regex identifier("[A-Za-z][A-Za-z0-9_]{0,31}");
+  const std::string form = "{name, position: [x, y, z], size: [x, y, z], rpy_deg, friction, collides_with_arms}";
+  if (!box.IsMap() || !box["name"] || !box["position"] || !box["size"])
+    fail(at, box, here, "expected a box " + form + " (name, position and size needed), got " + describe(box));
+  for (const auto& kv : box) {
+    const std::string key = kv.first.Scalar();
+    if (key != "name" && key != "position" && key != "size" && key != "rpy_deg" && key != "friction" &&
+        key != "collides_with_arms")
+      fail(at, kv.first, here + "." + key, "unknown setting of a support; a support has: name, position, size, "
+                                           "rpy_deg, friction, collides_with_arms");
+  }
+  sim::CellSupport support;
+  const YAML::Node name = box["name"];
+  if (!name.IsScalar() || !std::regex_match(name.Scalar(), identifier))
+    fail(at, name, here + ".name",
+         "expected a name of letters, digits and _ starting with a letter (at most 32), got " + describe(name));
+  support.name = name.Scalar();
+  for (const char* reserved : kReservedNames)
+    if (support.name == reserved) fail(at, name, here + ".name", "'" + support.name + "' names a part of the world");
+  for (const sim::CellArm& arm : s.cell.arms)
+    if (support.name == arm.name) fail(at, name, here + ".name", "'" + support.name + "' is an arm's name");
+  support.p_W = numbers(at, box["position"], here + ".position", 3, -10, 10,
+                        "3 numbers [x, y, z] (m, world: the box's centre), each from -10 to 10");
+  support.size = numbers(at, box["size"], here + ".size", 3, 0.001, 10,
+                         "3 numbers [x, y, z] (m, full extents), each from 0.001 to 10");
+  if (box["rpy_deg"])
+    support.q_W = fromRpyDeg(numbers(at, box["rpy_deg"], here + ".rpy_deg", 3, -360, 360,
+                                     "[roll, pitch, yaw] (deg, fixed axes), each from -360 to 360"));
+  if (box["friction"])
+    support.friction = number(at, box["friction"], here + ".friction", 0.01, 5,
+                              "a number from 0.01 to 5 (sliding friction with the object)");
+  if (const YAML::Node c = box["collides_with_arms"]) {
+    if (!c.IsScalar() || (c.Scalar() != "true" && c.Scalar() != "false"))
+      fail(at, c, here + ".collides_with_arms", "expected true or false, got " + describe(c));
+    support.collides_with_arms = c.Scalar() == "true";
+  }
+  return support;
+}
+
+void readEnvironment(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+  if (!n.IsSequence() || n.size() > static_cast<std::size_t>(sim::kMaxSupports))
+    fail(at, n, f, "expected a list of at most " + std::to_string(sim::kMaxSupports) +
+                       " boxes {name, position: [x, y, z], size: [x, y, z]}, got " + describe(n));
+  s.cell.environment.clear();
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const std::string here = f + "[" + std::to_string(k + 1) + "]";
+    sim::CellSupport support = readSupport(s, at, n[k], here);
+    for (const sim::CellSupport& other : s.cell.environment)
+      if (other.name == support.name) fail(at, n[k]["name"], here + ".name", "two supports are named '" + support.name + "'");
+    s.cell.environment.push_back(std::move(support));
+  }
+}
+
 void readGrasps(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
   const std::string expected =
       "a map from arm name to {face: +x|-x|+y|-y|+z|-z, offset: [x, y, z]} or {position: [x, y, z], rpy_deg: "
@@ -439,6 +496,11 @@ const std::vector<Field>& fields() {
              s.cell.object.parts.push_back(part);
            }
          }});
+    f.push_back({{"environment",
+                  "a list of fixed boxes {name, position: [x, y, z] (m, world: the centre), size: [x, y, z] (m), "
+                  "rpy_deg, friction, collides_with_arms} the object may rest on (the arms pass through them "
+                  "unless collides_with_arms: true)"},
+                 readEnvironment});
     f.push_back({{"object.grasps",
                   "a map from arm name to its grasp frame on the object: {face: +x|-x|+y|-y|+z|-z, offset: [x, y, "
                   "z]} or {position: [x, y, z] (m, object axes), rpy_deg: [r, p, y]}"},
@@ -725,8 +787,6 @@ bool setArmField(Scenario& s, const Origin& at, const std::string& path, const Y
   fail(at, node, path, "unknown setting of an arm; an arm has: name, " + keys);
 }
 
-constexpr const char* kReservedNames[] = {"object", "ground", "front", "top", "sun", "world"};
-
 // The arms list: each entry's name first (so its other keys can be set by name), in order.
 void readArms(Scenario& s, const Origin& at, const YAML::Node& arms) {
   if (!arms.IsDefined())
@@ -899,7 +959,19 @@ void checkSetpoint(const Scenario& s) {
 
 // Turns what the scenario says into the loop's configuration: every arm checked against its model (names,
 // joint count), its q0 in the model's joint order or solved onto its grasp, the world composed.
+// No support may stand on an arm's base: within 5 cm of its box, the base is inside the table.
+void checkEnvironment(const Scenario& s) {
+  for (std::size_t k = 0; k < s.cell.environment.size(); ++k)
+    for (const sim::CellArm& arm : s.cell.arms)
+      if (sim::insideSupport(s.cell.environment[k], arm.p_WB, 0.05))
+        throw InputError(s.source, 0, "environment[" + std::to_string(k + 1) + "]",
+                         "the support '" + s.cell.environment[k].name + "' overlaps arm " + arm.name +
+                             "'s base at [" + num(arm.p_WB.x()) + ", " + num(arm.p_WB.y()) + ", " +
+                             num(arm.p_WB.z()) + "]: expected every base 5 cm clear of every support");
+}
+
 void finish(Scenario& s) {
+  checkEnvironment(s);
   declareGrasps(s);
   std::vector<int> to_solve;  // arms with a declared grasp and no initial pose
   for (std::size_t i = 0; i < s.cell.arms.size(); ++i)

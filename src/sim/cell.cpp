@@ -123,4 +123,9 @@ ObjectMassProperties objectMassProperties(const CellObject& object) {
   return props;
 }
 
+bool insideSupport(const CellSupport& support, const Eigen::Vector3d& p_W, double margin) {
+  const Eigen::Vector3d d = support.q_W.conjugate() * (p_W - support.p_W);
+  return (d.cwiseAbs().array() <= (support.size / 2.0).array() + margin).all();
+}
+
 }  // namespace coopmanip::sim

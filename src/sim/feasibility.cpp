@@ -191,7 +191,10 @@ void findCollisions(const LoopModel& model, const std::vector<control::DesiredSt
       if (reported[c.arm]) continue;
       reported[c.arm] = true;
       const std::string name = control::armName(model.controller, c.arm);
-      const std::string other = c.other_arm < 0 ? "the object" : c.other_arm == c.arm ? "itself" : control::armName(model.controller, c.other_arm);
+      const std::string other = c.support          ? "the support " + c.other_geom
+                                : c.other_arm < 0  ? "the object"
+                                : c.other_arm == c.arm ? "itself"
+                                                   : control::armName(model.controller, c.other_arm);
       report.failures.push_back({c.arm, static_cast<double>(k) / options.rate,
                                  name + ": collides with " + other + " (" + c.geom + " touches " + c.other_geom + " by " +
                                      fixed(1e3 * c.depth, 1) + " mm)" + at(static_cast<double>(k) / options.rate)});

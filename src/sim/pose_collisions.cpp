@@ -48,6 +48,11 @@ std::vector<PoseCollision> poseCollisions(const WorldModel& model, WorldData& da
       found.push_back(hit);
       continue;
     }
+    if (m->geom_bodyid[g[1]] == 0 && geomName(m, g[1]) != "ground") {  // a support that collides with arms
+      hit.support = true;
+      found.push_back(hit);
+      continue;
+    }
     if (object[0] || object[1]) {  // an arm on the object: only its hand (its pads) may touch it
       int body = m->geom_bodyid[g[0]];
       while (body > 0 && body != model.arms[arm[0]].ee_body) body = m->body_parentid[body];

@@ -8,7 +8,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "coopmanip/sim/closed_loop.hpp"
 #include "io/input_error.hpp"
@@ -199,6 +201,50 @@ TEST(CellScene, ACylinderObjectAndItsInertia) {
   EXPECT_EQ(m->geom_type[g], mjGEOM_CYLINDER);
   EXPECT_DOUBLE_EQ(m->geom_size[3 * g], 0.1);
   EXPECT_DOUBLE_EQ(m->geom_size[3 * g + 1], 0.3);
+}
+
+// Supports are fixed boxes of the world body on collision bit 2, which the object shares; the arms (bit 1)
+// only with a support that collides with them. A cell without supports keeps MuJoCo's default bits.
+TEST(CellScene, SupportsCollideWithTheObjectAndWithTheArmsOnlyWhenAsked) {
+  sim::Cell cell = classyCell();
+  const ModelPtr plain = plainLoad(test::writeTempFile("no_supports.xml", io::composeScene(cell, "plain")));
+  ASSERT_TRUE(plain);
+  EXPECT_EQ(plain->geom_contype[mj_name2id(plain.get(), mjOBJ_GEOM, "object")], 1);
+  sim::CellSupport table;
+  table.name = "table";
+  table.p_W = Eigen::Vector3d(0.3, 0.0, 0.2);
+  table.size = Eigen::Vector3d(0.4, 0.6, 0.4);
+  table.q_W = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ());
+  table.friction = 0.8;
+  sim::CellSupport wall = table;
+  wall.name = "wall";
+  wall.collides_with_arms = true;
+  wall.friction = std::numeric_limits<double>::quiet_NaN();
+  cell.environment = {table, wall};
+  io::SceneOptions options;
+  options.friction = 0.6;
+  const ModelPtr m = plainLoad(test::writeTempFile("supports.xml", io::composeScene(cell, "supports", options)));
+  ASSERT_TRUE(m);
+  const int t = mj_name2id(m.get(), mjOBJ_GEOM, "table"), w = mj_name2id(m.get(), mjOBJ_GEOM, "wall");
+  const int o = mj_name2id(m.get(), mjOBJ_GEOM, "object");
+  ASSERT_GE(t, 0);
+  EXPECT_EQ(m->geom_bodyid[t], 0);
+  EXPECT_EQ(m->geom_type[t], mjGEOM_BOX);
+  EXPECT_DOUBLE_EQ(m->geom_size[3 * t + 1], 0.3);
+  EXPECT_NEAR(m->geom_quat[4 * t + 3], std::sin(0.25), 1e-12);
+  EXPECT_DOUBLE_EQ(m->geom_friction[3 * t], 0.8);
+  EXPECT_DOUBLE_EQ(m->geom_friction[3 * w], 0.6) << "a support without its own friction: the cell's";
+  const auto collide = [&](int a, int b) {
+    return (m->geom_contype[a] & m->geom_conaffinity[b]) || (m->geom_contype[b] & m->geom_conaffinity[a]);
+  };
+  int arm_geom = -1;
+  for (int g = 0; g < m->ngeom && arm_geom < 0; ++g)
+    if (m->geom_bodyid[g] != 0 && g != o && m->geom_contype[g] != 0) arm_geom = g;
+  ASSERT_GE(arm_geom, 0);
+  EXPECT_TRUE(collide(o, t));
+  EXPECT_TRUE(collide(o, arm_geom)) << "the object still meets the arms";
+  EXPECT_FALSE(collide(t, arm_geom)) << "the arms pass through a support";
+  EXPECT_TRUE(collide(w, arm_geom)) << "unless it collides with arms";
 }
 
 // An object with box parts: its mass spread by volume, its frame at the whole's COM. The twin: the same boxes

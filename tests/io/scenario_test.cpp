@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -206,6 +207,38 @@ TEST(Scenario, TheDocumentedPathsCanAllBeSet) {
         "controller.internal_tension", "controller.internal_moments", "gripper.force", "object.mass",
         "grasp.type", "contact.friction", "sim.timestep", "control.rate", "safety.torque_limit"})
     EXPECT_NE(std::find(paths.begin(), paths.end(), p), paths.end()) << p;
+}
+
+TEST(Scenario, TheEnvironmentsSupportsAreReadAndBadOnesNamed) {
+  const io::Scenario s = test::referenceScenario(
+      {"environment=[{name: table, position: [0.6, 0, 0.1], size: [0.4, 0.4, 0.2], rpy_deg: [0, 0, 90], "
+       "friction: 0.8}, {name: shelf, position: [0, 0, 1.5], size: [1, 1, 0.02], collides_with_arms: true}]"});
+  ASSERT_EQ(s.cell.environment.size(), 2u);
+  EXPECT_EQ(s.cell.environment[0].name, "table");
+  EXPECT_NEAR(s.cell.environment[0].q_W.z(), std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(s.cell.environment[0].friction, 0.8);
+  EXPECT_TRUE(std::isnan(s.cell.environment[1].friction));
+  EXPECT_TRUE(s.cell.environment[1].collides_with_arms);
+  EXPECT_NE(s.loop.world.scene_xml.find("name=\"shelf\""), std::string::npos);
+  const auto error = [](const std::string& list) { return errorOf([&] { test::referenceScenario({"environment=" + list}); }); };
+  EXPECT_NE(error("[{name: t, position: [0, 0, 0]}]").find("environment[1]: expected a box {name, position"), std::string::npos);
+  EXPECT_NE(error("[{name: t, position: [0, 0, 0], size: [1, 1, 0], legs: 4}]").find("environment[1].legs: unknown setting of a support"),
+            std::string::npos);
+  EXPECT_NE(error("[{name: t, position: [0, 0, 0], size: [1, 1, 0]}]").find("environment[1].size: expected 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(error("[{name: robot1, position: [0, 0, 0], size: [1, 1, 1]}]").find("'robot1' is an arm's name"), std::string::npos);
+  EXPECT_NE(error("[{name: ground, position: [0, 0, 0], size: [1, 1, 1]}]").find("names a part of the world"), std::string::npos);
+  EXPECT_NE(error("[{name: a, position: [2, 0, 0], size: [1, 1, 1]}, {name: a, position: [3, 0, 0], size: [1, 1, 1]}]")
+                .find("environment[2].name: two supports are named 'a'"),
+            std::string::npos);
+  EXPECT_NE(error("[{name: a, position: [2, 0, 0], size: [1, 1, 1], collides_with_arms: maybe}]")
+                .find("collides_with_arms: expected true or false"),
+            std::string::npos);
+  const std::string base = error("[{name: pedestal, position: [0.15, 0.6, 0.3], size: [0.2, 0.2, 0.6]}]");
+  EXPECT_NE(base.find("environment[1]: the support 'pedestal' overlaps arm robot2's base at [0.15, 0.6, 0]"),
+            std::string::npos)
+      << base;
+  EXPECT_EQ(std::count(base.begin(), base.end(), '\n'), 0) << base;
 }
 
 TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {

@@ -59,7 +59,7 @@ TEST(Feasibility, TheReferencePathKeepsEveryGraspInReachAndFarFromSingular) {
   const sim::LoopModel model(scenario.loop);
   const sim::FeasibilityReport report = io::checkScenario(scenario, model);
   ASSERT_EQ(report.arms.size(), 2u);
-  EXPECT_EQ(report.samples, 1001);
+  EXPECT_EQ(report.samples, 301) << "the sine's 3 s period at 100 Hz: the rest of the 10 s run repeats it";
   for (const sim::ArmFeasibility& a : report.arms) {
     EXPECT_LT(a.reach_error, 1e-6);
     EXPECT_LT(a.jump, 0.05) << "rad between two samples at 100 Hz";

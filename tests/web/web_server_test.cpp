@@ -227,6 +227,21 @@ TEST_F(WebServerTest, ServesTheRunLogUpToTheLastWholeRow) {
   EXPECT_EQ(r.body, "t,x\n0,1\n0.001,1.5\n");
 }
 
+// The page draws a cell's supports: fixed geoms of the world body, in the scene it is sent.
+TEST(SceneDescription, CarriesTheSupportsOfTheEnvironment) {
+  const io::Scenario s = test::referenceScenario(
+      {"environment=[{name: table, position: [0.6, 0, 0.1], size: [0.4, 0.4, 0.2]}]"});
+  const sim::LoopModel model(s.loop);
+  const json scene = sceneDescription(model.world.mj.get());
+  const auto table = std::find_if(scene["geoms"].begin(), scene["geoms"].end(),
+                                  [](const json& g) { return g["name"] == "table"; });
+  ASSERT_NE(table, scene["geoms"].end());
+  EXPECT_EQ((*table)["body"], 0);
+  EXPECT_EQ((*table)["type"], "box");
+  EXPECT_EQ((*table)["size"], json({0.2, 0.2, 0.1}));
+  EXPECT_EQ((*table)["pos"], json({0.6, 0.0, 0.1}));
+}
+
 // Download CSV of a run whose log is HDF5: its rows written so far, as CSV, the mode by name.
 TEST_F(WebServerTest, ServesAnHdf5RunLogAsCsv) {
   const fs::path log = fs::temp_directory_path() / "coopmanip-web-log.h5";

@@ -105,9 +105,28 @@ struct ObjectMassProperties {
 };
 ObjectMassProperties objectMassProperties(const CellObject& object);
 
+/// A fixed box of the environment (a table, a shelf, a fixture) the object may rest on. The object touches it;
+/// the arms pass through it unless `collides_with_arms` (a support is where the object goes, not an obstacle
+/// the arms avoid).
+struct CellSupport {
+  std::string name;                                         // its geom's name in the world
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();            // its centre, world (m)
+  Eigen::Quaterniond q_W = Eigen::Quaterniond::Identity();  // its axes, world
+  Eigen::Vector3d size{0.5, 0.5, 0.05};                     // full extents (m)
+  double friction = std::numeric_limits<double>::quiet_NaN();  // sliding, with the object (NaN: the cell's)
+  bool collides_with_arms = false;
+};
+
+/// Most supports a cell may have.
+inline constexpr int kMaxSupports = 32;
+
 struct Cell {
   std::vector<CellArm> arms;  // 2 to kMaxArms, names distinct
   CellObject object;
+  std::vector<CellSupport> environment;  // fixed boxes, names distinct from each other and the arms'
 };
+
+/// Whether p_W lies inside the support's box grown by `margin` (m) on every side.
+bool insideSupport(const CellSupport& support, const Eigen::Vector3d& p_W, double margin = 0.0);
 
 }  // namespace coopmanip::sim
