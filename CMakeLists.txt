@@ -77,7 +77,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
   find_package(tinyxml2 REQUIRED)  # composing the world's MJCF from the arms' files
   find_package(urdfdom REQUIRED)   # arms from URDF (io/urdf_arm.hpp)
   find_package(PkgConfig REQUIRED)
-  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)  # run.log_format: hdf5 (io/log_hdf5.cpp; Debian's serial HDF5)
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)  # run.log_format: hdf5 (io/log_hdf5.cpp; Debian's serial HDF5)
   add_library(coopmanip_io STATIC
     src/io/cell_poses.cpp
     src/io/cell_scene.cpp
