@@ -58,10 +58,17 @@ hid_t modeType() {
   return type;
 }
 
-void stringAttribute(hid_t object, const char* name, const std::string& text) {
-  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+// Variable-length UTF-8 text, as every string attribute is written and read (HDF5 does not convert between
+// character sets). The caller closes it.
+hid_t utf8Text() {
+  const hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
+  return type;
+}
+
+void stringAttribute(hid_t object, const char* name, const std::string& text) {
+  Id type(utf8Text(), H5Tclose);
   Id space(H5Screate(H5S_SCALAR), H5Sclose);
   Id attribute(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   const char* data = text.c_str();
@@ -69,9 +76,7 @@ void stringAttribute(hid_t object, const char* name, const std::string& text) {
 }
 
 void stringsAttribute(hid_t object, const char* name, const std::vector<std::string>& texts) {
-  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, H5T_VARIABLE);
-  H5Tset_cset(type, H5T_CSET_UTF8);
+  Id type(utf8Text(), H5Tclose);
   const hsize_t n = texts.size();
   Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
   Id attribute(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
@@ -132,20 +137,27 @@ class Hdf5File : public LogFile {
 
   void describeColumns(const SignalSchema& schema) {
     kinds_.assign(width_, Kind::kFloat);
-    signal_of_.resize(width_);
-    units_.resize(width_);
-    descriptions_.resize(width_);
+    for (const Signal& s : schema.signals())
+      for (std::size_t c = 0; c < s.columns.size(); ++c)
+        kinds_[s.offset + c] = s.name == "time"                      ? Kind::kDouble
+                               : s.format == Signal::Format::kMode ? Kind::kMode
+                               : s.format == Signal::Format::kFlag ? Kind::kFlag
+                                                                   : Kind::kFloat;
+  }
+
+  // Per column, its signal's name, unit and description (the table's attributes).
+  static void describeTable(hid_t table, const SignalSchema& schema) {
+    std::vector<std::string> signals(schema.width()), units(schema.width()), descriptions(schema.width());
     for (const Signal& s : schema.signals())
       for (std::size_t c = 0; c < s.columns.size(); ++c) {
-        const std::size_t k = s.offset + c;
-        kinds_[k] = s.name == "time"                      ? Kind::kDouble
-                    : s.format == Signal::Format::kMode ? Kind::kMode
-                    : s.format == Signal::Format::kFlag ? Kind::kFlag
-                                                        : Kind::kFloat;
-        signal_of_[k] = s.name;
-        units_[k] = s.unit;
-        descriptions_[k] = s.description;
+        signals[s.offset + c] = s.name;
+        units[s.offset + c] = s.unit;
+        descriptions[s.offset + c] = s.description;
       }
+    stringsAttribute(table, "columns", schema.columns());
+    stringsAttribute(table, "signals", signals);
+    stringsAttribute(table, "units", units);
+    stringsAttribute(table, "descriptions", descriptions);
   }
 
   void makeTable(const SignalSchema& schema) {
@@ -173,10 +185,7 @@ class Hdf5File : public LogFile {
     H5Pset_deflate(properties, kDeflateLevel);
     table_ = H5Dcreate2(file_, "log", type_, space, H5P_DEFAULT, properties, H5P_DEFAULT);
     if (table_ < 0) throw InputError(path_, 0, "", "cannot create the log's table (HDF5)");
-    stringsAttribute(table_, "columns", schema.columns());
-    stringsAttribute(table_, "signals", signal_of_);
-    stringsAttribute(table_, "units", units_);
-    stringsAttribute(table_, "descriptions", descriptions_);
+    describeTable(table_, schema);
   }
 
   void describeRun(const LogContext& context) {
@@ -215,7 +224,6 @@ class Hdf5File : public LogFile {
   std::size_t width_;
   hid_t file_ = -1, type_ = -1, table_ = -1;
   std::vector<Kind> kinds_;
-  std::vector<std::string> signal_of_, units_, descriptions_;
   std::vector<std::size_t> offsets_;
   std::size_t row_size_ = 0;
   hsize_t rows_ = 0;                 // in the file
@@ -229,9 +237,7 @@ std::vector<std::string> readStrings(hid_t object, const char* name) {
   Id attribute(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
   Id space(H5Aget_space(attribute), H5Sclose);
   const hssize_t n = H5Sget_simple_extent_npoints(space);
-  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, H5T_VARIABLE);
-  H5Tset_cset(type, H5T_CSET_UTF8);  // as written (HDF5 does not convert between character sets)
+  Id type(utf8Text(), H5Tclose);
   std::vector<char*> data(static_cast<std::size_t>(std::max<hssize_t>(n, 0)), nullptr);
   if (n > 0 && H5Aread(attribute, type, data.data()) >= 0) {
     for (char* s : data) out.emplace_back(s ? s : "");

@@ -98,6 +98,23 @@ void LogSelection::gather(const double* cell_row, double* out) const {
 
 namespace {
 
+// One row as log.csv writes it into `out` (room for 32 characters a value): numbers to 9 significant digits,
+// the columns marked in `mode_column` as the mode's name. Returns the end of what it wrote.
+char* csvRow(const double* row, std::size_t width, const std::vector<char>& mode_column, char* out, char* end) {
+  for (std::size_t c = 0; c < width; ++c) {
+    if (c) *out++ = ',';
+    if (mode_column[c]) {
+      const std::string_view m = control::modeName(static_cast<control::Mode>(static_cast<int>(row[c])));
+      std::memcpy(out, m.data(), m.size());
+      out += m.size();
+    } else {
+      out = std::to_chars(out, end, row[c], std::chars_format::general, 9).ptr;
+    }
+  }
+  *out++ = '\n';
+  return out;
+}
+
 class CsvFile : public LogFile {
  public:
   CsvFile(const std::string& path, const SignalSchema& schema) : width_(schema.width()) {
@@ -119,20 +136,7 @@ class CsvFile : public LogFile {
     text_.resize(std::max(text_.size(), width_ * 32 * count + 1));
     char* out = text_.data();
     char* const end = text_.data() + text_.size();
-    for (std::size_t r = 0; r < count; ++r) {
-      const double* row = rows + r * width_;
-      for (std::size_t c = 0; c < width_; ++c) {
-        if (c) *out++ = ',';
-        if (mode_column_[c]) {
-          const std::string_view m = control::modeName(static_cast<control::Mode>(static_cast<int>(row[c])));
-          std::memcpy(out, m.data(), m.size());
-          out += m.size();
-        } else {
-          out = std::to_chars(out, end, row[c], std::chars_format::general, 9).ptr;
-        }
-      }
-      *out++ = '\n';
-    }
+    for (std::size_t r = 0; r < count; ++r) out = csvRow(rows + r * width_, width_, mode_column_, out, end);
     std::fwrite(text_.data(), 1, static_cast<std::size_t>(out - text_.data()), file_);
     std::fflush(file_);
   }
@@ -279,23 +283,16 @@ LogTable readCsvLog(const std::string& path) {
 LogTable readLog(const std::string& path) { return isHdf5File(path) ? readHdf5Log(path) : readCsvLog(path); }
 
 std::string csvText(const LogTable& table) {
+  const std::size_t width = table.columns.size();
   std::string out;
-  for (std::size_t c = 0; c < table.columns.size(); ++c) out.append(c ? "," : "").append(table.columns[c]);
+  for (std::size_t c = 0; c < width; ++c) out.append(c ? "," : "").append(table.columns[c]);
   out.push_back('\n');
-  const int mode = table.column("mode");
-  char number[32];
+  std::vector<char> mode_column(width, 0);
+  if (const int mode = table.column("mode"); mode >= 0) mode_column[mode] = 1;
+  std::vector<char> text(32 * width + 1);
   for (std::size_t r = 0; r < table.rows(); ++r) {
-    for (std::size_t c = 0; c < table.columns.size(); ++c) {
-      if (c) out.push_back(',');
-      const double v = table.at(r, c);
-      if (static_cast<int>(c) == mode) {
-        out.append(control::modeName(static_cast<control::Mode>(static_cast<int>(v))));
-      } else {
-        const char* end = std::to_chars(number, number + sizeof number, v, std::chars_format::general, 9).ptr;
-        out.append(number, static_cast<std::size_t>(end - number));
-      }
-    }
-    out.push_back('\n');
+    const char* end = csvRow(table.values.data() + r * width, width, mode_column, text.data(), text.data() + text.size());
+    out.append(text.data(), static_cast<std::size_t>(end - text.data()));
   }
   return out;
 }

@@ -55,7 +55,7 @@ struct LogSelection {
 /// text and the overrides) and as resolved (the world's MJCF the run simulated).
 struct LogContext {
   std::string scenario_name, scenario_text, overrides, scene_xml;
-  double control_rate = 0.0;  // Hz
+  double control_rate = 0.0;  // Hz (a run's record sets it from the run's model)
 };
 
 /// One format's file: its header written on opening, then rows.
@@ -88,7 +88,8 @@ class RunLog {
   /// Allocates nothing; blocks only if the writer is a whole chunk behind.
   void append(const sim::Sample& sample);
 
-  /// Writes everything appended so far to the file.
+  /// Hands everything appended so far to the file: CSV writes it; HDF5 holds a last partial chunk until the
+  /// log closes.
   void flush();
 
   std::size_t rows() const { return rows_; }

@@ -19,7 +19,7 @@ RunRecord::RunRecord(const std::string& folder, const run::Run& run, std::string
       format_(log.format),
       context_(std::move(context)),
       start_(std::chrono::steady_clock::now()) {
-  if (context_.control_rate == 0.0) context_.control_rate = 1.0 / run.model().control_period;
+  context_.control_rate = 1.0 / run.model().control_period;
   if (!folder.empty()) log_ = std::make_unique<RunLog>(logPath(), schema_, selection_, format_, context_);
   summary_.describeCell(run.model(), run.data());
 }

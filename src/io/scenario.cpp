@@ -1077,7 +1077,6 @@ LogContext logContext(const Scenario& s) {
   c.scenario_text = s.text;
   for (const std::string& o : s.overrides) c.overrides += o + "\n";
   c.scene_xml = s.loop.world.scene_xml;
-  c.control_rate = s.loop.control_rate;
   return c;
 }
 

@@ -71,7 +71,7 @@ struct Scenario {
 };
 
 /// What an HDF5 log records of the scenario: its name, its file's text and overrides (as given), the world it
-/// composed (as resolved), the control rate.
+/// composed (as resolved).
 LogContext logContext(const Scenario& scenario);
 
 /// One settable field: its dotted path, what it takes, and its unit.
