@@ -180,12 +180,12 @@ struct LogRows : run::Observer {
   const io::LogSelection& selection;
   double* out;
   std::vector<double> row;
-  long cycles = 0, rows = 0;
   LogRows(const io::SignalSchema& c, const io::LogSelection& s, double* o) : cell(c), selection(s), out(o), row(c.width()) {}
   void stepped(run::Session& session, const control::SafetyEvent*) override {
-    if (cycles++ % selection.every != 0) return;
-    cell.fill(session.sample(), row.data());
-    selection.gather(row.data(), out + rows++ * static_cast<long>(selection.schema.width()));
+    const long cycle = session.current().cycles() - 1;
+    if (!selection.keeps(cycle)) return;
+    selection.rowOf(cell, session.sample(), row.data(),
+                    out + cycle / selection.every * static_cast<long>(selection.schema.width()));
   }
 };
 
@@ -197,8 +197,7 @@ py::tuple runScenario(const std::optional<std::string>& scenario, const py::dict
   run::Session session(model, s.setpoint, s.duration);
   io::RunRecord record("", session.current(), s.name, s.log);  // the summary; the log goes to the array
   const io::LogSelection& selection = record.logSelection();
-  const long every = selection.every;
-  py::array_t<double> log({static_cast<py::ssize_t>((session.current().totalCycles() + every - 1) / every),
+  py::array_t<double> log({static_cast<py::ssize_t>(selection.rowsOf(session.current().totalCycles())),
                            static_cast<py::ssize_t>(selection.schema.width())});
   LogRows rows(record.schema(), selection, log.mutable_data());
   session.observe(record);

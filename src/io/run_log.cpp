@@ -185,9 +185,8 @@ RunLog::~RunLog() {
 }
 
 void RunLog::append(const sim::Sample& s) {
-  if (cycles_++ % selection_.every != 0) return;
-  cell_.fill(s, cell_row_.data());
-  selection_.gather(cell_row_.data(), filling_.data() + filling_rows_ * width_);
+  if (!selection_.keeps(cycles_++)) return;
+  selection_.rowOf(cell_, s, cell_row_.data(), filling_.data() + filling_rows_ * width_);
   ++filling_rows_;
   ++rows_;
   if (filling_rows_ == chunk_rows_) {

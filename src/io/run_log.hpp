@@ -49,6 +49,16 @@ struct LogSelection {
 
   /// Copies the chosen columns of a row of the cell's schema into `out` (schema.width() values).
   void gather(const double* cell_row, double* out) const;
+  /// Whether the log keeps control cycle `cycle` (0-based): the first, and every every-th after.
+  bool keeps(long cycle) const { return cycle % every == 0; }
+  /// How many rows a run of `cycles` control cycles logs.
+  long rowsOf(long cycles) const { return (cycles + every - 1) / every; }
+  /// A kept cycle's row: `sample` in the cell's columns into `cell_row` (scratch, cell.width() values), the
+  /// chosen ones into `out`. Allocates nothing.
+  void rowOf(const SignalSchema& cell, const sim::Sample& sample, double* cell_row, double* out) const {
+    cell.fill(sample, cell_row);
+    gather(cell_row, out);
+  }
 };
 
 /// What an HDF5 log records of its run beyond the signals (attributes): the scenario as given (its file's

@@ -122,6 +122,10 @@ TEST(RunLog, AnHdf5LogReadsBackAsItsCsvTwin) {
   for (std::size_t r = 0; r < x.rows(); r += 7) {
     for (std::size_t c = 0; c < x.columns.size(); ++c) {
       const double v = x.at(r, c), w = y.at(r, c);
+      if (std::isnan(v)) {  // a value the samples leave unset: a NaN stays a NaN
+        ASSERT_TRUE(std::isnan(w)) << x.columns[c] << " row " << r;
+        continue;
+      }
       if (x.columns[c] == "mode" || x.columns[c].rfind("stuck_", 0) == 0)
         ASSERT_EQ(v, w) << x.columns[c] << " row " << r;
       else if (x.columns[c] == "t")  // the CSV's 9 digits are the coarser
