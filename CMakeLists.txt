@@ -46,6 +46,7 @@ add_library(coopmanip
   src/control/internal_forces.cpp
   src/control/wrist_sensing.cpp
   src/control/safety_monitor.cpp
+  src/control/task.cpp
   src/sim/cell.cpp
   src/sim/world_build.cpp
   src/sim/world_errors.cpp
@@ -95,6 +96,7 @@ if(COOPMANIP_BUILD_APPS OR COOPMANIP_BUILD_TESTS OR COOPMANIP_BUILD_FUZZ)
     src/io/run_log.cpp
     src/io/run_record.cpp
     src/io/run_summary.cpp
+    src/io/task_summary.cpp
     src/io/scenario.cpp
     src/io/signal_schema.cpp
     src/io/study.cpp

@@ -20,6 +20,8 @@ std::string_view modeName(Mode mode) {
       return "cooperative";
     case Mode::kSafe:
       return "safe";
+    case Mode::kIndependent:
+      return "independent";
   }
   return "?";
 }
@@ -81,10 +83,14 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
   }
 }
 
-// The grip force on every finger joint (a hand with mirrored fingers squeezes with each).
+// The grip force on every finger joint (a hand with mirrored fingers squeezes with each), within the
+// finger's torque limit with its own gravity: a grip at the gripper's most leaves room for the finger's weight.
 void addGripperForce(double grip, const model::RobotModel& robot, ArmVector& tau) {
   if (robot.gripperDof() < 0) return;
-  for (int j = robot.armDof(); j < robot.dof(); ++j) tau[j] += grip;
+  for (int j = robot.armDof(); j < robot.dof(); ++j) {
+    const double limit = robot.torqueLimits()[j];
+    tau[j] = std::clamp(tau[j] + grip, -limit, limit);
+  }
 }
 
 // Every wrist reading finite.
@@ -467,12 +473,28 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     }
     return;
   }
+  const bool task = model.task.type == TaskType::kPickAndPlace;
+  if (task && !data.task.started && in_finite) startTask(model, data, in);
   graspFrames(model, data, in, out);
-  const model::OperationalModel object = model::objectModel(model.object, in.object, model.g_W);
+  model::OperationalModel object = model::objectModel(model.object, in.object, model.g_W);
   if (data.mode == Mode::kStabilising) return stabilise(model, data, in, object, setpoint, out);
+  if (data.mode == Mode::kIndependent) {
+    independentArms(model, data, in, out);
+    out.mode = data.mode;
+    out.desired = atRest(in.object.p_WC, in.object.q_WO);
+    out.sensed = false;
+    return advanceTask(model, data, in, out);
+  }
 
-  // Cooperative: object motion through the augmented object, internal forces through the grasp matrix.
-  desiredState(model, data, in, setpoint, out);
+  // Cooperative: object motion through the augmented object, internal forces through the grasp matrix. In a
+  // pick and place the object's weight is the arms' only in part while a support carries the rest
+  // (docs/theory.md, "Load transfer"), and unload ramps the internal forces and the grip down.
+  if (task) {
+    out.desired = taskDesired(model, data, in);
+    object.p *= data.task.load_share;
+  } else {
+    desiredState(model, data, in, setpoint, out);
+  }
   if (!armTerms(model, data, in.object.p_WC)) out.model_ok = false;
   CycleTime time;
   const Vector6 F_star = commandedAcceleration(model, data, in, in_finite, out.desired, time);
@@ -480,6 +502,11 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
   try {
     data.grasp.update(out.p_WG, in.object.p_WC, out.z_WG);
     chooseInternalForces(model, data, setpoint, F_object, out);
+    if (task && data.task.force_scale < 1.0) {
+      out.tensions *= data.task.force_scale;
+      out.moments *= data.task.force_scale;
+      for (int i = 0; i < n; ++i) out.grip[i] *= data.task.force_scale;
+    }
     senseGrasps(model, data, in, in_finite, F_star, time.dt, out);
     commandGraspWrenches(model, data, F_object, time.dt_integrate, out);
   } catch (const grasp::GraspError&) {
@@ -490,6 +517,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     return;
   }
   assembleTorques(model, data, in.object.p_WC, out);
+  if (task) advanceTask(model, data, in, out);
 }
 
 }  // namespace

@@ -23,11 +23,30 @@ std::string_view safetyKindName(SafetyKind kind) {
       return "model";
     case SafetyKind::kNoGrasp:
       return "no_grasp";
+    case SafetyKind::kPhaseTimeout:
+      return "phase_timeout";
   }
   return "?";
 }
 
 namespace {
+// What each phase of a pick and place waits for, for its timeout's message.
+const char* phaseWaitsFor(TaskPhase phase) {
+  switch (phase) {
+    case TaskPhase::kApproach: return "the hands never reached their grasps";
+    case TaskPhase::kGrasp: return "the grippers never stopped on the object";
+    case TaskPhase::kLoad: return "the arms never felt the object's weight";
+    case TaskPhase::kLift: return "the object never reached its lift";
+    case TaskPhase::kCarry: return "the object never reached the pose above its place";
+    case TaskPhase::kPlace: return "the sensed load never fell: no touch-down";
+    case TaskPhase::kUnload: return "the arms still feel the object's weight";
+    case TaskPhase::kRelease: return "the grippers never opened";
+    case TaskPhase::kRetreat: return "the hands never got back";
+    case TaskPhase::kDone: break;
+  }
+  return "";
+}
+
 std::string format(const char* fmt, auto... args) {
   char buffer[256];
   std::snprintf(buffer, sizeof buffer, fmt, args...);
@@ -129,6 +148,18 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
           format("the grasp did not settle in %.1f s of stabilising: can every arm reach and hold the "
                  "object?",
                  config_.stabilise_timeout));
+  }
+  // A pick and place's phase that does not end in its time: what it waits for is not happening.
+  if (model.task.type == TaskType::kPickAndPlace) {
+    if (out.phase != phase_ || phase_since_ < 0.0) {
+      phase_ = out.phase;
+      phase_since_ = in.t;
+    }
+    const double limit = model.task.timeouts[static_cast<int>(phase_)];
+    if (in.t - phase_since_ > limit)
+      return trip(SafetyKind::kPhaseTimeout,
+                  format("%s: not done in %.1f s (%s)", std::string(taskPhaseName(phase_)).c_str(), limit,
+                         phaseWaitsFor(phase_)));
   }
   // A grasp that slides along the object has lost it, even if the gripper never closed on nothing.
   if (out.mode == Mode::kCooperative)

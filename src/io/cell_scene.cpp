@@ -326,8 +326,8 @@ struct SceneComposer {
                                {"size", fmt(Eigen::Vector3d(support.size / 2.0))},
                                {"friction", fmt(mu) + " 0.005 0.0001"},
                                {"condim", "3"},
-                               {"solref", "0.008 1"},
-                               {"solimp", "0.99 0.999 0.001"},
+                               {"solref", "0.03 1"},
+                               {"solimp", "0.9 0.95 0.001"},
                                {"rgba", "0.55 0.5 0.45 1"}});
       if (!support.q_W.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0))
         g->SetAttribute("quat", fmt(support.q_W).c_str());

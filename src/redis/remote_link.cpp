@@ -159,7 +159,7 @@ std::optional<CommandMessage> RemoteLink::parseCommand(
   if (!control::parseMode(mode, m.mode)) {
     std::string expected;
     for (control::Mode each : control::kModes)
-      expected += (expected.empty() ? "" : each == control::Mode::kSafe ? " or " : ", ") +
+      expected += (expected.empty() ? "" : each == control::kModes[std::size(control::kModes) - 1] ? " or " : ", ") +
                   std::string(control::modeName(each));
     throw RedisError(command_keys_[k - 1] + ": expected " + expected + ", got '" + mode + "'");
   }

@@ -57,6 +57,7 @@ control::ControllerModel<kN> controllerModel(const LoopConfig& config, const Wor
   if (config.world.friction) c.gains.optimiser.friction = *config.world.friction;
   c.g_W = g_W;
   c.members = config.members;
+  c.task = config.task;
   return c;
 }
 
@@ -95,6 +96,15 @@ LoopModel::LoopModel(const LoopConfig& config)
       safety(config.safety),
       sensor_noise(config.sensor_noise) {
   resolveDropRules(config, world, controller, safety);
+  // A pick and place feels its load with the wrists and closes on the object with a gripper.
+  if (config.task.type == control::TaskType::kPickAndPlace)
+    for (std::size_t i = 0; i < world.arms.size(); ++i) {
+      if (world.arms[i].wrist_force < 0 || world.arms[i].gripper < 0)
+        throw SimError("task.type: pick_and_place needs a wrist force/torque sensor and a gripper on every arm; " +
+                       controller.arm_names[i] + " lacks " + (world.arms[i].gripper < 0 ? "a gripper" : "wrist sensors"));
+      if (config.task.X_CG.size() != world.arms.size())
+        throw SimError("task.type: pick_and_place needs every arm's grasp frame on the object");
+    }
   // The stick lets go of a tilt where the controller's pad model says the pads cannot carry it.
   for (std::size_t i = 0; i < world.arms.size(); ++i)
     world.arms[i].pad_half_side = control::graspContact(controller.arms[i]).half_side;
@@ -203,6 +213,9 @@ void actuate(const LoopModel& model, LoopData& data) {
   }
   s.t = in.t;
   s.mode = out.mode;
+  s.phase = out.phase;
+  s.load_share = out.load_share;
+  s.support_force = supportForce(world, data.world);
   s.object = in.object;
   s.desired = out.desired;
   // Commanded internal forces: what the cooperative controller chose; before and after, the setpoint's.

@@ -163,4 +163,26 @@ void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<G
   }
 }
 
+Eigen::Vector3d supportForce(const WorldModel& model, const WorldData& data) {
+  const mjModel* m = model.mj.get();
+  const mjData* d = data.mj.get();
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+    double sign;  // MuJoCo's contact force acts on geom2, along the normal from geom1 to geom2
+    if (b2 == model.object_body && b1 == 0 && con.geom1 != model.ground_geom)
+      sign = 1.0;
+    else if (b1 == model.object_body && b2 == 0 && con.geom2 != model.ground_geom)
+      sign = -1.0;
+    else
+      continue;
+    mjtNum local[6];
+    mj_contactForce(m, d, c, local);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);
+    total += sign * (frame.transpose() * Eigen::Vector3d(local[0], local[1], local[2]));
+  }
+  return total;
+}
+
 }  // namespace coopmanip::sim

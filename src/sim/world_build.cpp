@@ -209,6 +209,7 @@ WorldModel::WorldModel(const WorldConfig& config) : grasp(config.grasp) {
   object_qpos = m->jnt_qposadr[object_joint];
   object_dof = m->jnt_dofadr[object_joint];
   if (m->body_geomnum[object_body] < 1) throw SimError(file + ": the object has no geom");
+  ground_geom = mj_name2id(m, mjOBJ_GEOM, "ground");
   if (config.arms.empty() || config.arms.size() > static_cast<std::size_t>(kMaxArms))
     throw SimError(file + ": a world has 1 to " + std::to_string(kMaxArms) + " arms, " +
                    std::to_string(config.arms.size()) + " were named");

@@ -15,6 +15,18 @@ void applyModelErrors(const WorldConfig& config, const WorldModel& world, mjMode
     for (int k = 0; k < 3; ++k) m->body_inertia[3 * world.object_body + k] *= e.object_mass;
   }
   for (int k = 0; k < 3; ++k) m->body_ipos[3 * world.object_body + k] += e.object_com[k];
+  // The object starts elsewhere than the scenario put it: moved (world) and turned about the vertical.
+  mjtNum* q0 = m->qpos0 + world.object_qpos;
+  for (int k = 0; k < 3; ++k) q0[k] += e.object_shift[k];
+  if (e.object_yaw != 0.0) {
+    const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(Eigen::AngleAxisd(e.object_yaw, Eigen::Vector3d::UnitZ())) *
+        Eigen::Quaterniond(q0[3], q0[4], q0[5], q0[6]);
+    q0[3] = turned.w();
+    q0[4] = turned.x();
+    q0[5] = turned.y();
+    q0[6] = turned.z();
+  }
   if (e.friction != 1.0) {
     for (int g : frictionGeoms(world, m)) m->geom_friction[3 * g] *= e.friction;
   }

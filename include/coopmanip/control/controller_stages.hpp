@@ -13,7 +13,13 @@
 //   8. commandGraspWrenches the grip's release limit, the sensed-force PI, [f; m] = G^-1 [F_L; t; tau]
 //   9. assembleTorques      Gamma_i = J_Ci^T (F_i + the grasp wrench moved to the COM) + g_i, posture, grip
 //
-// Allocates nothing.
+// A pick and place (task.hpp) runs two more, in src/control/task.cpp:
+//   independentArms  (approach, grasp, release, retreat, done) every grasp site on its own path by
+//                    operational-space control, Gamma_i = J_i^T Lambda_i (F*_i + bias_i) + g_i, the grip or
+//                    the opening force on the fingers
+//   advanceTask      after either mode's torques: the phase's transition, from what this cycle measured
+//
+// Allocates nothing (a pick and place allocates its next move's path once, when a phase begins).
 
 #include "coopmanip/control/cooperative_controller.hpp"
 
@@ -80,5 +86,28 @@ void commandGraspWrenches(const ControllerModel<N>& model, ControllerData<N>& da
 template <int N>
 void assembleTorques(const ControllerModel<N>& model, ControllerData<N>& data, const Eigen::Vector3d& p_WC,
                      ControlOutput<N>& out);
+
+/// A pick and place's independent phases: every arm's grasp site driven along its own path (data.task's hand
+/// paths), the fingers opened or closed as the phase asks; notes whether the hands have arrived and the
+/// grippers have stopped (data.task.count).
+template <int N>
+void independentArms(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                     ControlOutput<N>& out);
+
+/// A pick and place's desired object state in a cooperative phase (load to unload).
+template <int N>
+DesiredState taskDesired(const ControllerModel<N>& model, const ControllerData<N>& data, const Measurement<N>& in);
+
+/// A pick and place's bookkeeping after the cycle's torques: the phase's transition (the next cycle's
+/// phase, mode, paths and shares), decided by this cycle's measurement and sensed grasp wrenches; out.phase
+/// and out.load_share say what this cycle ran. Starts the task on its first cycle.
+template <int N>
+void advanceTask(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                 ControlOutput<N>& out);
+
+/// Starts a pick and place on its first measurement: the grasp targets from the object's measured pose and
+/// each hand's path to its pre-grasp and in to its grasp.
+template <int N>
+void startTask(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in);
 
 }  // namespace coopmanip::control

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "coopmanip/control/internal_forces.hpp"
+#include "coopmanip/control/task.hpp"
 #include "coopmanip/control/trajectory.hpp"
 #include "coopmanip/control/wrist_sensing.hpp"
 #include "coopmanip/grasp/grasp_matrix.hpp"
@@ -45,7 +46,9 @@ inline constexpr int kAnyArms = grasp::kBounded;
 template <class T, int N>
 using PerArm = std::array<T, N == kAnyArms ? kMaxArms : N>;
 
-enum class Mode { kStabilising, kCooperative, kSafe };
+// kIndependent: every arm under its own operational-space control, its grasp site on its own path (a pick and
+// place's approach, grasp, release and retreat; control/task.hpp).
+enum class Mode { kStabilising, kCooperative, kSafe, kIndependent };
 
 /// How the cooperative phase chooses the internal forces and the grip forces.
 enum class InternalForceMode {
@@ -57,10 +60,10 @@ enum class InternalForceMode {
 std::string_view internalForceModeName(InternalForceMode mode);
 bool parseInternalForceMode(std::string_view name, InternalForceMode& mode);
 
-/// "stabilising", "cooperative", "safe"; parse returns false for anything else. The one place modes are named.
+/// "stabilising", "cooperative", "safe", "independent"; parse returns false for anything else. The one place modes are named.
 std::string_view modeName(Mode mode);
 bool parseMode(std::string_view name, Mode& mode);
-inline constexpr Mode kModes[] = {Mode::kStabilising, Mode::kCooperative, Mode::kSafe};
+inline constexpr Mode kModes[] = {Mode::kStabilising, Mode::kCooperative, Mode::kSafe, Mode::kIndependent};
 
 /// Gains and constants, fixed for a run.
 struct ControllerGains {
@@ -185,6 +188,9 @@ struct ControllerModel {
   // Per arm, its gripper's force (N) and the speed below which it counts as still while stabilising (m/s);
   // an arm past the end of either: gains.gripper_force, gains.stabilise_speed.
   std::vector<double> gripper_forces, settle_speeds;
+  // The task: carry (the object starts in the hands; stabilising, then cooperative) or a pick and place
+  // (independent, cooperative from load to unload, independent again).
+  PickPlaceTask task;
 };
 
 /// Arm i's grip force (N) and settling speed (m/s): its own, or the gains'.
@@ -244,6 +250,9 @@ struct ControlOutput {
   typename Types::Tensions tensions_sensed;
   typename Types::InternalMoments moments_sensed;
   PerArm<model::ArmVector, N> disturbance;  // the observer's estimate, taken off the torques (zero when off)
+  // A pick and place: the phase this cycle ran in and the arms' share of the object's weight in it.
+  TaskPhase phase = TaskPhase::kApproach;
+  double load_share = 1.0;
   bool model_ok = true;  // false: an arm was singular or the grasp degenerate this cycle (torques not usable)
 };
 
@@ -286,6 +295,7 @@ class ControllerData {
   PerArm<model::ArmVector, N> sent_qd;            // ...and the joint velocities they were computed from
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
   model::ArmVector bias_z;                         // scratch: L_i^-1 b_i
+  TaskState task;                                  // a pick and place's progress
 };
 
 /// The posture torques for arm i of a redundant arm (more arm joints than 6) at its current model state,

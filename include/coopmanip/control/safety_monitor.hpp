@@ -21,11 +21,12 @@ enum class SafetyKind {
   kNonFinite,
   kSimulatorWarning,
   kModel,
-  kNoGrasp
+  kNoGrasp,
+  kPhaseTimeout  // a pick and place's phase did not end in its time (task.timeout.<phase>)
 };
 
 /// "torque_limit", "joint_limit", "velocity_limit", "dropped", "non_finite", "simulator_warning", "model",
-/// "no_grasp".
+/// "no_grasp", "phase_timeout".
 std::string_view safetyKindName(SafetyKind kind);
 
 struct SafetyConfig {
@@ -83,6 +84,8 @@ class SafetyMonitor {
   bool latched_ = false;
   bool slip_reference_set_ = false;
   double stabilising_since_ = -1.0;                   // s, the first stabilising cycle seen
+  TaskPhase phase_ = TaskPhase::kApproach;            // a pick and place's phase...
+  double phase_since_ = -1.0;                         // ...since (s; -1: none seen yet)
   std::array<Eigen::Vector3d, kMaxArms> p_OG_start_;  // grasp points in object axes when cooperation began
   std::array<Eigen::Vector3d, kMaxArms> z_O_start_;   // their squeeze axes then, object axes
 };

@@ -40,6 +40,7 @@ struct LoopConfig {
   // Per arm, the posture target of a redundant arm's joints (rad, m); missing or empty: its initial pose.
   std::vector<model::ArmVector> postures;
   SensorNoise sensor_noise;
+  control::PickPlaceTask task;  // carry (the default) or a pick and place
 };
 
 /// Const part: the world and the controller's models.
@@ -60,6 +61,11 @@ struct Sample {
   using Types = grasp::GraspTypes<kN>;
   double t = 0.0;  // s, sim time at the start of the cycle
   control::Mode mode = control::Mode::kStabilising;
+  control::TaskPhase phase = control::TaskPhase::kApproach;  // a pick and place's (else unused)
+  double load_share = 1.0;  // the arms' share of the object's weight the controller asked (pick and place)
+  // N, world: the force every support puts on the object, from the simulator's contacts (a figure of the
+  // run, never the controller's).
+  Eigen::Vector3d support_force = Eigen::Vector3d::Zero();
   model::ObjectState object;
   control::DesiredState desired;
   control::PerArm<GraspWrench, kN> grasp;  // measured, world, about each grasp point

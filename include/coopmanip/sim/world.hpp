@@ -55,6 +55,10 @@ struct ModelErrors {
   std::vector<double> arm_mass;                        // factor on each arm's link masses (and inertias); one
                                                        // for every arm, one per arm, or none
   double joint_friction = 0.0;                         // N m (N): Coulomb friction on every arm joint
+  // The object starts this far from where the scenario puts it (m, world) and turned this much about the
+  // vertical through its frame (rad): where a pick and place finds it, by measuring it.
+  Eigen::Vector3d object_shift = Eigen::Vector3d::Zero();
+  double object_yaw = 0.0;
 };
 
 /// A push on the object: a force at its COM (world, N) from `at` for `duration` seconds of sim time.
@@ -127,6 +131,7 @@ struct WorldModel {
   int object_body = -1;
   int object_qpos = -1;  // free joint: position (3), quaternion w x y z (4)
   int object_dof = -1;   // free joint: linear (world, 3), angular (body axes, 3)
+  int ground_geom = -1;  // the floor (the world body's other geoms are the supports)
   GraspType grasp = GraspType::kFriction;
   double believed_object_mass = 0.0;  // kg, the object's mass before the model errors (the controller's)
   Push push;
@@ -192,6 +197,10 @@ struct GraspWrench {
   int contacts = 0;           // contacts between this gripper and the object
   bool sticking = false;      // friction grasp: held by static friction (its weld engaged) this step
 };
+
+/// The force the supports (the world body's geoms but the floor) put on the object, from the last step's
+/// contacts (N, world). A figure of the run, not a sensor the controller has.
+Eigen::Vector3d supportForce(const WorldModel& model, const WorldData& data);
 
 /// Fills one GraspWrench per arm (wrenches.size() must equal the arm count). Allocates nothing.
 void graspWrenches(const WorldModel& model, const WorldData& data, std::vector<GraspWrench>& wrenches);
