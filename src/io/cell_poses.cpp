@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -79,7 +80,71 @@ void checkGripperOpenings(const Scenario& s, const sim::WorldModel& world, const
     }
 }
 
+// A pick and place starts each arm at its pre-grasp, approach_distance back along the grasp's approach axis:
+// every candidate moved there by inverse kinematics from itself (the approach is then a short move in joint
+// space); one that cannot get there is dropped.
+void startAtPreGrasp(const Scenario& s, const model::RobotModel& robot, model::RobotData& data,
+                     const Eigen::Isometry3d& X_WG, const model::ArmVector& posture, SolvedPose& solved) {
+  const Eigen::Isometry3d pre = X_WG * Eigen::Translation3d(-s.loop.task.approach_distance, 0.0, 0.0);
+  SolvedPose moved = solved;
+  moved.candidates.clear();
+  moved.follows_path.clear();
+  model::IkSolution closest;
+  closest.position_error = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < solved.candidates.size(); ++k) {
+    model::IkSolution q = model::solveIk(robot, data, pre, solved.candidates[k].q, posture);
+    if (q.converged) {
+      moved.candidates.push_back(q);
+      moved.follows_path.push_back(solved.follows_path[k]);
+    } else if (q.position_error < closest.position_error) {
+      closest = q;
+    }
+  }
+  const std::string& name = s.cell.arms[solved.arm].name;
+  if (moved.candidates.empty())
+    throw InputError(s.source, 0, "task.approach_distance",
+                     "'" + name + "' cannot reach its pre-grasp at " + point(pre.translation()) +
+                         " m (world): out of reach by " + fixed(1e3 * closest.position_error, 1) +
+                         " mm; expected a shorter approach");
+  solved = std::move(moved);
+}
+
 }  // namespace
+
+void checkPlaceReach(const Scenario& s) {
+  const control::PickPlaceTask& task = s.loop.task;
+  if (task.type != control::TaskType::kPickAndPlace) return;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = task.place_q_WO.toRotationMatrix();
+  X_WC.translation() = task.place_p_WC;
+  for (std::size_t i = 0; i < s.cell.arms.size(); ++i) {
+    const sim::CellArm& arm = s.cell.arms[i];
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.linear() = arm.q_WB.normalized().toRotationMatrix();
+    X_WB.translation() = arm.p_WB;
+    const model::RobotModel robot(arm.model_file, X_WB, Eigen::Vector3d(0, 0, -9.8), arm.names);
+    model::RobotData data(robot);
+    const Eigen::Isometry3d target = X_WC * task.X_CG[i];
+    std::vector<model::ArmVector> seeds{arm.q0};
+    for (model::ArmVector& q : model::ikSeeds(robot, kSeeds, {}, s.arm_settings[i].initial_gripper)) seeds.push_back(q);
+    model::IkSolution best;
+    best.position_error = std::numeric_limits<double>::infinity();
+    for (const model::ArmVector& seed : seeds) {
+      model::IkSolution q = model::solveIk(robot, data, target, seed, {});
+      if (q.converged) {
+        best = q;
+        break;
+      }
+      if (q.position_error < best.position_error) best = q;
+    }
+    if (!best.converged)
+      throw InputError(s.source, 0, "task.place.position",
+                       "'" + arm.name + "' cannot reach its grasp at the place " + point(target.translation()) +
+                           " m (world): out of reach by " + fixed(1e3 * best.position_error, 1) + " mm and " +
+                           fixed(best.angle_error / kDeg, 1) + " deg (the best of " + std::to_string(seeds.size()) +
+                           " seeds)");
+  }
+}
 
 void declareGrasps(Scenario& s) {
   sim::CellObject& object = s.cell.object;
@@ -127,6 +192,7 @@ void solveArmPose(Scenario& s, int i) {
   for (const model::IkSolution& c : solutions)
     if (c.converged) solved.candidates.push_back(c);
   preferOneThatFollowsThePath(s, robot, *grasp, solved);
+  if (s.loop.task.type == control::TaskType::kPickAndPlace) startAtPreGrasp(s, robot, data, target, posture, solved);
   arm.q0 = solved.solution().q;
   s.solved.push_back(std::move(solved));
 }

@@ -21,6 +21,10 @@ void declareGrasps(Scenario& s);
 /// object.grasps.<arm> when no seed reaches it (how far the best one stayed, and where).
 void solveArmPose(Scenario& s, int arm);
 
+/// A pick and place: every arm can reach its grasp with the object at the place (task.place), from its
+/// initial pose or any of the seeds. Throws InputError naming task.place.position and the arm that cannot.
+void checkPlaceReach(const Scenario& s);
+
 /// With every arm's q0 known, checks the composed world for collisions the solved arms must not make and
 /// moves each solved arm that makes one to its next solution, until none is left; an arm whose angles were
 /// given is never moved. Throws InputError naming the arm and the geoms when no choice is free of them.

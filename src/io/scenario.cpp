@@ -461,6 +461,75 @@ void readPathFile(Scenario& s, const Origin& at, const YAML::Node& n, const std:
   s.setpoint.trajectory.type = control::TrajectoryType::kFile;
 }
 
+// task.place.position / rpy_deg: the object frame's pose where it is set down (world).
+Eigen::Isometry3d& placePose(Scenario& s) {
+  if (!s.task.place_WO) s.task.place_WO = Eigen::Isometry3d::Identity();
+  return *s.task.place_WO;
+}
+
+// task.carry: each {position, rpy_deg | quaternion} of the object frame (world); an orientation not given is
+// the previous pose's (the first's: the place's, else none).
+void readCarryPoses(Scenario& s, const Origin& at, const YAML::Node& n, const std::string& f) {
+  if (!n.IsSequence() || n.size() < 1 || n.size() > 1000)
+    fail(at, n, f, "expected a list of 1 to 1000 poses {position, rpy_deg}, got " + describe(n));
+  s.task.carry.clear();
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const YAML::Node& w = n[k];
+    const std::string here = f + "[" + std::to_string(k + 1) + "]";
+    if (!w.IsMap() || !w["position"]) fail(at, w, here, "expected {position: [x, y, z], rpy_deg: [r, p, y]}, got " + describe(w));
+    for (const auto& kv : w)
+      if (!kv.first.IsScalar() || (kv.first.Scalar() != "position" && kv.first.Scalar() != "rpy_deg"))
+        fail(at, kv.first, here, "unknown key " + describe(kv.first) + "; a carry pose has position and rpy_deg");
+    control::PoseSample pose;
+    pose.p_WO = numbers(at, w["position"], here + ".position", 3, -10, 10, "3 numbers [x, y, z] (m, world)");
+    pose.q_WO = s.task.carry.empty() ? Eigen::Quaterniond::Identity() : s.task.carry.back().q_WO;
+    if (w["rpy_deg"])
+      pose.q_WO = fromRpyDeg(numbers(at, w["rpy_deg"], here + ".rpy_deg", 3, -360, 360, "3 numbers [roll, pitch, yaw] (deg)"));
+    s.task.carry.push_back(pose);
+  }
+}
+
+// The task: its type, where the object goes and how, and each phase's timeout (task.timeout.<phase>).
+void addTaskFields(std::vector<Field>& f) {
+  f.push_back(choiceField("task.type", {"carry", "pick_and_place"}, [](Scenario& s, const std::string& v) {
+    control::parseTaskType(v, s.loop.task.type);
+  }));
+  f.push_back(vectorField("task.place.position", 3, -10, 10, "[x, y, z] (m, world): the object frame where it is set down",
+                          [](Scenario& s, const Eigen::VectorXd& v) { placePose(s).translation() = v; }));
+  f.push_back(vectorField("task.place.rpy_deg", 3, -360, 360, "[roll, pitch, yaw] (deg, fixed axes): its orientation there",
+                          [](Scenario& s, const Eigen::VectorXd& v) {
+                            placePose(s).linear() = fromRpyDeg(v).toRotationMatrix();
+                          }));
+  f.push_back({{"task.carry",
+                "a list of poses {position: [x, y, z], rpy_deg: [r, p, y]} of the object frame (world) the carry "
+                "passes through between the lift and the pose above the place"},
+               readCarryPoses});
+  struct Number {
+    const char* path;
+    double lo, hi;
+    const char* unit;
+    double control::PickPlaceTask::*member;
+  };
+  static const Number numbers[] = {
+      {"task.approach_distance", 0, 0.5, "m: the pre-grasp, back along each grasp's approach axis", &control::PickPlaceTask::approach_distance},
+      {"task.lift_height", 0.005, 1, "m: the lift, and the height above the place the descent starts from", &control::PickPlaceTask::lift_height},
+      {"task.load_time", 0.01, 60, "s: the weight's transfer to the arms (load) and back (unload)", &control::PickPlaceTask::load_time},
+      {"task.place_load_fraction", 0.01, 0.9, "of the carried load: its fall that says touch-down", &control::PickPlaceTask::place_load_fraction},
+      {"task.hand_speed", 0.005, 2, "m/s, the hands' mean speed on their own", &control::PickPlaceTask::hand_speed},
+      {"task.object_speed", 0.005, 2, "m/s, the object's mean speed in lift and carry", &control::PickPlaceTask::object_speed},
+      {"task.place_speed", 0.001, 0.5, "m/s, the guarded descent's", &control::PickPlaceTask::place_speed},
+      {"task.open_force", 0, 1000, "N: the grippers' opening force", &control::PickPlaceTask::open_force},
+  };
+  for (const Number& x : numbers)
+    f.push_back(numberField(x.path, x.lo, x.hi, x.unit, [m = x.member](Scenario& s, double v) { s.loop.task.*m = v; }));
+  for (control::TaskPhase p : control::kTaskPhases) {
+    if (p == control::TaskPhase::kDone) continue;
+    const std::string path = "task.timeout." + std::string(control::taskPhaseName(p));
+    f.push_back(numberField(path, 0.01, 86400, "s: the phase not done by then latches phase_timeout",
+                            [k = static_cast<int>(p)](Scenario& s, double v) { s.loop.task.timeouts[k] = v; }));
+  }
+}
+
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = [] {
     std::vector<Field> f;
@@ -535,6 +604,12 @@ const std::vector<Field>& fields() {
                                                "a factor from 0.1 to 10", "arm");
            s.loop.world.errors.arm_mass.assign(v.data(), v.data() + v.size());
          }});
+    f.push_back(numberField("errors.object_x", -1, 1, "m: the simulated object starts this far along world x from object.position",
+                            [](Scenario& s, double v) { s.loop.world.errors.object_shift.x() = v; }));
+    f.push_back(numberField("errors.object_y", -1, 1, "m: ...and this far along world y",
+                            [](Scenario& s, double v) { s.loop.world.errors.object_shift.y() = v; }));
+    f.push_back(numberField("errors.object_yaw_deg", -180, 180, "deg: ...turned this much about the vertical",
+                            [](Scenario& s, double v) { s.loop.world.errors.object_yaw = v * kDeg; }));
     f.push_back(numberField("errors.joint_friction", 0, 100, "N m of Coulomb friction on every simulated arm joint",
                             [](Scenario& s, double v) { s.loop.world.errors.joint_friction = v; }));
     f.push_back(vectorField("disturbance.push.force", 3, -1000, 1000, "[x, y, z] (N, world, at the object's COM)",
@@ -716,6 +791,7 @@ const std::vector<Field>& fields() {
     f.push_back(choiceField("run.log_format", {"csv", "hdf5"}, [](Scenario& s, const std::string& v) {
       parseLogFormat(v, s.log.format);
     }));
+    addTaskFields(f);
     f.push_back(numberField("safety.torque_limit", 0.001, 1e6, "N m",
                             [](Scenario& s, double v) { s.loop.safety.torque_limit = v; }));
     f.push_back(numberField("safety.safe_damping", 0, 1000, "1/s",
@@ -970,9 +1046,36 @@ void checkEnvironment(const Scenario& s) {
                              num(arm.p_WB.z()) + "]: expected every base 5 cm clear of every support");
 }
 
+// A pick and place's plan in the controller's frame (the object's COM): each arm's grasp, the place, the
+// carry poses; the setpoint's trajectory becomes the object path it plans (what the feasibility check and
+// the solved poses follow).
+void planTask(Scenario& s) {
+  control::PickPlaceTask& task = s.loop.task;
+  if (task.type != control::TaskType::kPickAndPlace) return;
+  const sim::CellObject& object = s.cell.object;
+  task.X_CG.clear();
+  const Eigen::Vector3d com = sim::objectMassProperties(object).com;
+  for (const sim::CellArm& arm : s.cell.arms) {
+    const sim::ObjectGrasp* grasp = sim::graspOf(object, arm.name);
+    if (!grasp)
+      throw InputError(s.source, 0, "object.grasps." + arm.name,
+                       "task.type pick_and_place needs every arm's grasp declared; '" + arm.name + "' has none");
+    task.X_CG.push_back(Eigen::Translation3d(-com) * grasp->X_OG);
+  }
+  if (!s.task.place_WO)
+    throw InputError(s.source, 0, "task.place.position",
+                     "task.type pick_and_place needs the place: expected task.place.position [x, y, z] (m, world)");
+  task.place_p_WC = *s.task.place_WO * com;
+  task.place_q_WO = Eigen::Quaterniond(s.task.place_WO->linear());
+  task.carry = s.task.carry;
+  for (control::PoseSample& c : task.carry) c.p_WO += c.q_WO * com;
+  s.setpoint.trajectory = control::plannedObjectPath(task, sim::objectPose(object) * Eigen::Translation3d(com));
+}
+
 void finish(Scenario& s) {
   checkEnvironment(s);
   declareGrasps(s);
+  planTask(s);
   std::vector<int> to_solve;  // arms with a declared grasp and no initial pose
   for (std::size_t i = 0; i < s.cell.arms.size(); ++i)
     if (checkArm(s, i)) to_solve.push_back(static_cast<int>(i));
@@ -981,6 +1084,7 @@ void finish(Scenario& s) {
   s.solved.clear();
   for (int i : to_solve) solveArmPose(s, i);
   resolveCollisions(s, sceneOptions(s));
+  checkPlaceReach(s);
   s.loop.world.arms = s.cell.arms;
   s.loop.world.scene_name = s.name + ".xml";
   s.loop.world.scene_xml = composeScene(s.cell, s.name, sceneOptions(s));

@@ -51,6 +51,14 @@ struct SolvedPose {
   const model::IkSolution& solution() const { return candidates[chosen]; }
 };
 
+/// What a scenario says of its task beyond the controller's numbers (task.*): poses of the object's frame (the
+/// main shape's centre, as object.position places it), which loadScenario turns into the COM's for the
+/// controller (s.loop.task).
+struct TaskSettings {
+  std::optional<Eigen::Isometry3d> place_WO;  // task.place: where the object is set down
+  std::vector<control::PoseSample> carry;     // task.carry: poses between the lift and the place
+};
+
 /// What `coopmanip run` does with the feasibility check before it simulates (run.check).
 enum class TaskCheck { kOff, kWarn, kStrict };
 
@@ -65,6 +73,7 @@ struct Scenario {
   std::vector<GraspDeclaration> grasps;  // object.grasps, as declared
   std::vector<SolvedPose> solved;        // the arms whose initial pose was solved, in arm order
   TaskCheck check = TaskCheck::kWarn;    // run.check
+  TaskSettings task;                     // task.place, task.carry (the rest in loop.task)
   LogSettings log;                       // run.log_rate, run.log_signals, run.log_format
   std::string text;                      // the scenario file as written
   std::vector<std::string> overrides;    // the --set assignments applied to it, in order

@@ -241,6 +241,53 @@ TEST(Scenario, TheEnvironmentsSupportsAreReadAndBadOnesNamed) {
   EXPECT_EQ(std::count(base.begin(), base.end(), '\n'), 0) << base;
 }
 
+io::Scenario pickPlace(const std::vector<std::string>& overrides = {}) {
+  return io::loadScenario(test::sourcePath("scenarios/pick_place_box.yaml"), overrides);
+}
+
+TEST(Scenario, APickAndPlaceStartsAtThePreGraspsAndPlansItsPathInTheCOMFrame) {
+  const io::Scenario s = pickPlace();
+  const control::PickPlaceTask& task = s.loop.task;
+  ASSERT_EQ(task.type, control::TaskType::kPickAndPlace);
+  ASSERT_EQ(task.X_CG.size(), 2u);
+  EXPECT_TRUE(task.place_p_WC.isApprox(Eigen::Vector3d(0.2, 0.005, 0.455), 1e-12));
+  // Each arm's grasp site starts approach_distance back along its grasp's approach axis.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const sim::CellArm& arm = s.cell.arms[i];
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.translation() = arm.p_WB;
+    const model::RobotModel robot(arm.model_file, X_WB, Eigen::Vector3d(0, 0, -9.8), arm.names);
+    model::RobotData data(robot);
+    model::update(robot, data, arm.q0, model::ArmVector::Zero(robot.dof()));
+    const Eigen::Isometry3d X_WG = sim::objectPose(s.cell.object) * s.cell.object.grasps[i].X_OG;
+    const Eigen::Vector3d pre = X_WG * Eigen::Vector3d(-task.approach_distance, 0, 0);
+    EXPECT_LT((model::graspPose(robot, data).translation() - pre).norm(), 1e-3) << arm.name;
+  }
+  // The planned path, for the feasibility check: from the start up, over, down to the place.
+  const control::DesiredState end = control::sample(s.setpoint.trajectory, 1e3);
+  EXPECT_TRUE(end.p.isApprox(task.place_p_WC, 1e-9));
+  EXPECT_NEAR(control::sample(s.setpoint.trajectory, 0).p.z(), 0.405, 1e-12);
+}
+
+TEST(Scenario, APickAndPlaceNamesWhatItLacksAndAPlaceOutOfReach) {
+  const std::string far = errorOf([] { pickPlace({"task.place.position=[1.5, 0, 0.5]"}); });
+  EXPECT_NE(far.find("task.place.position: 'robot1' cannot reach its grasp at the place"), std::string::npos) << far;
+  EXPECT_EQ(std::count(far.begin(), far.end(), '\n'), 0) << far;
+  const std::string phase = errorOf([] { pickPlace({"task.timeout.grab=3"}); });
+  EXPECT_NE(phase.find("task.timeout.grab: unknown setting"), std::string::npos) << phase;
+  EXPECT_NE(phase.find("task.timeout.grasp"), std::string::npos) << "the allowed ones listed: " << phase;
+  const std::string no_grasps = errorOf([] { test::referenceScenario({"task.type=pick_and_place"}); });
+  EXPECT_NE(no_grasps.find("object.grasps.robot1: task.type pick_and_place needs every arm's grasp declared"),
+            std::string::npos)
+      << no_grasps;
+  const std::string type = errorOf([] { pickPlace({"task.type=juggle"}); });
+  EXPECT_EQ(type, "--set: task.type: expected one of: carry, pick_and_place, got 'juggle'");
+  const std::string file = test::writeTempFile("grasps_no_place.yaml", test::referenceBoxFromGrasps());
+  const std::string no_place = errorOf([&] { io::loadScenario(file, {"task.type=pick_and_place"}); });
+  EXPECT_NE(no_place.find("task.place.position: task.type pick_and_place needs the place"), std::string::npos)
+      << no_place;
+}
+
 TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   const std::string unknown = errorOf([] { test::referenceScenario({"controller.kq=3"}); });
   EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: object.shape,"), std::string::npos)
