@@ -87,6 +87,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests CORE
     sim/closed_loop_test.cpp
     sim/feasibility_test.cpp
     sim/environment_test.cpp
+    sim/pick_place_test.cpp
     support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
@@ -161,6 +162,10 @@ if(TARGET coopmanip_app)
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/robustness_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/robustness_table.cmake)
   set_tests_properties(docs_grasp_output docs_readme_figures docs_robustness_table PROPERTIES LABELS quick)
+  # 100 pick and places (about a minute on two cores): the full suite's, not the quick label's.
+  add_test(NAME docs_pick_place_table
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/pick_place_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/pick_place_table.cmake)
 endif()
 
 # The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdarg>
+#include <cmath>
 #include <cstdio>
 
 namespace coopmanip::app {
@@ -13,6 +14,25 @@ std::string headlineMember(const io::RunSummary& summary, const io::RunSummary::
   if (pairs.size() < 2) return "";
   const auto& p = pairs[f.tension_member];
   return " of member " + std::to_string(p[0]) + "-" + std::to_string(p[1]);
+}
+
+// A pick and place: one line per phase it entered, then the verdict.
+void printTask(const io::TaskSummary& task, const std::vector<control::SafetyEvent>& events) {
+  const io::TaskSummary::Figures f = task.figures(events);
+  for (control::TaskPhase p : control::kTaskPhases) {
+    const int k = static_cast<int>(p);
+    if (std::isnan(f.start_s[k])) continue;
+    std::printf("  %-8s from t = %6.3f s for %6.3f s", std::string(control::taskPhaseName(p)).c_str(), f.start_s[k],
+                f.duration_s[k]);
+    if (!std::isnan(f.tension_error_rms_N[k]))
+      std::printf("; tension error %.2f N RMS, %.2f N max", f.tension_error_rms_N[k], f.tension_error_max_N[k]);
+    std::printf("\n");
+  }
+  std::printf("task: %s (last phase %s): placement error %.2f mm, %.2f deg; touch-down %.1f N (%.1fx the weight); "
+              "load slip %.2f mm\n",
+              f.success ? "success" : "failed", f.last_phase.c_str(), 1e3 * f.placement_error_m, f.placement_error_deg,
+              f.touchdown_force_N, f.object_weight_N > 0 ? f.touchdown_force_N / f.object_weight_N : 0.0,
+              1e3 * f.load_slip_m);
 }
 
 void printFigures(const io::RunRecord& record, const std::filesystem::path& out) {
@@ -36,6 +56,7 @@ void printFigures(const io::RunRecord& record, const std::filesystem::path& out)
         1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg,
         headlineMember(record.summary(), f).c_str(), f.tension_meas_mean_N, f.tension_meas_std_N, f.tension_cmd_N,
         f.friction_use_max);
+  if (const io::TaskSummary* task = record.summary().task()) printTask(*task, record.summary().events());
   std::printf("%.1f s of sim time in %.2f s (%.1fx real time)\n", f.duration_s, wall,
               wall > 0 ? f.duration_s / wall : 0.0);
   std::printf("results: %s (%s, summary.json)\n", out.string().c_str(),
@@ -69,6 +90,10 @@ void RunReport::stepped(run::Session& session, const control::SafetyEvent* event
   if (s.mode != mode_) {
     mode_ = s.mode;
     line("t = %.3f s: mode %s\n", s.t, std::string(control::modeName(mode_)).c_str());
+  }
+  if (record_.summary().task() && s.phase != phase_) {
+    phase_ = s.phase;
+    line("t = %.3f s: phase %s\n", s.t, std::string(control::taskPhaseName(phase_)).c_str());
   }
   if (!headless_ || !tty_) return;
   const run::Run& run = session.current();
@@ -108,6 +133,7 @@ void RunReport::ended(run::Session& session) {
 
 void RunReport::restarted(run::Session& session) {
   mode_ = control::Mode::kStabilising;
+  phase_ = control::TaskPhase::kApproach;
   if (session.stopped()) return;  // the record could not start over: said already
   const std::string n = std::to_string(session.segment());
   std::printf("reset at t = %.3f s; the run so far is in log.%s.csv, summary.%s.json\n", ended_at_, n.c_str(),

@@ -33,6 +33,7 @@ class RunReport : public run::Observer {
   std::filesystem::path out_;
   bool headless_, staying_, tty_;
   control::Mode mode_ = control::Mode::kStabilising;
+  control::TaskPhase phase_ = control::TaskPhase::kApproach;
   int last_percent_ = -1;
   bool latched_ = false, told_infeasible_ = false, bar_open_ = false;
   double ended_at_ = 0.0;

@@ -21,8 +21,19 @@ const std::vector<std::string>& liveSignalNames() {
   return names;
 }
 
+namespace {
+
+// The live signals a cell has: a pick and place's adds its phase.
+std::vector<std::string> liveSignals(const SignalSchema& cell) {
+  std::vector<std::string> names = liveSignalNames();
+  if (cell.find("task.phase")) names.push_back("task.phase");
+  return names;
+}
+
+}  // namespace
+
 LiveChannel::LiveChannel(const SignalSchema& cell, int bodies)
-    : cell_(cell), source_(), live_(cell.select(liveSignalNames(), &source_)), row_(cell.width()) {
+    : cell_(cell), source_(), live_(cell.select(liveSignals(cell), &source_)), row_(cell.width()) {
   if (bodies > kMaxBodies)
     throw std::invalid_argument("the cell has " + std::to_string(bodies) + " bodies; a live frame carries at most " +
                                 std::to_string(kMaxBodies));

@@ -24,8 +24,9 @@ namespace coopmanip::io {
 /// measured), every arm's torques, every grasp's friction use.
 const std::vector<std::string>& liveSignalNames();
 
-/// The widest live sample: eight arms of model::kMaxArmDof joints (torques), friction use and grip force each.
-inline constexpr int kMaxLiveColumns = 8 + 2 * grasp::memberCount(control::kMaxArms) +
+/// The widest live sample: eight arms of model::kMaxArmDof joints (torques), friction use and grip force each,
+/// and a pick and place's phase.
+inline constexpr int kMaxLiveColumns = 9 + 2 * grasp::memberCount(control::kMaxArms) +
                                        2 * grasp::internalMomentCount(control::kMaxArms) +
                                        control::kMaxArms * (model::kMaxArmDof + 2);
 /// The most bodies a frame carries: eight arms of up to 18 bodies each (a Panda with its hand and fingers has
@@ -59,7 +60,8 @@ struct LiveCommand {
 
 class LiveChannel {
  public:
-  /// A channel for the cell of this (whole) schema: its frames carry liveSignalNames() of it.
+  /// A channel for the cell of this (whole) schema: its frames carry liveSignalNames() of it (and a pick and
+  /// place's task.phase).
   /// `bodies`: the cell's body count (its world model's nbody); more than kMaxBodies throws
   /// std::invalid_argument, so that no frame leaves a body out.
   explicit LiveChannel(const SignalSchema& cell, int bodies = 0);

@@ -46,7 +46,7 @@ class Id {
 // HDF5 prints its error stack on stderr by default; coopmanip reports its own one-line errors instead.
 void quietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
-enum class Kind { kDouble, kFloat, kMode, kFlag };
+enum class Kind { kDouble, kFloat, kMode, kFlag, kPhase };
 
 // The controller's modes as an HDF5 enum of bytes (the caller closes it).
 hid_t modeType() {
@@ -54,6 +54,16 @@ hid_t modeType() {
   for (control::Mode m : control::kModes) {
     const std::int8_t value = static_cast<std::int8_t>(m);
     H5Tenum_insert(type, std::string(control::modeName(m)).c_str(), &value);
+  }
+  return type;
+}
+
+// A pick and place's phases as an HDF5 enum of bytes (the caller closes it).
+hid_t phaseType() {
+  const hid_t type = H5Tenum_create(H5T_NATIVE_INT8);
+  for (control::TaskPhase p : control::kTaskPhases) {
+    const std::int8_t value = static_cast<std::int8_t>(p);
+    H5Tenum_insert(type, std::string(control::taskPhaseName(p)).c_str(), &value);
   }
   return type;
 }
@@ -142,6 +152,7 @@ class Hdf5File : public LogFile {
         kinds_[s.offset + c] = s.name == "time"                      ? Kind::kDouble
                                : s.format == Signal::Format::kMode ? Kind::kMode
                                : s.format == Signal::Format::kFlag ? Kind::kFlag
+                               : s.format == Signal::Format::kPhase ? Kind::kPhase
                                                                    : Kind::kFloat;
   }
 
@@ -169,11 +180,12 @@ class Hdf5File : public LogFile {
     }
     bytes_.resize(kChunkRows * row_size_);
     type_ = H5Tcreate(H5T_COMPOUND, row_size_);
-    const Id mode(modeType(), H5Tclose);
+    const Id mode(modeType(), H5Tclose), phase(phaseType(), H5Tclose);
     for (std::size_t c = 0; c < width_; ++c) {
       const hid_t field = kinds_[c] == Kind::kDouble ? H5T_IEEE_F64LE
                           : kinds_[c] == Kind::kFloat ? H5T_IEEE_F32LE
                           : kinds_[c] == Kind::kMode  ? static_cast<hid_t>(mode)
+                          : kinds_[c] == Kind::kPhase ? static_cast<hid_t>(phase)
                                                       : H5T_STD_U8LE;
       H5Tinsert(type_, schema.columns()[c].c_str(), offsets_[c], field);
     }
@@ -207,7 +219,8 @@ class Hdf5File : public LogFile {
           std::memcpy(at, &v, 4);
           break;
         }
-        case Kind::kMode: *at = static_cast<unsigned char>(static_cast<std::int8_t>(row[c])); break;
+        case Kind::kMode:
+        case Kind::kPhase: *at = static_cast<unsigned char>(static_cast<std::int8_t>(row[c])); break;
         case Kind::kFlag: *at = row[c] != 0.0 ? 1 : 0; break;
       }
     }

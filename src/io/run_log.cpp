@@ -99,12 +99,15 @@ void LogSelection::gather(const double* cell_row, double* out) const {
 namespace {
 
 // One row as log.csv writes it into `out` (room for 32 characters a value): numbers to 9 significant digits,
-// the columns marked in `mode_column` as the mode's name. Returns the end of what it wrote.
+// the columns marked in `mode_column` as the mode's name (1) or the task phase's (2). Returns the end of what
+// it wrote.
 char* csvRow(const double* row, std::size_t width, const std::vector<char>& mode_column, char* out, char* end) {
   for (std::size_t c = 0; c < width; ++c) {
     if (c) *out++ = ',';
     if (mode_column[c]) {
-      const std::string_view m = control::modeName(static_cast<control::Mode>(static_cast<int>(row[c])));
+      const int k = static_cast<int>(row[c]);
+      const std::string_view m = mode_column[c] == 2 ? control::taskPhaseName(static_cast<control::TaskPhase>(k))
+                                                     : control::modeName(static_cast<control::Mode>(k));
       std::memcpy(out, m.data(), m.size());
       out += m.size();
     } else {
@@ -127,8 +130,9 @@ class CsvFile : public LogFile {
     std::fflush(file_);
     mode_column_.assign(width_, 0);
     for (const Signal& s : schema.signals())
-      if (s.format == Signal::Format::kMode)
-        for (std::size_t c = 0; c < s.columns.size(); ++c) mode_column_[s.offset + c] = 1;
+      if (s.format == Signal::Format::kMode || s.format == Signal::Format::kPhase)
+        for (std::size_t c = 0; c < s.columns.size(); ++c)
+          mode_column_[s.offset + c] = s.format == Signal::Format::kMode ? 1 : 2;
   }
   ~CsvFile() override { std::fclose(file_); }
 
@@ -255,7 +259,7 @@ LogTable readCsvLog(const std::string& path) {
   if (!std::getline(in, line) || line.empty()) throw InputError(path, 1, "", "expected a log's header (t,...), got nothing");
   table.columns = splitCsv(line);
   table.units.assign(table.columns.size(), "");
-  const int mode = table.column("mode");
+  const int mode = table.column("mode"), phase = table.column("phase");
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     const std::vector<std::string> cells = splitCsv(line);
@@ -264,8 +268,11 @@ LogTable readCsvLog(const std::string& path) {
     for (std::size_t c = 0; c < cells.size(); ++c) {
       double v = 0.0;
       control::Mode m;
+      control::TaskPhase p;
       if (static_cast<int>(c) == mode && control::parseMode(cells[c], m)) {
         v = static_cast<double>(m);
+      } else if (static_cast<int>(c) == phase && control::parseTaskPhase(cells[c], p)) {
+        v = static_cast<double>(p);
       } else {
         const auto [end, ec] = std::from_chars(cells[c].data(), cells[c].data() + cells[c].size(), v);
         if (ec != std::errc() || end != cells[c].data() + cells[c].size())

@@ -23,6 +23,7 @@ void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& 
     robots_[i] = &model.controller.arms[i];
     arm_dof.push_back(robots_[i]->armDof());
   }
+  task_.emplace(model);
   try {
     mobility_ = grasp::mobility(arm_dof);
   } catch (const grasp::GraspError&) {  // an arm of fewer than 6 joints: no count
@@ -99,13 +100,16 @@ void RunSummary::add(const sim::Sample& s) {
   ++steps_;
   dt_ = steps_ > 1 ? s.t - last_t_ : dt_;
   last_t_ = s.t;
-  for (int k = 0; k < members_ && k < s.tension_cmd.size(); ++k) tension_cmd_[k] = s.tension_cmd[k];
+  // The command of the cycles that carry (a pick and place's independent arms ask for none).
+  if (s.mode != control::Mode::kIndependent)
+    for (int k = 0; k < members_ && k < s.tension_cmd.size(); ++k) tension_cmd_[k] = s.tension_cmd[k];
   for (int i = 0; i < arms_; ++i) {
     const bool stuck = s.grasp[i].sticking;
     if (stuck) ++stuck_cycles_[i];
     if (was_stuck_[i] && !stuck) ++stick_releases_[i];
     was_stuck_[i] = stuck;
   }
+  if (task_) task_->add(s);
   if (s.mode != control::Mode::kCooperative) return;
   if (coop_start_ < 0.0) coop_start_ = s.t;
   whole_.add(s, arms_, members_, margin_);
@@ -249,6 +253,7 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   }
   j["dropped"] = dropped;
   j["safety_events"] = events;
+  if (task()) j["task"] = task_->json(events_);
   return j.dump(2) + "\n";
 }
 

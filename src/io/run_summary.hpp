@@ -12,6 +12,7 @@
 #include "coopmanip/control/safety_monitor.hpp"
 #include "coopmanip/grasp/mobility.hpp"
 #include "coopmanip/sim/closed_loop.hpp"
+#include "io/task_summary.hpp"
 
 namespace coopmanip::io {
 
@@ -70,6 +71,9 @@ class RunSummary {
 
   const std::vector<control::SafetyEvent>& events() const { return events_; }
 
+  /// A pick and place's figures (describeCell's cell), else null.
+  const TaskSummary* task() const { return task_ && task_->active() ? &*task_ : nullptr; }
+
   /// The cell's DOF count (from describeCell); none when an arm has fewer than 6 joints.
   const std::optional<grasp::Mobility>& mobility() const { return mobility_; }
   /// The virtual linkage's members, 1-based arm pairs, in tension order.
@@ -117,6 +121,7 @@ class RunSummary {
   std::array<const model::RobotModel*, sim::kMaxArms> robots_{};  // the controller's arm models, for ranges
   double margin_min_ = std::numeric_limits<double>::infinity();   // rad (m)
   std::optional<grasp::Mobility> mobility_;  // none when an arm has fewer than 6 joints
+  std::optional<TaskSummary> task_;          // describeCell's
 };
 
 }  // namespace coopmanip::io

@@ -22,7 +22,7 @@ std::vector<std::string> numbered(const std::string& prefix, int count, const ch
 std::string signalDescription(const std::string& name) {
   static const std::vector<std::pair<std::string, std::string>> table = {
       {"time", "sim time at the start of the control cycle"},
-      {"mode", "the controller's phase (stabilising, cooperative, safe)"},
+      {"mode", "the controller's mode (stabilising, cooperative, safe; independent: each arm on its own)"},
       {"object.position", "the object frame's origin (its centre of mass), world, measured"},
       {"object.orientation", "the object frame's orientation as a unit quaternion [w, x, y, z], world, measured"},
       {"object.desired_position", "the trajectory's object position this cycle, world"},
@@ -41,6 +41,10 @@ std::string signalDescription(const std::string& name) {
       {"member.tension_sensed", "the member's tension the controller's wrist sensors make of the grasp"},
       {"internal_moments.sensed", "the internal moments the controller's wrist sensors make of the grasp"},
       {"grasp.stuck", "1 while the friction grasp holds by static friction (the stick engaged), else 0"},
+      {"task.phase", "the pick and place's phase (approach, grasp, load, lift, carry, place, unload, release, "
+                     "retreat, done)"},
+      {"task.load_share", "the arms' share of the object's weight the controller asked (the supports the rest)"},
+      {"support.force", "the force the supports put on the object, world, from the simulator's contacts"},
   };
   for (const auto& [n, d] : table)
     if (n == name) return d;
@@ -48,11 +52,12 @@ std::string signalDescription(const std::string& name) {
 }
 
 SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
-                           std::vector<Member> members, int internal_moments)
+                           std::vector<Member> members, int internal_moments, bool task)
     : arm_names_(std::move(arm_names)),
       arm_joints_(arm_joints),
       member_pairs_(std::move(members)),
-      moments_(internal_moments) {
+      moments_(internal_moments),
+      task_(task) {
   using Scope = Signal::Scope;
   const int n = static_cast<int>(arm_names_.size());
   const std::vector<std::string> xyz_labels = {"x", "y", "z"};
@@ -92,6 +97,10 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
   for (int i = 0; i < n; ++i)
     add("grasp.stuck", "", Scope::kGrasp, i, {"stuck_" + std::to_string(i + 1)}, {arm_names_[i]},
         Signal::Format::kFlag);
+  if (!task_) return;
+  add("task.phase", "", Scope::kRun, -1, {"phase"}, {"phase"}, Signal::Format::kPhase);
+  add("task.load_share", "", Scope::kRun, -1, {"load_share"}, {"load share"});
+  add("support.force", "N", Scope::kRun, -1, xyz("support_f"), xyz_labels);
 }
 
 // Two arms keep the reference scene's names: one member, no number.
@@ -136,7 +145,8 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
   std::vector<Member> members;
   for (int k = 0; k < sensing.memberCount(); ++k)
     members.push_back({sensing.members()(0, k), sensing.members()(1, k)});
-  return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n));
+  return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n),
+                      model.controller.task.type == control::TaskType::kPickAndPlace);
 }
 
 namespace {
@@ -204,7 +214,8 @@ SignalSchema SignalSchema::fromHeader(const std::vector<std::string>& columns, s
     members.clear();
     for (int k = 0; k < n.members; ++k) members.push_back({arms, arms});  // unknown pairs: labelled by number
   }
-  const SignalSchema whole(std::move(arm_names), n.joints, std::move(members), n.moments);
+  const bool task = std::find(columns.begin(), columns.end(), "phase") != columns.end();
+  const SignalSchema whole(std::move(arm_names), n.joints, std::move(members), n.moments, task);
   std::vector<int> present;
   for (const std::string& c : columns) {
     const int k = whole.column(c);
@@ -254,6 +265,7 @@ SignalSchema SignalSchema::selectColumns(const std::vector<int>& columns) const 
   out.arm_joints_ = arm_joints_;
   out.member_pairs_ = member_pairs_;
   out.moments_ = moments_;
+  out.task_ = task_;
   out.selection_ = true;
   for (const Signal& s : signals_) {
     std::vector<std::string> names, labels;
@@ -306,6 +318,10 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   for (int k = 0; k < m; ++k) *v++ = at(s.tension_sensed, k);
   for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_sensed, k);
   for (int i = 0; i < n; ++i) *v++ = s.grasp[i].sticking ? 1.0 : 0.0;
+  if (!task_) return;
+  *v++ = static_cast<double>(s.phase);
+  *v++ = s.load_share;
+  for (int a = 0; a < 3; ++a) *v++ = s.support_force[a];
 }
 
 }  // namespace coopmanip::io

@@ -22,7 +22,8 @@ namespace coopmanip::io {
 
 struct Signal {
   enum class Scope { kRun, kArm, kGrasp, kMember };
-  enum class Format { kNumber, kMode, kFlag };  // kMode: control::modeName of the value; kFlag: 0 or 1
+  // kMode: control::modeName of the value; kPhase: control::taskPhaseName; kFlag: 0 or 1.
+  enum class Format { kNumber, kMode, kFlag, kPhase };
 
   std::string name;  // "object.position", "arm.torque", "member.tension_measured", ...
   std::string unit;  // "m", "N", "N m", "rad or m", ""
@@ -44,9 +45,10 @@ class SignalSchema {
   using Member = std::array<int, 2>;  // the member's two grasps, 0-based, first < second
 
   /// The schema of a cell: its arms' names and joint counts, its members (in column order) and its number of
-  /// internal moments.
+  /// internal moments; a pick and place's cell (`task`) adds its phase, the arms' load share and the
+  /// supports' force on the object after them.
   SignalSchema(std::vector<std::string> arm_names, const std::vector<int>& arm_joints,
-               std::vector<Member> members, int internal_moments);
+               std::vector<Member> members, int internal_moments, bool task = false);
   /// The schema of the loop's cell (its members are the loop's: sim::LoopData::sensing's).
   static SignalSchema of(const sim::LoopModel& model);
   /// A log's header read back into the schema that wrote it: the arms, their joints, the members and the
@@ -92,6 +94,7 @@ class SignalSchema {
   std::vector<int> arm_joints_;
   std::vector<Member> member_pairs_;
   int moments_ = 0;
+  bool task_ = false;
   bool selection_ = false;
   std::vector<Signal> signals_;
   std::vector<std::string> columns_;

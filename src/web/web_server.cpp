@@ -653,6 +653,8 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                        {"labels", g.labels}});
   json modes = json::array();  // the mode column's values 0, 1, 2 by name
   for (control::Mode m : control::kModes) modes.push_back(std::string(control::modeName(m)));
+  json phases = json::array();  // a pick and place's phase column's values by name
+  for (control::TaskPhase p : control::kTaskPhases) phases.push_back(std::string(control::taskPhaseName(p)));
   json members = json::array();
   for (const auto& [a, b] : schema.memberPairs())
     members.push_back({a + 1, b + 1});  // 1-based, as summary.json
@@ -668,6 +670,7 @@ void WebServer::Impl::join(const std::shared_ptr<WsSession>& s) {
                        std::string(control::internalForceModeName(scenario.loop.gains.internal_forces))},
                       {"friction_margin", scenario.loop.gains.optimiser.margin},
                       {"modes", modes},
+                      {"phases", phases},
                       {"scene", scene},
                       {"settings", settingsOf(scenario, channel.slowdown.load())},
                       {"live", live},

@@ -67,6 +67,33 @@ TEST(RunCommand, DefaultScenarioHeadlessWritesTheLogAndTheSummary) {
   EXPECT_TRUE(j["safety_events"].empty());
 }
 
+// A pick and place: a line per phase as it starts, one per phase at the end and the verdict; the phase in the
+// log by name; the task's figures in summary.json.
+TEST(RunCommand, APickAndPlaceSaysEachPhaseAndTheVerdict) {
+  const std::string out = freshDir("pick_place");
+  const CommandResult r = coopmanip("run " + coopmanip::test::sourcePath("scenarios/pick_place_box.yaml") +
+                                    " --headless --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* p : {"phase grasp", "phase load", "phase lift", "phase carry", "phase place", "phase unload",
+                        "phase release", "phase retreat", "phase done"})
+    EXPECT_NE(r.out.find(p), std::string::npos) << p << "\n" << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\n  unload   from t = +[0-9.]+ s for +[0-9.]+ s; tension error "
+                                                  "[0-9.]+ N RMS")))
+      << r.out;
+  EXPECT_NE(r.out.find("task: success (last phase done): placement error "), std::string::npos) << r.out;
+  const auto rows = lines(out + "/log.csv");
+  ASSERT_GT(rows.size(), 2u);
+  EXPECT_NE(rows[0].find(",phase,load_share,support_f_x,support_f_y,support_f_z"), std::string::npos) << rows[0];
+  EXPECT_NE(rows[1].find(",approach,"), std::string::npos) << rows[1];
+  EXPECT_NE(rows.back().find(",done,"), std::string::npos) << rows.back();
+  const auto j = readJson(out + "/summary.json");
+  EXPECT_TRUE(j["task"]["success"].get<bool>());
+  EXPECT_LT(j["task"]["placement_error_mm"].get<double>(), 3.0);
+  EXPECT_GT(j["task"]["phases"]["carry"]["duration_s"].get<double>(), 1.0);
+  EXPECT_TRUE(j["task"]["phases"]["approach"]["tension_error_rms_N"].is_null() ||
+              !j["task"]["phases"]["approach"].contains("tension_error_rms_N"));
+}
+
 // A run shorter than the window: the terminal says there are no window figures (never "0.00 mm RMS"), and
 // the whole phase's figures are there.
 TEST(RunCommand, ARunTooShortForTheWindowSaysSo) {

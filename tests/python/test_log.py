@@ -18,7 +18,8 @@ def test_an_hdf5_log_opens_with_h5py_and_pandas_and_holds_the_csvs_values(tmp_pa
         table = f["log"]
         assert table.shape == (1200,)
         assert table.compression == "gzip" and table.shuffle
-        assert h5py.check_enum_dtype(table.dtype["mode"]) == {"stabilising": 0, "cooperative": 1, "safe": 2}
+        assert h5py.check_enum_dtype(table.dtype["mode"]) == {"stabilising": 0, "cooperative": 1, "safe": 2,
+                                                              "independent": 3}
         columns = list(table.attrs["columns"])
         units = dict(zip(columns, table.attrs["units"]))
         described = dict(zip(columns, table.attrs["descriptions"]))

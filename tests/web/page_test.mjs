@@ -426,6 +426,32 @@ try {
     }
   });
 
+  // A pick and place: the page draws its tables as world geoms and shows the phase as it changes.
+  await check('a pick and place shows its supports and its phase', async () => {
+    const scenario = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../scenarios/pick_place_box.yaml');
+    const pp = startRun(['--duration', '300', scenario], path.join(artifacts, 'web-run-pick-place'));
+    try {
+      await page.goto(await pp.url);
+      await page.waitForFunction(() => window.coopmanip.hello && window.coopmanip.hello.scenario === 'pick_place_box',
+        null, { timeout: 20000 });
+      const supports = await page.evaluate(() => ['pick_table', 'place_table'].map(
+        (n) => !!window.coopmanip.scene.scene.getObjectByName(n)));
+      assert.deepEqual(supports, [true, true], 'both tables drawn');
+      await page.waitForFunction(() => /^phase (lift|carry)$/.test(document.getElementById('phase').textContent), null,
+        { timeout: 30000 }).catch(async (e) => {
+        const seen = await page.evaluate(() => [document.getElementById('phase').textContent,
+          window.coopmanip.phaseColumn, window.coopmanip.status && window.coopmanip.status.t]);
+        throw new Error(`the phase shown: ${JSON.stringify(seen)} (text, column, sim time): ${e.message}`);
+      });
+      assert.equal(await page.isVisible('#phase'), true);
+      assert.equal(await page.textContent('#mode'), 'cooperative');
+      await page.screenshot({ path: path.join(artifacts, 'live_page_pick_place.png'), fullPage: true });
+    } finally {
+      pp.child.kill('SIGINT');
+      await pp.child.exited;
+    }
+  });
+
   assert.deepEqual(pageErrors, [], 'errors in the page');
 } catch (e) {
   ++failures;

@@ -53,6 +53,10 @@ function onHello(hello) {
   state.plots = new Plots($('plots'), hello);
   state.plots.window = Number($('window').value) || 10;
   state.modes = hello.modes;
+  // A pick and place logs its phase: the page shows the newest row's, by the column's name.
+  state.phases = hello.phases;
+  state.phaseColumn = hello.columns.indexOf('phase');
+  $('phase').hidden = state.phaseColumn < 0;
   showSettings(hello.settings);
 }
 
@@ -87,6 +91,11 @@ function onFrame(buffer) {
   const n = f[0], width = f[1];
   let k = 2;
   state.plots.add(f.subarray(k, k + n * width), n, width);
+  if (state.phaseColumn >= 0 && n > 0) {
+    const phase = state.phases[f[k + (n - 1) * width + state.phaseColumn]] ?? '?';
+    $('phase').textContent = `phase ${phase}`;
+    $('phase').className = `phase ${phase}`;
+  }
   k += n * width;
   const bodies = f[k++];
   const poses = f.subarray(k, k + 7 * bodies);
