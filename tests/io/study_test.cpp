@@ -241,7 +241,7 @@ namespace {
 // The studies shipped in studies/ load, expand to the cases their comments say, and check clean.
 TEST(StudyFile, TheShippedStudiesLoad) {
   const std::map<std::string, std::size_t> expected{
-      {"gain_sweep", 9}, {"robustness", 24}, {"mass_friction_sampled", 32}};
+      {"gain_sweep", 9}, {"robustness", 24}, {"mass_friction_sampled", 32}, {"pick_place_robustness", 100}};
   std::size_t seen = 0;
   for (const auto& entry : fs::directory_iterator(std::string(COOPMANIP_SOURCE_DIR) + "/studies")) {
     if (entry.path().extension() != ".yaml") continue;

@@ -1,0 +1,25 @@
+# docs/robustness.md's pick and place table is what scripts/pick_place_robustness.py prints now (the study
+# studies/pick_place_robustness.yaml run afresh): every row of its output is in the page.
+# Called with -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=...
+file(REMOVE_RECURSE "${WORK_DIR}")
+execute_process(COMMAND python3 scripts/pick_place_robustness.py --bin "${BIN}" --out "${WORK_DIR}"
+  WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "scripts/pick_place_robustness.py failed with ${rc}: ${err}")
+endif()
+file(READ "${SOURCE_DIR}/docs/robustness.md" doc)
+string(REPLACE "\n" ";" rows "${out}")
+set(count 0)
+foreach(row ${rows})
+  if(row STREQUAL "")
+    continue()
+  endif()
+  math(EXPR count "${count} + 1")
+  string(FIND "${doc}" "${row}\n" at)
+  if(at LESS 0)
+    message(FATAL_ERROR "docs/robustness.md does not have this row as scripts/pick_place_robustness.py prints it now:\n${row}")
+  endif()
+endforeach()
+if(NOT count EQUAL 4)
+  message(FATAL_ERROR "scripts/pick_place_robustness.py printed ${count} lines, expected the header, its rule and 2 rows")
+endif()
