@@ -159,13 +159,15 @@ if(TARGET coopmanip_app)
       -DWORK_DIR=${PROJECT_BINARY_DIR}/readme_figures -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.cmake)
   # docs/robustness.md's table is what scripts/robustness.py prints (thirty 10 s runs).
   add_test(NAME docs_robustness_table
-    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-      -DWORK_DIR=${PROJECT_BINARY_DIR}/robustness_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/robustness_table.cmake)
+    COMMAND ${CMAKE_COMMAND} -DSCRIPT=scripts/robustness.py -DPAGE=docs/robustness.md -DMIN_ROWS=38
+      -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/robustness_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/script_rows.cmake)
   set_tests_properties(docs_grasp_output docs_readme_figures docs_robustness_table PROPERTIES LABELS quick)
   # 100 pick and places (about a minute on two cores): the full suite's, not the quick label's.
   add_test(NAME docs_pick_place_table
-    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-      -DWORK_DIR=${PROJECT_BINARY_DIR}/pick_place_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/pick_place_table.cmake)
+    COMMAND ${CMAKE_COMMAND} -DSCRIPT=scripts/pick_place_robustness.py -DPAGE=docs/robustness.md -DMIN_ROWS=4
+      -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/pick_place_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/script_rows.cmake)
 endif()
 
 # The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own

@@ -82,6 +82,21 @@ std::optional<std::string> SafetyMonitor::slipped(const ControllerModel<N>& mode
   return std::nullopt;
 }
 
+// A pick and place's phase that does not end in its time: what it waits for is not happening.
+template <int N>
+std::optional<std::string> SafetyMonitor::phaseTimedOut(const ControllerModel<N>& model, const Measurement<N>& in,
+                                                        const ControlOutput<N>& out) {
+  if (model.task.type != TaskType::kPickAndPlace) return std::nullopt;
+  if (out.phase != phase_ || phase_since_ < 0.0) {
+    phase_ = out.phase;
+    phase_since_ = in.t;
+  }
+  const double limit = model.task.timeouts[static_cast<int>(phase_)];
+  if (in.t - phase_since_ <= limit) return std::nullopt;
+  return format("%s: not done in %.1f s (%s)", std::string(taskPhaseName(phase_)).c_str(), limit,
+                phaseWaitsFor(phase_));
+}
+
 template <int N>
 std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model, const Measurement<N>& in,
                                                 const ControlOutput<N>& out, std::string_view warning) {
@@ -149,18 +164,7 @@ std::optional<SafetyEvent> SafetyMonitor::check(const ControllerModel<N>& model,
                  "object?",
                  config_.stabilise_timeout));
   }
-  // A pick and place's phase that does not end in its time: what it waits for is not happening.
-  if (model.task.type == TaskType::kPickAndPlace) {
-    if (out.phase != phase_ || phase_since_ < 0.0) {
-      phase_ = out.phase;
-      phase_since_ = in.t;
-    }
-    const double limit = model.task.timeouts[static_cast<int>(phase_)];
-    if (in.t - phase_since_ > limit)
-      return trip(SafetyKind::kPhaseTimeout,
-                  format("%s: not done in %.1f s (%s)", std::string(taskPhaseName(phase_)).c_str(), limit,
-                         phaseWaitsFor(phase_)));
-  }
+  if (std::optional<std::string> late = phaseTimedOut(model, in, out)) return trip(SafetyKind::kPhaseTimeout, *late);
   // A grasp that slides along the object has lost it, even if the gripper never closed on nothing.
   if (out.mode == Mode::kCooperative)
     if (std::optional<std::string> lost = slipped(model, in, out)) return trip(SafetyKind::kDropped, *lost);

@@ -48,25 +48,20 @@ void quietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 enum class Kind { kDouble, kFloat, kMode, kFlag, kPhase };
 
-// The controller's modes as an HDF5 enum of bytes (the caller closes it).
-hid_t modeType() {
+// Named values as an HDF5 enum of bytes, each its index in `values` (the caller closes it).
+template <class Value, std::size_t K>
+hid_t enumType(const Value (&values)[K], std::string_view (*name)(Value)) {
   const hid_t type = H5Tenum_create(H5T_NATIVE_INT8);
-  for (control::Mode m : control::kModes) {
-    const std::int8_t value = static_cast<std::int8_t>(m);
-    H5Tenum_insert(type, std::string(control::modeName(m)).c_str(), &value);
+  for (Value v : values) {
+    const std::int8_t value = static_cast<std::int8_t>(v);
+    H5Tenum_insert(type, std::string(name(v)).c_str(), &value);
   }
   return type;
 }
 
-// A pick and place's phases as an HDF5 enum of bytes (the caller closes it).
-hid_t phaseType() {
-  const hid_t type = H5Tenum_create(H5T_NATIVE_INT8);
-  for (control::TaskPhase p : control::kTaskPhases) {
-    const std::int8_t value = static_cast<std::int8_t>(p);
-    H5Tenum_insert(type, std::string(control::taskPhaseName(p)).c_str(), &value);
-  }
-  return type;
-}
+// The controller's modes and a pick and place's phases.
+hid_t modeType() { return enumType(control::kModes, &control::modeName); }
+hid_t phaseType() { return enumType(control::kTaskPhases, &control::taskPhaseName); }
 
 // Variable-length UTF-8 text, as every string attribute is written and read (HDF5 does not convert between
 // character sets). The caller closes it.

@@ -80,6 +80,10 @@ class SafetyMonitor {
   template <int N>
   std::optional<std::string> slipped(const ControllerModel<N>& model, const Measurement<N>& in,
                                      const ControlOutput<N>& out);
+  // A pick and place's phase past its timeout: the event's message, if it is.
+  template <int N>
+  std::optional<std::string> phaseTimedOut(const ControllerModel<N>& model, const Measurement<N>& in,
+                                           const ControlOutput<N>& out);
   SafetyConfig config_;
   bool latched_ = false;
   bool slip_reference_set_ = false;

@@ -1,0 +1,25 @@
+# A page of docs/ holds what a script prints now: every row of the script's output is in the page, and the
+# script printed at least MIN_ROWS of them. Called with -DSCRIPT=scripts/x.py -DPAGE=docs/x.md -DMIN_ROWS=n
+# -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=... (the script runs with --bin BIN --out WORK_DIR).
+file(REMOVE_RECURSE "${WORK_DIR}")
+execute_process(COMMAND python3 ${SCRIPT} --bin "${BIN}" --out "${WORK_DIR}"
+  WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${SCRIPT} failed with ${rc}: ${err}")
+endif()
+file(READ "${SOURCE_DIR}/${PAGE}" doc)
+string(REPLACE "\n" ";" rows "${out}")
+set(count 0)
+foreach(row ${rows})
+  if(row STREQUAL "")
+    continue()
+  endif()
+  math(EXPR count "${count} + 1")
+  string(FIND "${doc}" "${row}\n" at)
+  if(at LESS 0)
+    message(FATAL_ERROR "${PAGE} does not have this row as ${SCRIPT} prints it now:\n${row}")
+  endif()
+endforeach()
+if(count LESS ${MIN_ROWS})
+  message(FATAL_ERROR "${SCRIPT} printed ${count} lines, expected at least ${MIN_ROWS} (a header, its rule, the rows)")
+endif()
