@@ -15,6 +15,7 @@ Keys::Keys(const std::string& prefix, const std::vector<std::string>& arm_names)
   const std::string p = prefix + "::";
   sim_time = p + "sim::time";
   mode = p + "controller::mode";
+  phase = p + "task::phase";
   position = p + "object::position";
   orientation = p + "object::orientation";
   desired_position = p + "object::desired_position";
@@ -67,6 +68,7 @@ RedisBridge::RedisBridge(const BridgeOptions& options, io::LiveChannel& channel,
   moments_cmd_ = span("internal_moments.commanded");
   moments_meas_ = span("internal_moments.measured");
   for (int i = 0; i < channel.arms(); ++i) torque_.push_back(span("arm.torque", i));
+  if (channel.schema().find("task.phase")) phase_ = span("task.phase");
   thread_ = std::thread([this] { run(); });
 }
 
@@ -107,6 +109,10 @@ bool RedisBridge::publish(const io::LiveFrame& f) {
   pairs_.emplace_back(keys_.sim_time, formatNumber(f.sample[time_.offset]));
   const int mode = static_cast<int>(f.sample[mode_.offset]);
   pairs_.emplace_back(keys_.mode, std::string(control::modeName(static_cast<control::Mode>(mode))));
+  if (phase_) {
+    const int phase = static_cast<int>(f.sample[phase_->offset]);
+    pairs_.emplace_back(keys_.phase, std::string(control::taskPhaseName(static_cast<control::TaskPhase>(phase))));
+  }
   pairs_.emplace_back(keys_.position, v(position_));
   pairs_.emplace_back(keys_.orientation, formatVector(f.q_WO));
   pairs_.emplace_back(keys_.desired_position, v(desired_));

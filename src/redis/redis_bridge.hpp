@@ -23,7 +23,7 @@ namespace coopmanip::redis {
 /// ("coopmanip::left::q").
 struct Keys {
   Keys(const std::string& prefix, const std::vector<std::string>& arm_names);
-  std::string sim_time, mode, position, orientation, desired_position, tension_cmd, tension_meas, moments_cmd,
+  std::string sim_time, mode, phase, position, orientation, desired_position, tension_cmd, tension_meas, moments_cmd,
       moments_meas;
   std::vector<std::string> q, dq, torque;  // per arm, in the cell's order
   // Inputs, in this order: tension, trajectory_type, amplitude, period, pause.
@@ -74,6 +74,7 @@ class RedisBridge {
   Span span(const char* signal, int index = -1) const;
   Span time_, mode_, position_, desired_, tension_cmd_, tension_meas_, moments_cmd_, moments_meas_;
   std::vector<Span> torque_;  // per arm
+  std::optional<Span> phase_;  // a pick and place's
   void pollInputs();
   void lost();
 

@@ -120,6 +120,22 @@ TEST(RunRedis, KeysMatchTheLogAndInputKeysSetTheSetpoint) {
   EXPECT_EQ(server.cli("GET coopmanip::controller::mode"), "cooperative");
 }
 
+// A pick and place publishes its phase beside the mode; a carry has no phase key.
+TEST(RunRedis, APickAndPlacePublishesItsPhase) {
+  RedisServer server;
+  const CommandResult r = runCommand(kBin + " run --headless " COOPMANIP_SOURCE_DIR
+                                     "/scenarios/pick_place_box.yaml --redis " + server.address() + " --out " +
+                                     freshDir("pick_place"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(server.cli("GET coopmanip::task::phase"), "done");
+  EXPECT_EQ(server.cli("GET coopmanip::controller::mode"), "independent");
+  RedisServer other;
+  ASSERT_EQ(runCommand(kBin + " run --headless --duration 0.2 --redis " + other.address() + " --out " +
+                       freshDir("carry_no_phase")).exit_code,
+            0);
+  EXPECT_EQ(other.cli("EXISTS coopmanip::task::phase"), "0");
+}
+
 const std::string kThreePumas = COOPMANIP_SOURCE_DIR "/scenarios/three_puma_table.yaml";
 
 // Three arms: keys per arm under its name, a tension per member; what the log says, by column name.
