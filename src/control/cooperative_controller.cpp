@@ -474,7 +474,7 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     return;
   }
   const bool task = model.task.type == TaskType::kPickAndPlace;
-  if (task && !data.task.started && in_finite) startTask(model, data, in);
+  if (task && std::isnan(data.task.since) && in_finite) startTask(model, data, in);
   graspFrames(model, data, in, out);
   model::OperationalModel object = model::objectModel(model.object, in.object, model.g_W);
   if (data.mode == Mode::kStabilising) return stabilise(model, data, in, object, setpoint, out);

@@ -108,7 +108,6 @@ bool arrived(const Vector6& e, const PickPlaceTask& plan, double scale = 1.0) {
 void enter(TaskState& task, TaskPhase phase, double t) {
   task.phase = phase;
   task.since = t;
-  task.clock = t;
   task.count = 0;
 }
 
@@ -149,7 +148,6 @@ void startTask(const ControllerModel<N>& model, ControllerData<N>& data, const M
     task.hand_paths[i] =
         pathThrough({model::graspPose(robot, data.arms[i]), pre, X_WG}, plan.hand_speed, plan.turn_speed);
   }
-  task.started = true;
   enter(task, TaskPhase::kApproach, in.t);
   data.mode = Mode::kIndependent;
 }
@@ -159,7 +157,7 @@ void independentArms(const ControllerModel<N>& model, ControllerData<N>& data, c
                      ControlOutput<N>& out) {
   const PickPlaceTask& plan = model.task;
   TaskState& task = data.task;
-  const double t = in.t - task.clock;
+  const double t = in.t - task.since;
   bool all_arrived = true, all_still = true;
   for (std::size_t i = 0; i < model.arms.size(); ++i) {
     const model::RobotModel& robot = model.arms[i];
@@ -202,11 +200,11 @@ void independentArms(const ControllerModel<N>& model, ControllerData<N>& data, c
 template <int N>
 DesiredState taskDesired(const ControllerModel<N>& model, const ControllerData<N>& data, const Measurement<N>& in) {
   const TaskState& task = data.task;
-  if (task.phase != TaskPhase::kPlace) return sample(task.object_path, in.t - task.clock);
+  if (task.phase != TaskPhase::kPlace) return sample(task.object_path, in.t - task.since);
   // Down to place_clearance above the target in a minimum-jerk move, then the guarded descent: straight down
   // at place_speed (reached over 0.2 s at a constant acceleration), to place_depth below the target at most.
   const PickPlaceTask& plan = model.task;
-  const double t = std::max(0.0, in.t - task.clock);
+  const double t = std::max(0.0, in.t - task.since);
   const double quick = std::max(0.0, task.descent_start.z() - (plan.place_p_WC.z() + plan.place_clearance));
   const double T = std::max(0.5, quick / plan.object_speed);
   double s, speed, accel;
@@ -288,7 +286,7 @@ TrajectoryConfig carryPath(const ControllerModel<N>& model, const Measurement<N>
 template <int N>
 bool objectArrived(const ControllerModel<N>& model, const TaskState& task, const Measurement<N>& in) {
   const double end = pathEnd(task.object_path);
-  if (in.t - task.clock < end) return false;
+  if (in.t - task.since < end) return false;
   return arrived(poseError(sample(task.object_path, end), in.object.p_WC, in.object.q_WO), model.task, 3.0);
 }
 

@@ -39,6 +39,14 @@ bool isHinge(const model::RobotModel& robot, int j) {
   return robot.mj()->jnt_type[robot.mj()->dof_jntid[j]] == mjJNT_HINGE;
 }
 
+// The arm's mount pose in the world.
+Eigen::Isometry3d basePose(const sim::CellArm& arm) {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = arm.q_WB.normalized().toRotationMatrix();
+  X_WB.translation() = arm.p_WB;
+  return X_WB;
+}
+
 // A joint value as a scenario writes it: deg for a hinge, m for a slide.
 double asWritten(const model::RobotModel& robot, int j, double q) { return isHinge(robot, j) ? q / kDeg : q; }
 
@@ -119,10 +127,7 @@ void checkPlaceReach(const Scenario& s) {
   X_WC.translation() = task.place_p_WC;
   for (std::size_t i = 0; i < s.cell.arms.size(); ++i) {
     const sim::CellArm& arm = s.cell.arms[i];
-    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
-    X_WB.linear() = arm.q_WB.normalized().toRotationMatrix();
-    X_WB.translation() = arm.p_WB;
-    const model::RobotModel robot(arm.model_file, X_WB, Eigen::Vector3d(0, 0, -9.8), arm.names);
+    const model::RobotModel robot(arm.model_file, basePose(arm), Eigen::Vector3d(0, 0, -9.8), arm.names);
     model::RobotData data(robot);
     const Eigen::Isometry3d target = X_WC * task.X_CG[i];
     std::vector<model::ArmVector> seeds{arm.q0};
@@ -164,10 +169,7 @@ void solveArmPose(Scenario& s, int i) {
   const ArmSettings& x = s.arm_settings[i];
   const std::string field = "object.grasps." + arm.name;
   const sim::ObjectGrasp* grasp = sim::graspOf(s.cell.object, arm.name);
-  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
-  X_WB.linear() = arm.q_WB.normalized().toRotationMatrix();
-  X_WB.translation() = arm.p_WB;
-  const model::RobotModel robot(arm.model_file, X_WB, Eigen::Vector3d(0, 0, -9.8), arm.names);
+  const model::RobotModel robot(arm.model_file, basePose(arm), Eigen::Vector3d(0, 0, -9.8), arm.names);
   model::RobotData data(robot);
   const Eigen::Isometry3d target = sim::objectPose(s.cell.object) * grasp->X_OG;
   model::ArmVector posture;

@@ -138,16 +138,18 @@ void SessionVideo::stepped(run::Session& session, const control::SafetyEvent*) {
   if (!recorder_.due(session.earlier() + s.t)) return;
   const int m = sim::worstMember(s);
   // A pick and place's phase beside the mode.
-  const std::string mode = std::string(control::modeName(s.mode)) +
-                           (session.current().model().controller.task.type == control::TaskType::kPickAndPlace
-                                ? ", " + std::string(control::taskPhaseName(s.phase))
-                                : std::string());
+  const bool task = session.current().model().controller.task.type == control::TaskType::kPickAndPlace;
+  const std::string_view mode = control::modeName(s.mode);
+  const std::string_view phase = task ? control::taskPhaseName(s.phase) : std::string_view("");
   char overlay[160];
   if (s.tension_meas.size() > 1)
-    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %d: %.1f N", s.t, mode.c_str(), m + 1,
-                  s.tension_meas[m]);
+    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %.*s%s%.*s   tension %d: %.1f N", s.t,
+                  static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
+                  phase.data(), m + 1, s.tension_meas[m]);
   else
-    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %s   tension %.1f N", s.t, mode.c_str(), s.tension_meas[0]);
+    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %.*s%s%.*s   tension %.1f N", s.t,
+                  static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
+                  phase.data(), s.tension_meas[0]);
   recorder_.offer(session.current().data().world.mj.get(), overlay);
 }
 

@@ -110,8 +110,9 @@ TEST(PickAndPlace, TheSupportsCarryWhatTheArmsAreNotAskedFor) {
   }
   EXPECT_GT(checked, 1000);
   for (const Cycle& c : r.cycles) {
-    if (c.t > load_end - 0.02 && c.t < load_end)
+    if (c.t > load_end - 0.02 && c.t < load_end) {
       EXPECT_LT(c.support_z, 0.05 * r.weight) << "lifted off: the arms carry it all, t = " << c.t;
+    }
     if (c.t > release - 0.02 && c.t < release) {
       EXPECT_NEAR(c.support_z, r.weight, 0.1 * r.weight) << "unloaded: the table carries it all, t = " << c.t;
       EXPECT_LT(c.load_share, 0.025) << "the ramp at its end";

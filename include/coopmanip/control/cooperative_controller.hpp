@@ -306,7 +306,8 @@ void postureTorques(const ControllerGains& gains, const model::RobotModel& robot
                     const model::ArmVector& posture, model::ArmVector& scratch, model::ArmVector& tau);
 
 /// Runs one control cycle: updates the arm models from `in`, computes the torques of the current mode, and
-/// moves from stabilising to cooperative when the grasp is still. Allocates nothing.
+/// moves from stabilising to cooperative when the grasp is still (a pick and place: advances its phase).
+/// Allocates nothing, except in the cycle a pick and place's phase begins a move (its path, once).
 template <int N>
 void step(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
           const Setpoint<N>& setpoint, ControlOutput<N>& out);

@@ -97,13 +97,11 @@ TrajectoryConfig plannedObjectPath(const PickPlaceTask& task, const Eigen::Isome
 struct TaskState {
   static constexpr int kMaxArms = grasp::kMaxGrasps;
   TaskPhase phase = TaskPhase::kApproach;
-  double since = std::numeric_limits<double>::quiet_NaN();  // s, the phase's first cycle (NaN: not yet)
-  bool started = false;
-  // The current move: the object's (cooperative phases) or each hand's grasp site (the others), a trajectory
-  // whose clock started at `clock`.
+  // s, the phase's first cycle, where its move's clock starts (NaN: the task has not started).
+  double since = std::numeric_limits<double>::quiet_NaN();
+  // The current move: the object's (cooperative phases) or each hand's grasp site (the others).
   TrajectoryConfig object_path;
   std::array<TrajectoryConfig, kMaxArms> hand_paths;
-  double clock = 0.0;                              // s
   Eigen::Vector3d descent_start = Eigen::Vector3d::Zero();  // place: where the guarded descent began
   Eigen::Quaterniond descent_q = Eigen::Quaterniond::Identity();
   std::array<Eigen::Isometry3d, kMaxArms> X_WG_target;  // each grasp frame at the measured object's start

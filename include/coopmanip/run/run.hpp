@@ -18,7 +18,8 @@ class Run {
   Run(const sim::LoopModel& model, const control::Setpoint<sim::kN>& setpoint, double duration);
 
   /// One control cycle; sample() holds its record afterwards. Returns the safety event that latched in it, if
-  /// any (also in events()). Allocates nothing unless an event latches.
+  /// any (also in events()). Allocates nothing unless an event latches (or a pick and place's phase begins a
+  /// move: control::step).
   const control::SafetyEvent* step();
 
   /// A cycle in two halves, for torques from elsewhere (a remote controller): sense() fills

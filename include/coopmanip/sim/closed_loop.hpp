@@ -119,7 +119,7 @@ void actuate(const LoopModel& model, LoopData& data);
 
 /// One control cycle, sense() + controller + safety monitor + actuate(); data.sample holds its record
 /// afterwards. Returns the safety event that latched in it, if any (also appended to data.events). Allocates
-/// nothing unless an event latches.
+/// nothing unless an event latches (or a pick and place's phase begins a move: control::step).
 const control::SafetyEvent* cycle(const LoopModel& model, LoopData& data);
 
 }  // namespace coopmanip::sim
