@@ -85,10 +85,15 @@ ArmFeasibility followGrasp(const model::RobotModel& robot, const ArmVector& q0, 
   ik.limit_margin = 0.0;  // the path may use a joint's whole range; the margin is reported, not imposed
   ik.settle_posture = false;
   const double h = 1.0 / options.rate;
+  model::IkSolution s;
   for (std::size_t k = 0; k < path.size(); ++k) {
     const double t = static_cast<double>(k) * h;
+    // Where the object rests (a pick and place's approach, grasp and load; a hold) the last sample's solution
+    // stands: solving it again would only repeat it.
+    const bool at_rest = k > 0 && path[k].p == path[k - 1].p && path[k].q_WO.coeffs() == path[k - 1].q_WO.coeffs() &&
+                         s.position_error < ik.position_tolerance && s.angle_error < ik.angle_tolerance;
     ik.max_iterations = k == 0 ? 300 : 25;  // from the last sample: a few iterations, unless out of reach
-    model::IkSolution s = model::solveIk(robot, data, comPose(path[k]) * X_CG, q, posture, ik);
+    if (!at_rest) s = model::solveIk(robot, data, comPose(path[k]) * X_CG, q, posture, ik);
     double step = 0.0;
     for (int j = 0; j < robot.armDof(); ++j) {
       if (!std::isfinite(robot.lowerLimits()[j]) && isHinge(robot, j))  // a free hinge's angle runs on, unwrapped

@@ -1,6 +1,6 @@
 # Builds the fuzz targets with clang, ASan and UBSan in WORK_DIR (once; later calls only rebuild what changed)
 # and, with -DTARGET=name, runs that target for SECONDS from its seeds (into a fresh corpus folder). A crash,
-# a sanitizer report, a leak or a hang (over 10 s on one input) fails; the reproducer is left in WORK_DIR.
+# a sanitizer report, a leak or a hang (over 10 s on one input; 60 s on a study) fails; the reproducer is left in WORK_DIR.
 # Called by the test suite: -DSOURCE_DIR=... -DWORK_DIR=... -DCLANGXX=... [-DTARGET=... -DSECONDS=...]
 if(NOT TARGET)
   set(flags "-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1")
@@ -27,10 +27,17 @@ set(seeds ${seeds_${TARGET}})
 if(EXISTS ${SOURCE_DIR}/tests/fuzz/corpus/${TARGET})
   list(APPEND seeds ${SOURCE_DIR}/tests/fuzz/corpus/${TARGET})
 endif()
+# A hang is an input over 10 s; a study's check loads its scenario once per end of every parameter's range (a
+# pick and place's with its inverse kinematics along the whole task: 15 loads, some 12 s under the sanitizers).
+set(timeout 10)
+set(timeout_study 60)
+if(DEFINED timeout_${TARGET})
+  set(timeout ${timeout_${TARGET}})
+endif()
 set(corpus ${WORK_DIR}/corpus_${TARGET})
 file(REMOVE_RECURSE ${corpus})
 file(MAKE_DIRECTORY ${corpus})
-execute_process(COMMAND ${WORK_DIR}/bin/fuzz_${TARGET} -max_total_time=${SECONDS} -timeout=10
+execute_process(COMMAND ${WORK_DIR}/bin/fuzz_${TARGET} -max_total_time=${SECONDS} -timeout=${timeout}
                   -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=${WORK_DIR}/crash_${TARGET}_
                   ${corpus} ${seeds}
                 WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
