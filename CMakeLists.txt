@@ -43,6 +43,7 @@ add_library(coopmanip
   src/control/trajectory.cpp
   src/control/pose_path.cpp
   src/control/cooperative_controller.cpp
+  src/control/schemes.cpp
   src/control/internal_forces.cpp
   src/control/wrist_sensing.cpp
   src/control/safety_monitor.cpp

@@ -76,6 +76,7 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
     control/internal_forces_test.cpp
     control/wrist_sensing_test.cpp
     control/disturbance_observer_test.cpp
+    control/schemes_test.cpp
     support/alloc_counter.cpp
     support/general_internal_forces.cpp
     support/run_command.cpp
@@ -88,6 +89,7 @@ coopmanip_add_test_binary(coopmanip_sim_tests CORE
     sim/feasibility_test.cpp
     sim/environment_test.cpp
     sim/pick_place_test.cpp
+    sim/schemes_test.cpp
     support/alloc_counter.cpp
     support/run_command.cpp
   LIBS coopmanip_io)
@@ -168,6 +170,11 @@ if(TARGET coopmanip_app)
     COMMAND ${CMAKE_COMMAND} -DSCRIPT=scripts/pick_place_robustness.py -DPAGE=docs/robustness.md -DMIN_ROWS=4
       -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DWORK_DIR=${PROJECT_BINARY_DIR}/pick_place_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/script_rows.cmake)
+  # The schemes side by side (docs/schemes.md): 120 runs of 8 s (about two minutes on two cores), full suite only.
+  add_test(NAME docs_schemes_table
+    COMMAND ${CMAKE_COMMAND} -DSCRIPT=scripts/schemes.py -DPAGE=docs/schemes.md -DMIN_ROWS=60
+      -DBIN=$<TARGET_FILE:coopmanip_app> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/schemes_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/script_rows.cmake)
 endif()
 
 # The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own

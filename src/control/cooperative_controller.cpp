@@ -6,6 +6,7 @@
 
 #include "coopmanip/control/controller_stages.hpp"
 #include "coopmanip/grasp/grasp_error.hpp"
+#include "named.hpp"
 
 namespace coopmanip::control {
 
@@ -26,14 +27,7 @@ std::string_view modeName(Mode mode) {
   return "?";
 }
 
-bool parseMode(std::string_view name, Mode& mode) {
-  for (Mode m : kModes)
-    if (modeName(m) == name) {
-      mode = m;
-      return true;
-    }
-  return false;
-}
+bool parseMode(std::string_view name, Mode& mode) { return detail::parseNamed(name, kModes, modeName, mode); }
 
 std::string_view internalForceModeName(InternalForceMode mode) {
   return mode == InternalForceMode::kOptimal ? "optimal" : "fixed";
@@ -80,16 +74,6 @@ void safeTorques(const ControllerGains& gains, const model::RobotModel& robot, c
   for (int j = 0; j < tau.size(); ++j) {
     const double limit = std::min(gains.torque_limit, robot.torqueLimits()[j]);
     tau[j] = std::clamp(tau[j], -limit, limit);
-  }
-}
-
-// The grip force on every finger joint (a hand with mirrored fingers squeezes with each), within the
-// finger's torque limit with its own gravity: a grip at the gripper's most leaves room for the finger's weight.
-void addGripperForce(double grip, const model::RobotModel& robot, ArmVector& tau) {
-  if (robot.gripperDof() < 0) return;
-  for (int j = robot.armDof(); j < robot.dof(); ++j) {
-    const double limit = robot.torqueLimits()[j];
-    tau[j] = std::clamp(tau[j] + grip, -limit, limit);
   }
 }
 
@@ -150,6 +134,14 @@ void observeDisturbance(const ControllerGains& gains, const model::RobotModel& r
 }
 
 }  // namespace
+
+void addGripperForce(double grip, const model::RobotModel& robot, ArmVector& tau) {
+  if (robot.gripperDof() < 0) return;
+  for (int j = robot.armDof(); j < robot.dof(); ++j) {
+    const double limit = robot.torqueLimits()[j];
+    tau[j] = std::clamp(tau[j] + grip, -limit, limit);
+  }
+}
 
 void postureTorques(const ControllerGains& gains, const model::RobotModel& robot, const model::RobotData& arm,
                     const model::ArmShare& share, const model::Cholesky6& LambdaInv,
@@ -387,13 +379,21 @@ void commandGraspWrenches(const ControllerModel<N>& model, ControllerData<N>& da
   const int members = data.grasp.memberCount();
   if (gains.internal_feedback && out.sensed) {
     internalFeedback(gains, data, out, members, dt_integrate);
-    data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
-                     out.f_cmd, out.m_cmd);
   } else {
     out.tension_correction.setZero(members);
     out.moment_correction.setZero(out.moments.size());
-    data.grasp.solve(F_object, out.tensions, out.moments, out.f_cmd, out.m_cmd);
   }
+  if (gains.load_distribution == LoadDistribution::kVirtualLinkage) {
+    data.grasp.solve(F_object, out.tensions + out.tension_correction, out.moments + out.moment_correction,
+                     out.f_cmd, out.m_cmd);
+    return;
+  }
+  // The minimum-norm G^+ F_L, the internal forces asked on top: what G^+ squeezes besides is the table's point.
+  typename grasp::GraspTypes<N>::Stacked f, m;
+  data.grasp.solve(Vector6::Zero(), out.tensions + out.tension_correction, out.moments + out.moment_correction, f, m);
+  minimumNormWrenches(data.grasp, F_object, out.f_cmd, out.m_cmd);
+  out.f_cmd += f;
+  out.m_cmd += m;
 }
 
 // Gamma_i = J_Gi^T [f_i; m_i] + J_i^T F_arm_i + g_i, with the grasp wrench moved to the COM point so one
@@ -450,6 +450,43 @@ void desiredState(const ControllerModel<N>& model, ControllerData<N>& data, cons
   out.desired = data.blend.apply(out.desired, in.t);
 }
 
+// The cooperative phase under a scheme other than the augmented object's (schemes.cpp): its grasp wrenches,
+// the wrist sensors read as for the augmented object (with the path's acceleration for the hands' own motion), the sensed internal force PI where the scheme has internal forces
+// (the object impedance's springs), then the torques.
+template <int N>
+void otherScheme(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                 bool in_finite, const Setpoint<N>& setpoint, ControlOutput<N>& out) {
+  const int n = static_cast<int>(model.arms.size());
+  desiredState(model, data, in, setpoint, out);
+  CycleTime time;
+  commandedAcceleration(model, data, in, in_finite, out.desired, time);  // the clock and the filtered twist
+  // The hands' acceleration the wrist sensing takes out: the path's (these schemes command no object's).
+  Vector6 a_d;
+  a_d << out.desired.a, out.desired.alpha;
+  try {
+    data.grasp.update(out.p_WG, in.object.p_WC, out.z_WG);
+    schemeWrenches(model, data, in, setpoint, time.dt_integrate, out);
+    if (out.model_ok) senseGrasps(model, data, in, in_finite, a_d, time.dt, out);
+    const int members = data.grasp.memberCount();
+    out.tension_correction.setZero(members);
+    out.moment_correction.setZero(out.moments.size());
+    if (out.model_ok && out.sensed && model.gains.internal_feedback && model.gains.scheme == Scheme::kObjectImpedance) {
+      internalFeedback(model.gains, data, out, members, time.dt_integrate);
+      typename grasp::GraspTypes<N>::Stacked f, m;
+      data.grasp.solve(Vector6::Zero(), out.tension_correction, out.moment_correction, f, m);
+      out.f_cmd += f;
+      out.m_cmd += m;
+    }
+  } catch (const grasp::GraspError&) {
+    out.model_ok = false;
+  }
+  if (!out.model_ok) {
+    for (int i = 0; i < n; ++i) out.torques[i].setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  schemeTorques(model, data, out);
+}
+
 template <int N>
 void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
               const Setpoint<N>& setpoint, ControlOutput<N>& out) {
@@ -485,6 +522,8 @@ void stepMode(const ControllerModel<N>& model, ControllerData<N>& data, const Me
     out.sensed = false;
     return advanceTask(model, data, in, out);
   }
+
+  if (model.gains.scheme != Scheme::kAugmentedObject) return otherScheme(model, data, in, in_finite, setpoint, out);
 
   // Cooperative: object motion through the augmented object, internal forces through the grasp matrix. In a
   // pick and place the object's weight is the arms' only in part while a support carries the rest

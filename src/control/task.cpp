@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "coopmanip/control/controller_stages.hpp"
+#include "named.hpp"
 
 namespace coopmanip::control {
 
@@ -33,22 +34,12 @@ std::string_view taskPhaseName(TaskPhase phase) {
 }
 
 bool parseTaskPhase(std::string_view name, TaskPhase& phase) {
-  for (TaskPhase p : kTaskPhases)
-    if (taskPhaseName(p) == name) {
-      phase = p;
-      return true;
-    }
-  return false;
+  return detail::parseNamed(name, kTaskPhases, taskPhaseName, phase);
 }
 
 namespace {
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = q.normalized().toRotationMatrix();
-  X.translation() = p;
-  return X;
-}
+using detail::pose;
 
 // How long a move from a to b takes at these mean speeds (at least half a second).
 double moveTime(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double speed, double turn_speed) {

@@ -87,6 +87,33 @@ template <int N>
 void assembleTorques(const ControllerModel<N>& model, ControllerData<N>& data, const Eigen::Vector3d& p_WC,
                      ControlOutput<N>& out);
 
+/// The grip force on every finger joint (a hand with mirrored fingers squeezes with each), within the
+/// finger's torque limit with its own gravity: a grip at the gripper's most leaves room for the finger's weight.
+void addGripperForce(double grip, const model::RobotModel& robot, model::ArmVector& tau);
+
+/// The schemes other than the augmented object's (scheme.hpp, src/control/schemes.cpp), in two stages:
+///   schemeWrenches  each arm's terms at its grasp point; on the first cycle the grasp frames held (against
+///                   the object's measured COM frame, the leader's grasp frame, the grasps' centroid); the
+///                   squeeze asked (out.tensions, from the setpoint), the constant grip, and either each arm's
+///                   operational-space torques toward its grasp path with its weight share and the pose loop's
+///                   integral on its own pose (decentralized, the leader), a follower's impedance torques, or the object impedance's grasp wrenches
+///                   (out.f_cmd, out.m_cmd). data.grasp must hold this cycle's layout.
+///   schemeTorques   the object impedance's grasp wrenches through each grasp Jacobian; every arm's gravity,
+///                   posture task, disturbance estimate and grip.
+template <int N>
+void schemeWrenches(const ControllerModel<N>& model, ControllerData<N>& data, const Measurement<N>& in,
+                    const Setpoint<N>& setpoint, double dt_integrate, ControlOutput<N>& out);
+template <int N>
+void schemeTorques(const ControllerModel<N>& model, ControllerData<N>& data, ControlOutput<N>& out);
+
+/// The minimum-norm grasp wrenches that make the object wrench W about the grasp matrix's reference point:
+/// [f; m] = G^+ W = G^T (G G^T)^-1 W, G the 6 x 6N grasp map (what most multi-arm code distributes a load
+/// with). Unlike the virtual linkage's G^-1 [W; 0; 0] it squeezes the object wherever the grasps are not
+/// symmetric about the reference. Allocates nothing.
+template <int N>
+void minimumNormWrenches(const grasp::GraspMatrix<N>& grasp, const model::Vector6& W,
+                         typename grasp::GraspTypes<N>::Stacked& f, typename grasp::GraspTypes<N>::Stacked& m);
+
 /// A pick and place's independent phases: every arm's grasp site driven along its own path (data.task's hand
 /// paths), the fingers opened or closed as the phase asks; notes whether the hands have arrived and the
 /// grippers have stopped (data.task.count).

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "coopmanip/control/internal_forces.hpp"
+#include "coopmanip/control/scheme.hpp"
 #include "coopmanip/control/task.hpp"
 #include "coopmanip/control/trajectory.hpp"
 #include "coopmanip/control/wrist_sensing.hpp"
@@ -115,6 +116,14 @@ struct ControllerGains {
   bool disturbance_observer = false;
   double observer_gain = 50.0;   // 1/s: the estimate's bandwidth
   double observer_limit = 10.0;  // N m (N for slides): the most it takes off any joint
+  // The cooperative phase's scheme (scheme.hpp) and, where it distributes an object wrench, how. The
+  // decentralized arms and the leader track in operational space with kp and kv: the object's bandwidth.
+  Scheme scheme = Scheme::kAugmentedObject;
+  LoadDistribution load_distribution = LoadDistribution::kVirtualLinkage;
+  Impedance follower{2000.0, 200.0, 60.0, 6.0};  // leader_follower: each follower's, to its held pose
+  Impedance object_impedance{600.0, 120.0, 30.0, 6.0};  // object_impedance: the object's
+  double squeeze_stiffness = 3000.0;  // N/m: object_impedance, each grasp's spring toward the grasps' centroid
+  double squeeze_damping = 30.0;      // N s/m: along that spring
   double safe_damping = 10.0;    // 1/s, k_d of the safe controller
   double torque_limit = 200.0;   // N m (N for slides): the safe controller's clamp
 };
@@ -296,6 +305,13 @@ class ControllerData {
   model::ArmVector posture_scratch, posture_tau;  // scratch: joint vectors
   model::ArmVector bias_z;                         // scratch: L_i^-1 b_i
   TaskState task;                                  // a pick and place's progress
+  // The schemes other than the augmented object's hold what they measured on their first cooperative cycle:
+  bool scheme_started = false;
+  PerArm<Eigen::Isometry3d, N> X_CG_held;  // each grasp frame in the object's COM frame (decentralized)
+  PerArm<Eigen::Isometry3d, N> X_LG_held;  // each grasp frame in the leader's (leader_follower)
+  PerArm<Eigen::Isometry3d, N> X_GC_held;  // the object's estimated frame in each grasp's (object_impedance)
+  PerArm<double, N> spring_rest{};         // m: each grasp's distance to the grasps' centroid (object_impedance)
+  PerArm<model::Vector6, N> arm_integral;  // each arm's pose-error integral (decentralized, the leader) [m s; rad s]
 };
 
 /// The posture torques for arm i of a redundant arm (more arm joints than 6) at its current model state,
