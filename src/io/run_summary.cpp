@@ -11,6 +11,8 @@ void RunSummary::describeCell(const sim::LoopModel& model, const sim::LoopData& 
   arms_ = static_cast<int>(model.world.arms.size());
   const control::ControllerGains& gains = model.controller.gains;
   internal_forces_ = std::string(control::internalForceModeName(gains.internal_forces));
+  scheme_ = std::string(control::schemeName(gains.scheme));
+  load_distribution_ = std::string(control::loadDistributionName(gains.load_distribution));
   margin_ = gains.optimiser.margin;
   arm_names_.clear();
   for (const sim::ArmIndex& arm : model.world.arms) arm_names_.push_back(arm.prefix);
@@ -44,6 +46,7 @@ void RunSummary::Phase::add(const sim::Sample& s, int arms, int members, double 
     const double delta = s.tension_meas[k] - t_mean[k];  // Welford
     t_mean[k] += delta / static_cast<double>(n);
     t_m2[k] += delta * (s.tension_meas[k] - t_mean[k]);
+    t_sq += s.tension_meas[k] * s.tension_meas[k];
     if (k < s.tension_cmd.size()) {
       const double e = s.tension_meas[k] - s.tension_cmd[k];
       t_error_max[k] = std::max(t_error_max[k], std::abs(e));
@@ -82,6 +85,7 @@ RunSummary::PhaseFigures RunSummary::Phase::figures(int members) const {
   if (n == 0) return f;
   for (int k = 0; k < members; ++k) f.tension_error_max_N = std::max(f.tension_error_max_N, t_error_max[k]);
   f.tension_error_rms_N = std::sqrt(t_err_sq / static_cast<double>(n * std::max(members, 1)));
+  f.tension_meas_rms_N = std::sqrt(t_sq / static_cast<double>(n * std::max(members, 1)));
   f.tracking_rms_m = std::sqrt(sq_sum / static_cast<double>(n));
   f.tracking_max_m = max_err;
   f.orientation_rms_deg = std::sqrt(angle_sq_sum / static_cast<double>(n));
@@ -121,6 +125,11 @@ void RunSummary::add(const sim::Sample& s) {
     for (int j = 0; j < robot->armDof() && j < s.arms[i].q.size(); ++j)
       margin_min_ = std::min({margin_min_, s.arms[i].q[j] - robot->lowerLimits()[j],
                               robot->upperLimits()[j] - s.arms[i].q[j]});
+    for (int j = 0; j < robot->armDof() && j < s.torques[i].size(); ++j) {
+      const double tau = std::abs(s.torques[i][j]);
+      torque_max_ = std::max(torque_max_, tau);
+      if (robot->torqueLimits()[j] > 0.0) torque_ratio_max_ = std::max(torque_ratio_max_, tau / robot->torqueLimits()[j]);
+    }
   }
 }
 
@@ -140,6 +149,9 @@ RunSummary::Figures RunSummary::figures() const {
   if (w.steps > 0) {
     f.tension_error_max_N = w.tension_error_max_N;
     f.tension_error_rms_N = w.tension_error_rms_N;
+    f.tension_meas_rms_N = w.tension_meas_rms_N;
+    f.joint_torque_max_Nm = torque_max_;
+    f.joint_torque_max_ratio = torque_ratio_max_;
     f.friction_over_margin_steps = w.friction_over_margin_steps;
     f.tracking_rms_m = w.tracking_rms_m;
     f.tracking_max_m = w.tracking_max_m;
@@ -171,6 +183,7 @@ nlohmann::ordered_json phaseJson(const RunSummary::PhaseFigures& w) {
           {"tension_meas_std_N", orNull(any, w.tension_meas_std_N)},
           {"tension_error_max_N", orNull(any, w.tension_error_max_N)},
           {"tension_error_rms_N", orNull(any, w.tension_error_rms_N)},
+          {"tension_meas_rms_N", orNull(any, w.tension_meas_rms_N)},
           {"internal_moment_meas_max_Nm", orNull(any, w.internal_moment_meas_max_Nm)},
           {"friction_use_max", orNull(any, w.friction_use_max)},
           {"friction_over_margin_steps", w.friction_over_margin_steps},
@@ -178,6 +191,19 @@ nlohmann::ordered_json phaseJson(const RunSummary::PhaseFigures& w) {
 }
 
 }  // namespace
+
+nlohmann::ordered_json RunSummary::memberTensionsJson(bool window) const {
+  const auto orNull = [](bool ok, double v) { return ok ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  nlohmann::ordered_json members = nlohmann::ordered_json::array();
+  for (int k = 0; k < members_; ++k)
+    members.push_back({{"member", member_pairs_[k]},
+                       {"cmd_N", tension_cmd_[k]},
+                       {"meas_mean_N", orNull(window, window_.t_mean[k])},
+                       {"meas_std_N", orNull(window && window_.n > 1,
+                                             std::sqrt(window_.t_m2[k] / static_cast<double>(window_.n - 1)))},
+                       {"error_max_N", orNull(window, window_.t_error_max[k])}});
+  return members;
+}
 
 std::string RunSummary::json(double wall_s, const std::string& scenario,
                              const std::string& grasp_type) const {
@@ -192,6 +218,8 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["wall_s"] = wall_s;
   j["realtime_factor"] = wall_s > 0.0 ? f.duration_s / wall_s : 0.0;
   j["cooperative_start_s"] = f.cooperative_start_s;
+  j["scheme"] = scheme_;
+  j["load_distribution"] = load_distribution_;
   j["internal_forces"] = internal_forces_;
   j["friction_margin"] = margin_;
   // The window: the cooperative phase after its first settle_s (the transient of the grasp taking the load
@@ -211,19 +239,14 @@ std::string RunSummary::json(double wall_s, const std::string& scenario,
   j["tension_meas_std_N"] = orNull(window, f.tension_meas_std_N);
   j["tension_error_max_N"] = orNull(window, f.tension_error_max_N);
   j["tension_error_rms_N"] = orNull(window, f.tension_error_rms_N);
-  nlohmann::ordered_json members = nlohmann::ordered_json::array();
-  for (int k = 0; k < members_; ++k)
-    members.push_back({{"member", member_pairs_[k]},
-                       {"cmd_N", tension_cmd_[k]},
-                       {"meas_mean_N", orNull(window, window_.t_mean[k])},
-                       {"meas_std_N", orNull(window && window_.n > 1,
-                                             std::sqrt(window_.t_m2[k] / static_cast<double>(window_.n - 1)))},
-                       {"error_max_N", orNull(window, window_.t_error_max[k])}});
-  j["member_tensions"] = members;
+  j["tension_meas_rms_N"] = orNull(window, f.tension_meas_rms_N);
+  j["member_tensions"] = memberTensionsJson(window);
   j["internal_moment_meas_max_Nm"] = orNull(window, f.internal_moment_meas_max_Nm);
   j["friction_use_max"] = orNull(window, f.friction_use_max);
   j["friction_over_margin_steps"] = window ? nlohmann::ordered_json(f.friction_over_margin_steps) : nullptr;
   j["grasp_slip_max_m"] = orNull(window, f.grasp_slip_max_m);
+  j["joint_torque_max_Nm"] = orNull(window, f.joint_torque_max_Nm);
+  j["joint_torque_max_ratio"] = orNull(window, f.joint_torque_max_ratio);
   // The stick, per grasp over the whole run: how long it held by static friction and how often it let go.
   nlohmann::ordered_json stick = nlohmann::ordered_json::array();
   for (int i = 0; i < arms_; ++i)

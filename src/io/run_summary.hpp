@@ -3,6 +3,8 @@
 // summary.json of a run: the figures that say whether it tracked, held the grasp and kept the internal
 // forces, accumulated cycle by cycle (no history kept).
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <array>
 #include <limits>
 #include <optional>
@@ -40,6 +42,7 @@ class RunSummary {
     int tension_member = 0;  // the headline member (0-based): the one furthest from its command
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
+    double tension_meas_rms_N = 0.0;   // RMS over cycles and members of the measured tension (against zero)
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     long friction_over_margin_steps = 0;  // cycles in which some grasp's friction use passed the margin
@@ -56,9 +59,12 @@ class RunSummary {
     int tension_member = 0;  // the headline member (0-based): the one furthest from its command (RMS)
     double tension_error_max_N = 0.0;  // the largest |measured - commanded| of any member in any cycle
     double tension_error_rms_N = 0.0;  // RMS over cycles and members of measured - commanded
+    double tension_meas_rms_N = 0.0;   // RMS over cycles and members of the measured tension (against zero)
     double internal_moment_meas_max_Nm = 0.0;
     double friction_use_max = 0.0;
     long friction_over_margin_steps = 0;
+    // The largest arm-joint torque sent (N m; N for slides) and the largest share of its joint's limit.
+    double joint_torque_max_Nm = 0.0, joint_torque_max_ratio = 0.0;
     double grasp_slip_max_m = 0.0;  // how far a grasp point slid on the object, across its squeeze
     // The closest any arm joint with a range came to its limit (deg; m for slides); infinity: no ranges.
     double joint_limit_margin_min = std::numeric_limits<double>::infinity();
@@ -83,13 +89,15 @@ class RunSummary {
   std::string json(double wall_s, const std::string& scenario, const std::string& grasp_type) const;
 
  private:
+  /// summary.json's member_tensions: per member its command and the window's figures (null outside it).
+  nlohmann::ordered_json memberTensionsJson(bool window) const;
   static constexpr int kMaxMembers = grasp::memberCount(sim::kMaxArms);
 
   /// One stretch's running figures (no history kept).
   struct Phase {
     long n = 0;
     double start = -1.0;
-    double sq_sum = 0.0, max_err = 0.0, angle_sq_sum = 0.0, max_angle = 0.0, t_err_sq = 0.0;
+    double sq_sum = 0.0, max_err = 0.0, angle_sq_sum = 0.0, max_angle = 0.0, t_err_sq = 0.0, t_sq = 0.0;
     std::array<double, kMaxMembers> t_mean{}, t_m2{};  // per member (Welford)
     std::array<double, kMaxMembers> t_error_max{};     // per member, |meas - cmd|
     std::array<double, kMaxMembers> t_err_sq_k{};      // per member, sum of (meas - cmd)^2
@@ -117,6 +125,8 @@ class RunSummary {
   std::array<bool, sim::kMaxArms> was_stuck_{};
   Phase window_, whole_;
   std::string internal_forces_ = "fixed";
+  std::string scheme_ = "augmented_object", load_distribution_ = "virtual_linkage";
+  double torque_max_ = 0.0, torque_ratio_max_ = 0.0;  // the window's
   std::vector<control::SafetyEvent> events_;
   std::array<const model::RobotModel*, sim::kMaxArms> robots_{};  // the controller's arm models, for ranges
   double margin_min_ = std::numeric_limits<double>::infinity();   // rad (m)

@@ -676,6 +676,32 @@ const std::vector<Field>& fields() {
                             [](Scenario& s, const std::string& v) {
                               control::parseInternalForceMode(v, s.loop.gains.internal_forces);
                             }));
+    f.push_back(choiceField("controller.scheme",
+                            {"augmented_object", "decentralized", "leader_follower", "object_impedance"},
+                            [](Scenario& s, const std::string& v) { control::parseScheme(v, s.loop.gains.scheme); }));
+    f.push_back(choiceField("controller.load_distribution", {"virtual_linkage", "pseudo_inverse"},
+                            [](Scenario& s, const std::string& v) {
+                              control::LoadDistribution d = control::LoadDistribution::kVirtualLinkage;
+                              control::parseLoadDistribution(v, d);
+                              s.load_distribution = d;
+                            }));
+    const auto impedanceFields = [&f](const std::string& prefix, control::Impedance control::ControllerGains::*k) {
+      f.push_back(numberField(prefix + ".stiffness", 0, 1e6, "N/m",
+                              [k](Scenario& s, double v) { (s.loop.gains.*k).stiffness = v; }));
+      f.push_back(numberField(prefix + ".damping", 0, 1e5, "N s/m",
+                              [k](Scenario& s, double v) { (s.loop.gains.*k).damping = v; }));
+      f.push_back(numberField(prefix + ".rotational_stiffness", 0, 1e5, "N m/rad",
+                              [k](Scenario& s, double v) { (s.loop.gains.*k).rotational_stiffness = v; }));
+      f.push_back(numberField(prefix + ".rotational_damping", 0, 1e4, "N m s/rad",
+                              [k](Scenario& s, double v) { (s.loop.gains.*k).rotational_damping = v; }));
+    };
+    impedanceFields("controller.follower", &control::ControllerGains::follower);
+    impedanceFields("controller.object_impedance", &control::ControllerGains::object_impedance);
+    f.push_back(numberField("controller.squeeze_stiffness", 0, 1e6,
+                            "N/m: object_impedance, each grasp's spring toward the grasps' centroid",
+                            [](Scenario& s, double v) { s.loop.gains.squeeze_stiffness = v; }));
+    f.push_back(numberField("controller.squeeze_damping", 0, 1e5, "N s/m: object_impedance, along that spring",
+                            [](Scenario& s, double v) { s.loop.gains.squeeze_damping = v; }));
     f.push_back(numberField("controller.friction_margin", 0.05, 1,
                             "the largest friction use the optimal internal forces allow",
                             [](Scenario& s, double v) { s.loop.gains.optimiser.margin = v; }));
@@ -1072,7 +1098,31 @@ void planTask(Scenario& s) {
   s.setpoint.trajectory = control::plannedObjectPath(task, sim::objectPose(object) * Eigen::Translation3d(com));
 }
 
+// A scheme's settings: a pick and place and the minimum-norm distribution only where they apply (refused
+// elsewhere); the internal force modes where the scheme has internal forces: the optimal ones are the augmented
+// object's, the sensed loop (internal force PI, slip reflex) also the object impedance's; the others run
+// without them (they control no internal force to feed back), whatever the scenario says.
+void checkScheme(Scenario& s) {
+  control::ControllerGains& g = s.loop.gains;
+  g.load_distribution = s.load_distribution.value_or(g.scheme == control::Scheme::kObjectImpedance
+                                                         ? control::LoadDistribution::kPseudoInverse
+                                                         : control::LoadDistribution::kVirtualLinkage);
+  if (g.scheme == control::Scheme::kAugmentedObject) return;
+  const std::string name(control::schemeName(g.scheme));
+  if (s.loop.task.type == control::TaskType::kPickAndPlace)
+    throw InputError(s.source, 0, "controller.scheme",
+                     name + " carries; a pick and place's load transfer is the augmented object's: "
+                            "expected augmented_object (or task.type carry)");
+  if (!control::distributesWrench(g.scheme) && g.load_distribution != control::LoadDistribution::kVirtualLinkage)
+    throw InputError(s.source, 0, "controller.load_distribution",
+                     name + " distributes no object wrench: expected virtual_linkage (pseudo_inverse applies to "
+                            "augmented_object and object_impedance)");
+  g.internal_forces = control::InternalForceMode::kFixed;
+  if (g.scheme != control::Scheme::kObjectImpedance) g.internal_feedback = false;
+}
+
 void finish(Scenario& s) {
+  checkScheme(s);
   checkEnvironment(s);
   declareGrasps(s);
   planTask(s);

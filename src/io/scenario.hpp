@@ -74,6 +74,9 @@ struct Scenario {
   std::vector<SolvedPose> solved;        // the arms whose initial pose was solved, in arm order
   TaskCheck check = TaskCheck::kWarn;    // run.check
   TaskSettings task;                     // task.place, task.carry (the rest in loop.task)
+  // controller.load_distribution as given; none: the scheme's own (the object impedance's G^+, as Wimböck and
+  // Ott distribute it; the virtual linkage otherwise).
+  std::optional<control::LoadDistribution> load_distribution;
   LogSettings log;                       // run.log_rate, run.log_signals, run.log_format
   std::string text;                      // the scenario file as written
   std::vector<std::string> overrides;    // the --set assignments applied to it, in order

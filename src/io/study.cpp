@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -83,10 +84,25 @@ StudyParameter readParameter(const std::string& source, const std::string& path,
     return p;
   }
   const char* expected =
-      "expected a list of values, or {uniform: [lo, hi]}, {normal: [mean, std]} or {choice: [...]}";
+      "expected a list of values, or {uniform: [lo, hi]}, {normal: [mean, std]}, {choice: [...]} or "
+      "{variants: {name: {path: value, ...}, ...}}";
   if (!node.IsMap() || node.size() != 1) fail(source, node, field, expected);
   const std::string kind = node.begin()->first.Scalar();
   const YAML::Node args = node.begin()->second;
+  if (kind == "variants") {  // a list whose every value is a named set of settings
+    if (!args.IsMap() || args.size() == 0)
+      fail(source, args, field + ".variants", "expected a map of names to maps of scenario paths and values");
+    p.kind = StudyParameter::Kind::kList;
+    for (const auto& v : args) {
+      const std::string name = v.first.Scalar();
+      if (!v.second.IsMap())
+        fail(source, v.second, field + ".variants." + name, "expected a map of scenario paths to values ({} for none)");
+      p.values.push_back(name);
+      p.variants.emplace_back();
+      for (const auto& kv : v.second) p.variants.back().push_back(kv.first.Scalar() + "=" + flowText(kv.second));
+    }
+    return p;
+  }
   if (kind == "choice") {
     if (!args.IsSequence() || args.size() == 0)
       fail(source, args, field + ".choice", "expected a list of at least one value");
@@ -131,7 +147,15 @@ struct Fingerprint {
 
 std::vector<std::string> Study::overrides(const StudyCase& c) const {
   std::vector<std::string> out = settings;
-  for (std::size_t i = 0; i < parameters.size(); ++i) out.push_back(parameters[i].path + "=" + c.values[i]);
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const StudyParameter& p = parameters[i];
+    if (p.variants.empty()) {
+      out.push_back(p.path + "=" + c.values[i]);
+      continue;
+    }
+    const std::size_t k = static_cast<std::size_t>(std::find(p.values.begin(), p.values.end(), c.values[i]) - p.values.begin());
+    if (k < p.variants.size()) out.insert(out.end(), p.variants[k].begin(), p.variants[k].end());
+  }
   if (c.repeat > 0) out.push_back("sensors.seed=" + std::to_string(base_sensor_seed + c.repeat));
   return out;
 }
@@ -275,12 +299,18 @@ void checkValues(const std::string& path, const YAML::Node& root, const std::vec
   const auto check = [&](const StudyParameter& p, const std::string& value) {
     if (!checked.insert(p.path + "=" + value).second) return;
     std::vector<std::string> overrides = study.settings;
-    overrides.push_back(p.path + "=" + value);
+    std::string field = "parameters." + p.path;
+    if (p.variants.empty()) {
+      overrides.push_back(p.path + "=" + value);
+    } else {  // a variant's settings together
+      const std::size_t k = static_cast<std::size_t>(std::find(p.values.begin(), p.values.end(), value) - p.values.begin());
+      overrides.insert(overrides.end(), p.variants[k].begin(), p.variants[k].end());
+      field += ".variants." + value;
+    }
     try {
       loadScenario(study.scenario, overrides);
-    } catch (const InputError& e) {
-      if (std::string_view(e.what()).rfind("--set", 0) != 0) throw;
-      throw InputError(path, p.line, "parameters." + p.path, e.problem());
+    } catch (const InputError& e) {  // the base scenario loads (checked above): the value is at fault
+      throw InputError(path, p.line, p.variants.empty() ? field : field + "." + e.field(), e.problem());
     }
   };
   for (std::size_t i = 0; i < study.parameters.size(); ++i) {

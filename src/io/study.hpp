@@ -2,8 +2,8 @@
 
 // Studies: many runs of one scenario with some of its settings varied, described in a YAML file
 // (docs/studies.md). A study is a base scenario, a duration, settings for every case, and parameters: any
-// scenario path with a list of values (a grid: the cross product of every list) or a distribution (uniform,
-// normal, choice) drawn `samples` times from `seed`; every case may be repeated. loadStudy expands the cases
+// scenario path with a list of values (a grid: the cross product of every list), a list of named variants
+// (each a set of settings) or a distribution (uniform, normal, choice) drawn `samples` times from `seed`; every case may be repeated. loadStudy expands the cases
 // and checks every value they use the way a scenario file is checked, before anything runs. The same file
 // gives the same cases, in the same order, on every machine (the draws are the study's own, from a 64-bit
 // Mersenne Twister).
@@ -20,6 +20,9 @@ struct StudyParameter {
   std::string path;  // the scenario's dotted path ("controller.kp")
   Kind kind = Kind::kList;
   std::vector<std::string> values;  // kList, kChoice: each value as --set takes it ("40", "[0.85, 1]")
+  // A list of named variants (`name: {variants: {a: {path: value, ...}, ...}}`): values are the variants'
+  // names, and each one's settings ("path=value") are what a case with it is given; path is only a name.
+  std::vector<std::vector<std::string>> variants;
   double a = 0.0, b = 0.0;          // kUniform: [a, b); kNormal: mean a, standard deviation b
   int line = 0;                     // where the study file gives it
 };

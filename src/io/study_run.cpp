@@ -238,7 +238,13 @@ StudyResults::StudyResults(const Study& study, const std::string& folder, const 
     const sim::LoopData data(model);
     RunSummary summary;
     summary.describeCell(model, data);
-    for (const auto& [name, value] : flattenFigures(summary.json(0.0, "", ""))) columns_.push_back(name);
+    for (const auto& [name, value] : flattenFigures(summary.json(0.0, "", ""))) {
+      for (const StudyParameter& p : study.parameters)
+        if (p.path == name)  // a variants parameter's name: one column each
+          throw InputError(study.source, p.line, "parameters." + p.path,
+                           "is also the name of a figure's column in results.csv: expected another name");
+      columns_.push_back(name);
+    }
   }
   for (const char* c : {"status", "message", "wall_s"}) columns_.push_back(c);
   const std::string header = joinCsv(columns_);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "io/scenario.hpp"
+#include "support/cell_yaml.hpp"
 #include "support/gantry_cell.hpp"
 
 namespace {
@@ -66,6 +68,7 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_NEAR(f.tension_meas_mean_N, mean, 1e-9);
   EXPECT_NEAR(f.tension_meas_std_N, std::sqrt((tsq - n * mean * mean) / (n - 1)), 1e-6);
   EXPECT_NEAR(f.tension_error_max_N, terr, 1e-12);  // the worst cycle's, not the mean's error
+  EXPECT_NEAR(f.tension_meas_rms_N, std::sqrt(tsq / n), 1e-9);  // the squeeze against none
   EXPECT_GT(f.tension_error_max_N, std::abs(mean + 15.0) + 0.1);
   EXPECT_NEAR(f.friction_use_max, 0.9, 1e-12);
   EXPECT_DOUBLE_EQ(f.tension_cmd_N, -15.0);
@@ -81,6 +84,28 @@ TEST(RunSummary, FiguresOverTheCooperativePhaseAfterItsFirstSecond) {
   EXPECT_NEAR(w.orientation_rms_deg, std::sqrt((1000 * 9.0 + 2000 * 0.01) / 3000), 1e-9);
   EXPECT_NEAR(w.tension_error_max_N, 5.0, 1e-9);
   EXPECT_DOUBLE_EQ(w.friction_use_max, 1.0);
+}
+
+// A cell's scheme and load distribution are the summary's, and its peak joint torque against each joint's limit.
+TEST(RunSummary, TheSchemeAndThePeakJointTorque) {
+  const io::Scenario scenario =
+      io::loadScenario(test::sourcePath("scenarios/two_puma_box.yaml"), {"controller.scheme=leader_follower"});
+  const sim::LoopModel model(scenario.loop);
+  const sim::LoopData data(model);
+  io::RunSummary summary;
+  summary.describeCell(model, data);
+  const double limit = model.controller.arms[1].torqueLimits()[2];
+  for (int k = 0; k < 1500; ++k) {
+    sim::Sample s = sampleAt(0.001 * k, control::Mode::kCooperative);
+    for (int i = 0; i < 2; ++i) s.torques[i].setZero(model.controller.arms[i].dof());
+    s.torques[1][2] = k == 1400 ? -0.5 * limit : 0.1;
+    summary.add(s);
+  }
+  const auto f = summary.figures();
+  EXPECT_DOUBLE_EQ(f.joint_torque_max_Nm, 0.5 * limit);
+  EXPECT_DOUBLE_EQ(f.joint_torque_max_ratio, 0.5);
+  const auto j = nlohmann::json::parse(summary.json(1.0, "gantry", "weld"));
+  EXPECT_EQ(j["scheme"], "leader_follower");
 }
 
 // Per grasp: the share of the run it stuck and how often it let go; the headline tension of a linkage of
@@ -162,8 +187,11 @@ TEST(RunSummary, JsonHasEveryFigureAndTheEvents) {
   for (const char* key :
        {"duration_s", "control_steps", "wall_s", "realtime_factor", "tracking_rms_m", "tracking_max_m",
         "orientation_max_deg", "tension_cmd_N", "tension_meas_mean_N", "tension_meas_std_N",
-        "internal_moment_meas_max_Nm", "friction_use_max", "dropped", "safety_events"})
+        "internal_moment_meas_max_Nm", "friction_use_max", "dropped", "safety_events", "tension_meas_rms_N",
+        "joint_torque_max_Nm", "joint_torque_max_ratio"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["scheme"], "augmented_object") << "a summary not told its cell: the default scheme";
+  EXPECT_EQ(j["load_distribution"], "virtual_linkage");
   EXPECT_EQ(j["control_steps"], 10);
   EXPECT_NEAR(j["realtime_factor"].get<double>(), 0.01 / 0.5, 1e-12);
   EXPECT_TRUE(j["dropped"].get<bool>());

@@ -288,6 +288,43 @@ TEST(Scenario, APickAndPlaceNamesWhatItLacksAndAPlaceOutOfReach) {
       << no_place;
 }
 
+// The schemes: a bad name, a distribution for a scheme that has no wrench to distribute, a pick and place
+// under another scheme, each one line naming the field; the internal force modes a scheme has no use for
+// are off under it, and the object impedance distributes by G^+ unless told otherwise.
+TEST(Scenario, SchemeSettingsAreCheckedAndTheModesTheyHaveNoUseForAreOff) {
+  EXPECT_EQ(errorOf([] { test::referenceScenario({"controller.scheme=central"}); }),
+            "--set: controller.scheme: expected one of: augmented_object, decentralized, leader_follower, "
+            "object_impedance, got 'central'");
+  const std::string distribution = errorOf(
+      [] { test::referenceScenario({"controller.scheme=leader_follower", "controller.load_distribution=pseudo_inverse"}); });
+  EXPECT_NE(distribution.find("controller.load_distribution: leader_follower distributes no object wrench"),
+            std::string::npos)
+      << distribution;
+  EXPECT_EQ(distribution.find('\n'), std::string::npos);
+  const std::string task = errorOf([] {
+    io::loadScenario(test::sourcePath("scenarios/pick_place_box.yaml"), {"controller.scheme=decentralized"});
+  });
+  EXPECT_NE(task.find("controller.scheme: decentralized carries; a pick and place's load transfer"),
+            std::string::npos)
+      << task;
+  EXPECT_NE(errorOf([] { test::referenceScenario({"controller.follower.stiffness=-5"}); })
+                .find("controller.follower.stiffness: expected a number from 0 to 1e+06 (N/m)"),
+            std::string::npos);
+  const io::Scenario reference = test::referenceScenario({"controller.internal_forces=optimal"});
+  ASSERT_TRUE(reference.loop.gains.internal_feedback) << "the reference scenario feeds the internal forces back";
+  const io::Scenario decentralized =
+      test::referenceScenario({"controller.scheme=decentralized", "controller.internal_forces=optimal"});
+  EXPECT_FALSE(decentralized.loop.gains.internal_feedback);
+  EXPECT_EQ(decentralized.loop.gains.internal_forces, control::InternalForceMode::kFixed);
+  const io::Scenario impedance = test::referenceScenario({"controller.scheme=object_impedance"});
+  EXPECT_TRUE(impedance.loop.gains.internal_feedback) << "its springs' squeeze is fed back";
+  EXPECT_EQ(impedance.loop.gains.load_distribution, control::LoadDistribution::kPseudoInverse);
+  EXPECT_EQ(test::referenceScenario({"controller.scheme=object_impedance", "controller.load_distribution=virtual_linkage"})
+                .loop.gains.load_distribution,
+            control::LoadDistribution::kVirtualLinkage);
+  EXPECT_EQ(reference.loop.gains.load_distribution, control::LoadDistribution::kVirtualLinkage);
+}
+
 TEST(Scenario, BadSetValuesNameTheFieldAndWhatIsAllowed) {
   const std::string unknown = errorOf([] { test::referenceScenario({"controller.kq=3"}); });
   EXPECT_NE(unknown.find("--set: controller.kq: unknown setting; allowed: object.shape,"), std::string::npos)

@@ -72,6 +72,48 @@ TEST(StudyFile, SettingsComeFirstAndVectorValuesStayWhole) {
             (std::vector<std::string>{"controller.internal_forces=optimal", "errors.arm_mass=[0.85, 1]"}));
 }
 
+// A list of named variants: each case takes one variant's settings together, under the variant's name.
+TEST(StudyFile, VariantsAreNamedSetsOfSettingsInTheGrid) {
+  const Study s = loadStudy(studyFile("variants",
+                                      "duration: 1\nparameters:\n  variant:\n    variants:\n"
+                                      "      stiff: {controller.kp: 60, controller.kv: 15}\n      plain: {}\n"
+                                      "  errors.friction: [1, 0.8]\n"));
+  ASSERT_EQ(s.cases.size(), 4u);
+  EXPECT_EQ(s.cases[1].values, (std::vector<std::string>{"stiff", "0.8"}));
+  EXPECT_EQ(s.overrides(s.cases[1]),
+            (std::vector<std::string>{"controller.kp=60", "controller.kv=15", "errors.friction=0.8"}));
+  EXPECT_EQ(s.overrides(s.cases[2]), (std::vector<std::string>{"errors.friction=1"}));
+  // A variant's settings are checked together, and a bad one is named by the variant and the setting.
+  const std::string bad = errorOf("bad_variant",
+                                  "duration: 1\nparameters:\n  variant:\n    variants:\n"
+                                  "      loose: {controller.scheme: decentralized, controller.load_distribution: "
+                                  "pseudo_inverse}\n");
+  EXPECT_NE(bad.find("parameters.variant.variants.loose.controller.load_distribution: decentralized distributes "
+                     "no object wrench"),
+            std::string::npos)
+      << bad;
+  EXPECT_NE(errorOf("not_a_map", "duration: 1\nparameters:\n  variant: {variants: [a, b]}\n")
+                .find("parameters.variant.variants: expected a map of names"),
+            std::string::npos);
+}
+
+// A variants parameter names a results.csv column: one a figure already has is refused.
+TEST(StudyResultsFile, AParameterNamedLikeAFigureIsRefused) {
+  const Study s = loadStudy(studyFile("scheme_column",
+                                      "duration: 1\nparameters:\n  scheme:\n    variants:\n"
+                                      "      plain: {}\n      stiff: {controller.kp: 60}\n"));
+  const std::string folder = (fs::temp_directory_path() / "coopmanip_scheme_column").string();
+  fs::remove_all(folder);
+  try {
+    coopmanip::io::StudyResults results(s, folder);
+    ADD_FAILURE() << "a parameter named scheme opened a results table";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters.scheme: is also the name of a figure's column"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(StudyFile, DrawsAreTheSeedsAndStayInTheirRange) {
   const std::string body =
       "duration: 1\nsamples: 50\nseed: 7\nparameters:\n  errors.object_mass: {uniform: [0.8, 1.2]}\n"
@@ -241,7 +283,9 @@ namespace {
 // The studies shipped in studies/ load, expand to the cases their comments say, and check clean.
 TEST(StudyFile, TheShippedStudiesLoad) {
   const std::map<std::string, std::size_t> expected{
-      {"gain_sweep", 9}, {"robustness", 24}, {"mass_friction_sampled", 32}, {"pick_place_robustness", 100}};
+      {"gain_sweep", 9},          {"robustness", 24},           {"mass_friction_sampled", 32},
+      {"pick_place_robustness", 100}, {"scheme_gains", 6},      {"schemes_two_puma_box", 40},
+      {"schemes_three_panda_table", 40}, {"schemes_four_arm_panel", 40}};
   std::size_t seen = 0;
   for (const auto& entry : fs::directory_iterator(std::string(COOPMANIP_SOURCE_DIR) + "/studies")) {
     if (entry.path().extension() != ".yaml") continue;
