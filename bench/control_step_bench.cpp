@@ -2,6 +2,7 @@
 // same step compiled for exactly two arms (BM_ControlStepFixedTwo: what a fixed-size path would gain), the
 // step for cells of N gantry arms against the naive baseline for each (BM_ControlStepArms/N,
 // BM_ControlStepArmsNaive/N), the three-Panda table with its posture task (BM_ControlStepPandas, ...Naive),
+// each control scheme's step on the same table (BM_ControlStepSchemes/0..3, the augmented object's the baseline),
 // and the closed-loop cycle (sim step + control + logging) against a bare mj_step of the same scene
 // (BM_ClosedLoopCycle vs BM_BareStep). Arg 0: friction grasp, 1: weld grasp (loopScene has the rest). The state is restored every
 // kRestoreEvery iterations (untimed) so every batch measures the same stretch of the run.
@@ -157,9 +158,9 @@ void BM_ControlStepArmsNaive(benchmark::State& state) {
 
 // The three-Panda table (7-joint arms with their posture task), one second into its cooperative phase.
 struct PandaScene {
-  PandaScene()
+  explicit PandaScene(const std::vector<std::string>& settings = {})
       : scenario(
-            io::loadScenario(std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/three_panda_table.yaml", {})),
+            io::loadScenario(std::string(COOPMANIP_SOURCE_DIR) + "/scenarios/three_panda_table.yaml", settings)),
         model(scenario.loop),
         data(model) {
     data.setpoint = scenario.setpoint;
@@ -180,6 +181,18 @@ void BM_ControlStepPandas(benchmark::State& state) {
 void BM_ControlStepPandasNaive(benchmark::State& state) {
   PandaScene s;
   naiveSteps(state, s.model, s.data);
+}
+
+// Each scheme's control step on the three-Panda table (docs/schemes.md), the augmented object's the baseline:
+// Arg 0 augmented_object, 1 decentralized, 2 leader_follower, 3 object_impedance.
+void BM_ControlStepSchemes(benchmark::State& state) {
+  const std::vector<std::vector<std::string>> settings{
+      {},
+      {"controller.scheme=decentralized"},
+      {"controller.scheme=leader_follower", "controller.kp=1000", "controller.kv=63"},
+      {"controller.scheme=object_impedance"}};
+  PandaScene s(settings[static_cast<std::size_t>(state.range(0))]);
+  controlSteps(state, s.model, s.data);
 }
 
 // Arg 0: the friction grasp at the homework's fixed -15 N, 1: the weld grasp, 2: the friction grasp with the
@@ -329,6 +342,7 @@ BENCHMARK(BM_ControlStepArms)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics
 BENCHMARK(BM_ControlStepArmsNaive)->Arg(2)->Arg(3)->Arg(4)->Arg(8)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandas)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ControlStepPandasNaive)->ComputeStatistics("max", worst);
+BENCHMARK(BM_ControlStepSchemes)->DenseRange(0, 3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_ClosedLoopCycle)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ComputeStatistics("max", worst);
 BENCHMARK(BM_LoggedCycle)->DenseRange(0, 4)->ComputeStatistics("max", worst);
 BENCHMARK(BM_LogAppend)->Arg(1)->Arg(2)->UseRealTime();
