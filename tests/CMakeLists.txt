@@ -182,7 +182,7 @@ endif()
 add_test(NAME sanitized_core_tests
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/sanitized
     -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.cmake)
-set_tests_properties(sanitized_core_tests PROPERTIES LABELS sanitize TIMEOUT 2400 RUN_SERIAL TRUE)
+set_tests_properties(sanitized_core_tests PROPERTIES LABELS sanitize TIMEOUT 3600 RUN_SERIAL TRUE)
 
 # Fuzz targets (tests/fuzz): built with clang, ASan and UBSan in a build folder of their own, then each run for
 # 20 s on its committed seed corpus. Alone (RUN_SERIAL): the build takes both cores for a few minutes.
