@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "coopmanip/control/controller_stages.hpp"
+#include "coopmanip/control/pose_path.hpp"
 #include "coopmanip/grasp/grasp_error.hpp"
 #include "coopmanip/math/skew.hpp"
 #include "named.hpp"
@@ -69,10 +70,9 @@ namespace {
 
 using detail::pose;
 
-// The rotation vector of R (rad): the orientation error of a rotation R = R_desired R^T.
-Eigen::Vector3d rotationVector(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
+// The orientation error taking frame `from` to `to`, world axes (rad): the rotation's log (pose_path.hpp).
+Eigen::Vector3d rotationError(const Eigen::Matrix3d& to, const Eigen::Matrix3d& from) {
+  return logRotation(Eigen::Quaterniond(to * from.transpose()));
 }
 
 // The desired state of a point rigidly carried at r (world, from the COM) by the object's desired motion.
@@ -97,10 +97,10 @@ void trackGrasp(const ControllerModel<N>& model, ControllerData<N>& data, int i,
   const model::ArmShare& share = data.shares[i];
   const Eigen::Isometry3d X_WG = model::graspPose(robot, arm);
   const Vector6 twist = share.J_WC * arm.qd;
-  Vector6 F_star;
-  F_star.head<3>() = g.a + model.gains.kv * (g.v - twist.head<3>()) + model.gains.kp * (g.p - X_WG.translation());
   Vector6 e;
-  e << g.p - X_WG.translation(), rotationVector(g.q_WO.toRotationMatrix() * X_WG.linear().transpose());
+  e << g.p - X_WG.translation(), rotationError(g.q_WO.toRotationMatrix(), X_WG.linear());
+  Vector6 F_star;
+  F_star.head<3>() = g.a + model.gains.kv * (g.v - twist.head<3>()) + model.gains.kp * e.head<3>();
   F_star.tail<3>() = g.alpha + model.gains.kv * (g.w - twist.tail<3>()) + model.gains.kp * e.tail<3>();
   if (model.gains.ki > 0.0) {  // the pose loop's integral, as the augmented object's, on the arm's own pose
     const double most = model.gains.integral_limit / model.gains.ki;
@@ -126,7 +126,7 @@ void followLeader(const ControllerModel<N>& model, ControllerData<N>& data, int 
       leader_twist.head<3>() + leader_twist.tail<3>().cross(target.translation() - X_WL.translation());
   Vector6 F = F_share;
   F.head<3>() += k.stiffness * (target.translation() - X_WG.translation()) + k.damping * (v_target - twist.head<3>());
-  F.tail<3>() += k.rotational_stiffness * rotationVector(target.linear() * X_WG.linear().transpose()) +
+  F.tail<3>() += k.rotational_stiffness * rotationError(target.linear(), X_WG.linear()) +
                  k.rotational_damping * (leader_twist.tail<3>() - twist.tail<3>());
   out.torques[i].noalias() = data.shares[i].J_WC.transpose() * F;
 }
@@ -138,7 +138,8 @@ struct ObjectEstimate {
 };
 
 template <int N>
-ObjectEstimate estimateObject(const ControllerModel<N>& model, const ControllerData<N>& data) {
+ObjectEstimate estimateObject(const ControllerModel<N>& model, const ControllerData<N>& data,
+                              const ControlOutput<N>& out) {
   const int n = static_cast<int>(model.arms.size());
   ObjectEstimate e;
   Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
@@ -154,9 +155,8 @@ ObjectEstimate estimateObject(const ControllerModel<N>& model, const ControllerD
   e.q.coeffs() = q_sum.normalized();
   for (int i = 0; i < n; ++i) {
     const Vector6 twist = data.shares[i].J_WC * data.arms[i].qd;
-    const Eigen::Vector3d p_WG = model::graspPose(model.arms[i], data.arms[i]).translation();
     e.w += twist.tail<3>() / n;
-    e.v += (twist.head<3>() + twist.tail<3>().cross(e.p - p_WG)) / n;
+    e.v += (twist.head<3>() + twist.tail<3>().cross(e.p - out.p_WG.col(i))) / n;
   }
   return e;
 }
@@ -189,18 +189,19 @@ void objectImpedance(const ControllerModel<N>& model, ControllerData<N>& data, c
                      ControlOutput<N>& out) {
   const int n = static_cast<int>(model.arms.size());
   const Impedance& k = model.gains.object_impedance;
-  const ObjectEstimate e = estimateObject(model, data);
+  const ObjectEstimate e = estimateObject(model, data, out);
   const double m = model.object.mass;
   Vector6 W;
   W.head<3>() = m * (d.a - model.g_W) + k.stiffness * (d.p - e.p) + k.damping * (d.v - e.v);
   W.tail<3>() = model.object.I_C * d.alpha +
-                k.rotational_stiffness * rotationVector(d.q_WO.toRotationMatrix() * e.q.toRotationMatrix().transpose()) +
+                k.rotational_stiffness * rotationError(d.q_WO.toRotationMatrix(), e.q.toRotationMatrix()) +
                 k.rotational_damping * (d.w - e.w);
   data.grasp.update(out.p_WG, e.p, out.z_WG);
   if (model.gains.load_distribution == LoadDistribution::kPseudoInverse)
     minimumNormWrenches(data.grasp, W, out.f_cmd, out.m_cmd);
   else
-    data.grasp.solve(W, 0.0 * out.tensions, 0.0 * out.moments, out.f_cmd, out.m_cmd);
+    data.grasp.solve(W, grasp::GraspTypes<N>::Tensions::Zero(out.tensions.size()),
+                     grasp::GraspTypes<N>::InternalMoments::Zero(out.moments.size()), out.f_cmd, out.m_cmd);
   const double squeeze = out.tensions.size() > 0 ? std::max(0.0, -out.tensions[0]) : 0.0;
   const double preload = model.gains.squeeze_stiffness > 0.0 ? squeeze / model.gains.squeeze_stiffness : 0.0;
   Eigen::Vector3d centroid = out.p_WG.rowwise().sum() / n;

@@ -178,8 +178,8 @@ TEST(Decentralized, ItsInternalForcesAreWhateverTheTrackingErrorsMake) {
   EXPECT_GT(decentralized.figures.tension_error_rms_N, 2.0 * augmented.figures.tension_error_rms_N);
 }
 
-// The object impedance's springs squeeze: a stiffer preload of the same asked squeeze still squeezes about
-// as asked, and no squeeze asked is (nearly) none measured.
+// The object impedance's springs squeeze: the pads measure about the asked -15 N, and a smaller squeeze asked
+// (-2 N) is a smaller one measured.
 TEST(ObjectImpedance, ItsSpringsSqueezeAsAsked) {
   const std::vector<std::string> base{"controller.scheme=object_impedance", "sim.duration=5"};
   std::vector<std::string> none = base;
