@@ -35,6 +35,7 @@ struct RemoteOptions {
   std::string out;
   std::string log_format;  // sim: --log-format
   double watchdog = 0.02;  // s: sim time (sim) or wall time (control)
+  bool lockstep = false;   // sim: every cycle waits for its own answer
 };
 
 // Connects or says why not (these commands need the server: exit 2).
@@ -121,7 +122,7 @@ int simulate(const RemoteOptions& o) {
   redis::KeptConnection connection(*client);
   connection.tell = teller(who);
   connection.warn = warner(who);
-  redis::RemoteTorques torques(connection, keys, scenario, *model, o.watchdog);
+  redis::RemoteTorques torques(connection, keys, scenario, *model, o.watchdog, o.lockstep);
   torques.tell = [](const std::string& text) {
     std::printf("%s\n", text.c_str());
     std::fflush(stdout);
@@ -210,6 +211,9 @@ void addRemoteCommands(CLI::App& app, int& exit_code) {
          "Hold the arms with the safe controller when the newest torque command is older than this (s "
          "of sim time); default 0.02")
       ->check(CLI::Range(0.001, 10.0));
+  sim->add_flag("--lockstep", sim_options->lockstep,
+                "Every cycle waits for the controller's answer to its own sensors (up to 1 s), however busy the "
+                "machine: the run is the single process's, paced to real time only as far as both keep up");
   sim->callback([sim_options, &exit_code] { exit_code = simulate(*sim_options); });
 
   auto control_options = std::make_shared<RemoteOptions>();

@@ -1,5 +1,6 @@
 #include "redis/remote_torques.hpp"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <thread>
@@ -14,9 +15,9 @@ Clock::duration seconds(double s) {
 }  // namespace
 
 RemoteTorques::RemoteTorques(KeptConnection& connection, RemoteLink& keys, const io::Scenario& scenario,
-                             const sim::LoopModel& model, double watchdog)
+                             const sim::LoopModel& model, double watchdog, bool lockstep)
     : connection_(connection), keys_(keys), scenario_(scenario), model_(model), watchdog_(watchdog),
-      safe_(model.controller) {}
+      lockstep_(lockstep), safe_(model.controller) {}
 
 
 void RemoteTorques::publishSensors(const sim::LoopData& data) {
@@ -76,9 +77,13 @@ void RemoteTorques::answer(run::Session& session) {
   publishSensors(data);
   const double t = data.measurement.t;
   // Until this cycle's time is up, and while the controller is answering, up to 3 ms more (a busy machine;
-  // the session's absolute pacing catches up). Then the newest answer.
-  awaitCommand(t, session.dueAt(t + 0.8 * model_.control_period) +
-                      (holding_ ? Clock::duration::zero() : seconds(0.003)));
+  // the session's absolute pacing catches up). Then the newest answer. In lockstep, for as long as the
+  // controller answers (while the arms are held, only until the cycle's time is up: it may be gone).
+  const Clock::time_point due = session.dueAt(t + 0.8 * model_.control_period);
+  if (holding_)
+    awaitCommand(t, due);
+  else
+    awaitCommand(t, lockstep_ ? std::max(due, Clock::now() + seconds(kLockstepWait)) : due + seconds(0.003));
   if (!command_ || command_->t < t) ++late_;  // this cycle runs on an older answer (or none)
   if (!(command_ && t - command_->t <= watchdog_ + 1e-9)) return hold(data);
   if (holding_) sayTo(tell, "t = %.3f s: watchdog: fresh torque commands again; applying them", t);

@@ -19,9 +19,13 @@ namespace coopmanip::redis {
 
 class RemoteTorques : public run::TorqueSource {
  public:
-  /// `watchdog`: s of sim time a command may be older than the cycle it drives.
+  /// `watchdog`: s of sim time a command may be older than the cycle it drives. `lockstep`: every cycle waits
+  /// for the answer to its own sensors (up to kLockstepWait of wall time), however late, instead of running on
+  /// the newest one when its time is up: the run then does not depend on how busy the machine is.
   RemoteTorques(KeptConnection& connection, RemoteLink& keys, const io::Scenario& scenario,
-                const sim::LoopModel& model, double watchdog);
+                const sim::LoopModel& model, double watchdog, bool lockstep = false);
+
+  static constexpr double kLockstepWait = 1.0;  // s of wall time
 
   /// Lines for the terminal: `tell` (the watchdog holding or letting go), `warn` (a command rejected, a
   /// MuJoCo warning). May be empty.
@@ -42,6 +46,7 @@ class RemoteTorques : public run::TorqueSource {
   const io::Scenario& scenario_;
   const sim::LoopModel& model_;
   double watchdog_;
+  bool lockstep_;
   control::ControllerData<sim::kN> safe_;  // the safe controller, while commands are stale
   control::ControlOutput<sim::kN> held_;
   SensorMessage sensors_;

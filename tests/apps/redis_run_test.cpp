@@ -195,50 +195,32 @@ TEST(RunRedis, AServerKilledMidRunLosesNoLogRowsAndIsReconnected) {
 }
 
 // The two-process mode against the single process: the simulation and the controller as separate programs
-// through Redis, with the sim pacing itself in real time.
-TEST(SimAndControl, TogetherTheyReproduceTheSingleProcessRun) {
+// through Redis. In lockstep every cycle runs on the answer to its own sensors, so the run is the single
+// process's whatever the machine's load (the keys carry 17 significant digits; the figures agree to 1e-9).
+TEST(SimAndControl, InLockstepTheyReproduceTheSingleProcessRun) {
   const std::string single = freshDir("single");
   const CommandResult one = runCommand(kBin + " run --headless --duration 5 --out " + single);
   ASSERT_EQ(one.exit_code, 0) << one.err;
   const auto b = readJson(single + "/summary.json");
-  const auto within = [&](const nlohmann::json& a) {
-    return std::abs(a["tracking_rms_m"].get<double>() - b["tracking_rms_m"].get<double>()) <= 0.2e-3 &&
-           std::abs(a["tracking_max_m"].get<double>() - b["tracking_max_m"].get<double>()) <= 1e-3;
-  };
-  // A machine too busy to hold the lockstep (the sim then runs cycles on an older answer, and says how many)
-  // gets one more try; the figures below are the last try's.
-  nlohmann::json a;
-  double late_share = 0.0;
-  for (int attempt = 1; attempt <= 2; ++attempt) {
-    RedisServer server;
-    const std::string out = freshDir("two" + std::to_string(attempt));
-    Spawned control(kBin + " control --redis " + server.address());
-    const CommandResult sim =
-        runCommand(kBin + " sim --redis " + server.address() + " --duration 5 --out " + out);
-    ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
-    EXPECT_EQ(control.wait(), 0) << "the controller ends when the simulation says it has finished\n"
-                                 << control.out();
-    EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
-    a = readJson(out + "/summary.json");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(sim.out, m, std::regex("([0-9]+) cycles, ([0-9]+) on an older command")))
-        << sim.out;
-    late_share = std::stod(m[2]) / std::stod(m[1]);
-    if (within(a) || late_share == 0.0) break;  // off the figures with no late cycle: a real difference
-    std::printf("the two processes lost their lockstep in %.1f%% of the cycles (a busy machine): once more\n",
-                100.0 * late_share);
-  }
+  RedisServer server;
+  const std::string out = freshDir("two");
+  Spawned control(kBin + " control --redis " + server.address());
+  const CommandResult sim =
+      runCommand(kBin + " sim --redis " + server.address() + " --lockstep --duration 5 --out " + out);
+  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+  EXPECT_EQ(control.wait(), 0) << "the controller ends when the simulation says it has finished\n"
+                               << control.out();
+  EXPECT_NE(control.out().find("mode cooperative"), std::string::npos) << control.out();
+  EXPECT_NE(sim.out.find("5000 cycles, 0 on an older command"), std::string::npos) << sim.out;
+  const auto a = readJson(out + "/summary.json");
   EXPECT_EQ(a["control_steps"], 5000);
   EXPECT_TRUE(a["safety_events"].empty());
-  EXPECT_NEAR(a["tracking_rms_m"].get<double>(), b["tracking_rms_m"].get<double>(), 0.2e-3)
-      << 100.0 * late_share << "% of the cycles on an older answer";
-  // The max is one sample: a late answer on a busy machine moves it most (docs/redis.md).
-  EXPECT_NEAR(a["tracking_max_m"].get<double>(), b["tracking_max_m"].get<double>(), 1e-3)
-      << 100.0 * late_share << "% of the cycles on an older answer";
-  EXPECT_NEAR(a["tension_meas_mean_N"].get<double>(), b["tension_meas_mean_N"].get<double>(), 0.1);
-  EXPECT_NEAR(a["tension_meas_std_N"].get<double>(), b["tension_meas_std_N"].get<double>(), 0.1);
-  EXPECT_LE(a["internal_moment_meas_max_Nm"].get<double>(), 0.5);
-  EXPECT_NEAR(a["realtime_factor"].get<double>(), 1.0, 0.05) << "the simulation paces itself in real time";
+  for (const char* figure : {"tracking_rms_m", "tracking_max_m"})
+    EXPECT_NEAR(a[figure].get<double>(), b[figure].get<double>(), 1e-9) << figure;
+  for (const char* figure : {"tension_meas_mean_N", "tension_meas_std_N", "internal_moment_meas_max_Nm"})
+    EXPECT_NEAR(a[figure].get<double>(), b[figure].get<double>(), 1e-6) << figure;
+  // Paced to real time, never ahead of it (behind only as far as a busy machine holds both back).
+  EXPECT_LE(a["realtime_factor"].get<double>(), 1.02) << "the simulation paces itself in real time";
 }
 
 // Three arms in two processes: the figures of the three-PUMA cell.
@@ -246,7 +228,7 @@ TEST(SimAndControl, ThreeArmsCarryTheTableThroughRedis) {
   RedisServer server;
   const std::string out = freshDir("two-three");
   Spawned control(kBin + " control --redis " + server.address() + " " + kThreePumas);
-  const CommandResult sim = runCommand(kBin + " sim --redis " + server.address() + " --duration 3 --out " +
+  const CommandResult sim = runCommand(kBin + " sim --redis " + server.address() + " --lockstep --duration 3 --out " +
                                        out + " " + kThreePumas);
   ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
   EXPECT_EQ(control.wait(), 0) << control.out();
