@@ -11,8 +11,8 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 function(coopmanip_add_test_binary name)
   cmake_parse_arguments(ARG "CORE" "SERIAL" "SOURCES;LIBS" ${ARGN})
   set(labels quick)
-  if(ARG_CORE)
-    list(APPEND labels core)
+  if(ARG_CORE)  # labelled core too, after discovery (core_labels.cmake, below)
+    set_property(GLOBAL APPEND PROPERTY COOPMANIP_CORE_TEST_BINARIES ${name})
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -101,6 +101,19 @@ coopmanip_add_test_binary(coopmanip_run_tests CORE
     support/alloc_counter.cpp
   LIBS coopmanip_io)
 
+# The core binaries' discovered tests get the label core beside quick. Not through gtest_discover_tests'
+# PROPERTIES, which splits a list of labels into "LABELS quick" and a stray "core": ctest includes this file
+# after the discovered tests, whose names each binary's include file lists in <binary>_TESTS.
+get_property(core_binaries GLOBAL PROPERTY COOPMANIP_CORE_TEST_BINARIES)
+set(core_labels "")
+foreach(binary ${core_binaries})
+  string(APPEND core_labels "foreach(test IN LISTS ${binary}_TESTS)\n"
+                            "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"quick;core\")\n"
+                            "endforeach()\n")
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/core_labels.cmake "${core_labels}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/core_labels.cmake)
+
 coopmanip_add_test_binary(coopmanip_web_tests
   SOURCES web/web_server_test.cpp
   LIBS coopmanip_web)
@@ -177,29 +190,55 @@ if(TARGET coopmanip_app)
       -DWORK_DIR=${PROJECT_BINARY_DIR}/schemes_table -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/script_rows.cmake)
 endif()
 
-# The core tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer in a folder of their own
-# (sanitize/run_sanitized.cmake). Alone: the build takes both cores for a few minutes.
-add_test(NAME sanitized_core_tests
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/sanitized
-    -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.cmake)
-set_tests_properties(sanitized_core_tests PROPERTIES LABELS sanitize TIMEOUT 3600 RUN_SERIAL TRUE)
-
-# Fuzz targets (tests/fuzz): built with clang, ASan and UBSan in a build folder of their own, then each run for
-# 20 s on its committed seed corpus. Alone (RUN_SERIAL): the build takes both cores for a few minutes.
+# The core tests again, and the fuzz targets (tests/fuzz), built with AddressSanitizer and UndefinedBehaviorSanitizer
+# in one build folder of their own (sanitize/build_sanitized.cmake; with clang, and without it the core tests
+# alone with this compiler). The build takes both cores for several minutes: alone. Then each core binary runs
+# whole (the simulation's in two shards) beside the other tests; any sanitizer report fails the binary that
+# made it (UBSan aborts, -fno-sanitize-recover; ASan halts on the first error and reports leaks too).
 find_program(COOPMANIP_CLANGXX NAMES clang++-14 clang++)
+set(sanitized_dir ${PROJECT_BINARY_DIR}/sanitized)
 if(COOPMANIP_CLANGXX)
-  set(fuzz_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz
-      -DCLANGXX=${COOPMANIP_CLANGXX})
-  add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} ${fuzz_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
-  set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets LABELS fuzz TIMEOUT 1500 RUN_SERIAL TRUE)
-  foreach(target grasp_problem scenario study setting page_command redis_input sensor_message)
-    add_test(NAME fuzz_${target} COMMAND ${CMAKE_COMMAND} ${fuzz_args} -DTARGET=${target} -DSECONDS=20
-             -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
-    set_tests_properties(fuzz_${target} PROPERTIES FIXTURES_REQUIRED fuzz_targets LABELS fuzz TIMEOUT 120
-                         RUN_SERIAL TRUE)
-  endforeach()
+  set(sanitized_build_args -DCXX=${COOPMANIP_CLANGXX} -DFUZZ=ON)
 else()
+  set(sanitized_build_args -DCXX=${CMAKE_CXX_COMPILER} -DFUZZ=OFF)
   message(STATUS "coopmanip: no clang++ found, the fuzz tests are left out (scripts/setup.sh installs clang-14)")
+endif()
+add_test(NAME sanitized_build
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${sanitized_dir} ${sanitized_build_args}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/build_sanitized.cmake)
+set_tests_properties(sanitized_build PROPERTIES FIXTURES_SETUP sanitized_tree LABELS sanitize TIMEOUT 2400
+                     RUN_SERIAL TRUE)
+set(sanitizer_env "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1"
+    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+# A binary that ran no test fails too (gtest passes on none).
+set(sanitized_fail "Running 0 tests|ERROR: AddressSanitizer|ERROR: LeakSanitizer|runtime error:")
+foreach(binary grasp io model control sim run)
+  set(shards 1)
+  if(binary STREQUAL "sim")
+    set(shards 2)
+  endif()
+  math(EXPR last "${shards} - 1")
+  foreach(shard RANGE ${last})
+    set(name sanitized_${binary}_tests)
+    set(env ${sanitizer_env})
+    if(shards GREATER 1)
+      string(APPEND name "_${shard}")
+      list(APPEND env GTEST_TOTAL_SHARDS=${shards} GTEST_SHARD_INDEX=${shard})
+    endif()
+    add_test(NAME ${name} COMMAND ${sanitized_dir}/bin/coopmanip_${binary}_tests
+             WORKING_DIRECTORY ${sanitized_dir}/tests)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED sanitized_tree LABELS sanitize TIMEOUT 1800
+                         ENVIRONMENT "${env}" FAIL_REGULAR_EXPRESSION "${sanitized_fail}")
+  endforeach()
+endforeach()
+
+# The fuzz targets, each run for 20 s on its committed seed corpus (fuzz/run_fuzzers.cmake).
+if(COOPMANIP_CLANGXX)
+  foreach(target grasp_problem scenario study setting page_command redis_input sensor_message)
+    add_test(NAME fuzz_${target} COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${sanitized_dir}
+             -DTARGET=${target} -DSECONDS=20 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.cmake)
+    set_tests_properties(fuzz_${target} PROPERTIES FIXTURES_REQUIRED sanitized_tree LABELS fuzz TIMEOUT 120)
+  endforeach()
 endif()
 
 # The Python module (python/) with Debian's pytest, numpy, pandas and Dask: against the command line, the C++

@@ -1,5 +1,5 @@
-# libFuzzer targets (clang only): configured in a build of their own, where everything is compiled with
-# -fsanitize=fuzzer-no-link,address,undefined (see run_fuzzers.cmake, which the test suite calls).
+# libFuzzer targets (clang only): built beside the sanitized core tests, where everything is compiled with
+# -fsanitize=fuzzer-no-link,address,undefined (tests/sanitize/build_sanitized.cmake, which the test suite calls).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "COOPMANIP_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14)")
 endif()

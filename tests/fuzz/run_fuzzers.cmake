@@ -1,24 +1,7 @@
-# Builds the fuzz targets with clang, ASan and UBSan in WORK_DIR (once; later calls only rebuild what changed)
-# and, with -DTARGET=name, runs that target for SECONDS from its seeds (into a fresh corpus folder). A crash,
+# Runs the fuzz target TARGET, built with ASan and UBSan in WORK_DIR by sanitize/build_sanitized.cmake, for SECONDS
+# from its seeds (into a fresh corpus folder). A crash,
 # a sanitizer report, a leak or a hang (over 10 s on one input; 60 s on a study) fails; the reproducer is left in WORK_DIR.
-# Called by the test suite: -DSOURCE_DIR=... -DWORK_DIR=... -DCLANGXX=... [-DTARGET=... -DSECONDS=...]
-if(NOT TARGET)
-  set(flags "-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1")
-  execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR} -DCMAKE_BUILD_TYPE=RelWithDebInfo
-                    -DCMAKE_CXX_COMPILER=${CLANGXX} "-DCMAKE_CXX_FLAGS=${flags}" -DCOOPMANIP_BUILD_FUZZ=ON
-                    -DCOOPMANIP_BUILD_APPS=OFF -DCOOPMANIP_BUILD_TESTS=OFF -DCOOPMANIP_BUILD_BENCH=OFF
-                    -DCOOPMANIP_BUILD_EXAMPLES=OFF -DCOOPMANIP_BUILD_PYTHON=OFF
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "configuring the fuzz build failed:\n${out}")
-  endif()
-  execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR} -j 2 RESULT_VARIABLE rc OUTPUT_VARIABLE out
-                  ERROR_VARIABLE out)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "building the fuzz targets failed:\n${out}")
-  endif()
-  return()
-endif()
+# Called by the test suite: -DSOURCE_DIR=... -DWORK_DIR=... -DTARGET=... -DSECONDS=...
 # Seeds: the shipped inputs of that kind, and the target's own (regressions among them).
 set(seeds_grasp_problem ${SOURCE_DIR}/examples)
 set(seeds_scenario ${SOURCE_DIR}/scenarios)

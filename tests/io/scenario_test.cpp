@@ -104,7 +104,8 @@ TEST(Scenario, ACellOfThreeArmsTakesNineInternalMoments) {
            {"[[1, 2], [2, 1], [1, 3]]", "[1, 2]: listed twice"},
            {"[[1, 1], [1, 2], [2, 3]]", "[1, 1]: a member joins two different arms"},
            {"[[1, 2.5], [1, 3], [2, 3]]", "expected a list of pairs [i, j] of arm numbers from 1 to 8"}}) {
-    const std::string error = errorOf([&] { io::loadScenario(file, {"controller.members=" + list}); });
+    const std::string setting = "controller.members=" + list;  // (clang 14 captures no structured binding)
+    const std::string error = errorOf([&] { io::loadScenario(file, {setting}); });
     EXPECT_NE(error.find("controller.members: " + why), std::string::npos) << list << ": " << error;
   }
   const sim::LoopModel loop(s.loop);  // the composed world runs

@@ -7,7 +7,12 @@
 #include <cerrno>
 #include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(__has_feature)  // clang names the sanitizers so; gcc defines __SANITIZE_ADDRESS__
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define COOPMANIP_SANITIZED_ALLOCATOR
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(COOPMANIP_SANITIZED_ALLOCATOR)
 #define COOPMANIP_COUNT_ALLOCATIONS 0  // the sanitizer owns malloc: counting is off, the allocation tests skip
 #else
 #define COOPMANIP_COUNT_ALLOCATIONS 1
