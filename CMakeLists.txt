@@ -48,6 +48,7 @@ add_library(coopmanip
   src/control/wrist_sensing.cpp
   src/control/safety_monitor.cpp
   src/control/task.cpp
+  src/sim/cameras.cpp
   src/sim/cell.cpp
   src/sim/world_build.cpp
   src/sim/world_errors.cpp

@@ -43,6 +43,7 @@ coopmanip_add_test_binary(coopmanip_io_tests CORE
     io/feasibility_report_test.cpp
     io/grasp_problem_test.cpp
     io/grasp_report_test.cpp
+    io/plots_test.cpp
     io/run_log_test.cpp
     io/run_summary_test.cpp
     io/scenario_test.cpp
@@ -84,6 +85,7 @@ coopmanip_add_test_binary(coopmanip_control_tests CORE
 
 coopmanip_add_test_binary(coopmanip_sim_tests CORE
   SOURCES
+    sim/cameras_test.cpp
     sim/world_test.cpp
     sim/closed_loop_test.cpp
     sim/feasibility_test.cpp

@@ -46,7 +46,7 @@ struct RunOptions {
   std::vector<std::string> settings;
   std::string log_format;  // --log-format: run.log_format's value, after the --set ones
   std::string record;  // .mp4, empty: no video
-  std::string camera = "front";
+  std::string camera = "three_quarter";
   std::string video_size = "1280x720";
   double fps = 30.0;
   bool plots = false;
@@ -346,7 +346,9 @@ namespace {
 void addOutputOptions(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--out", o.out, "Output folder; default: results/<scenario>-<timestamp>");
   cmd->add_option("--record", o.record, "Render the run to this MP4 file (H.264; needs EGL and ffmpeg)");
-  cmd->add_option("--camera", o.camera, "Camera of the scene for --record: front, top or any camera name");
+  cmd->add_option("--camera", o.camera,
+                  "Camera for --record: three_quarter (default), front or top, framed on the cell; or any camera of "
+                  "the arms' model files");
   cmd->add_option("--video-size", o.video_size, "Video size WIDTHxHEIGHT; default 1280x720");
   cmd->add_option("--fps", o.fps, "Video frames per second of sim time; default 30")->check(CLI::Range(1.0, 240.0));
   cmd->add_flag("--plots", o.plots, "Write PNG plots of the run into the output folder (needs gnuplot)");

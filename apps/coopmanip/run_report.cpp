@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include <cstdarg>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 
 namespace coopmanip::app {
@@ -112,10 +112,17 @@ void RunReport::second(run::Session& session) {
   const int m = sim::worstMember(s);  // the headline member: the one furthest from its command
   char member[24] = "";
   if (s.tension_meas.size() > 1) std::snprintf(member, sizeof member, " (member %d)", m + 1);
+  // The worst grasp's friction use, as the page's header and the video's overlay have it.
+  const auto& arms = session.current().model().world.arms;
+  std::size_t g = 0;
+  for (std::size_t i = 1; i < arms.size(); ++i)
+    if (s.grasp[i].friction_use > s.grasp[g].friction_use) g = i;
   std::printf(
-      "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N%s  %.2fx real time\n",
+      "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N%s, %.2f N off  friction use "
+      "%.2f (%s)  %.2fx real time\n",
       s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
       s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[m], member,
+      std::abs(s.tension_meas[m] - s.tension_cmd[m]), s.grasp[g].friction_use, arms[g].prefix.c_str(),
       session.realtimeFactor());
   std::fflush(stdout);
 }

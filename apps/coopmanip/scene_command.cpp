@@ -52,6 +52,7 @@ int exportScene(const io::Scenario& scenario, const sim::WorldModel& world, cons
   sim::WorldData data(world);  // the cell at its initial pose (given or solved): the keyframe `initial`
   sim::reset(world, data);
   scene.initial_qpos.assign(data.mj->qpos, data.mj->qpos + world.mj->nq);
+  scene.cameras = sim::cellCameras(world.mj.get());  // as the world framed them
   std::ofstream file(path);
   file << io::composeScene(scenario.cell, scenario.name, scene);
   if (!file.flush()) {

@@ -236,9 +236,21 @@ struct SceneComposer {
              {"size", (fmt(half_floor) + " " + fmt(half_floor) + " 0.05")},
              {"pos", "0 0 0"},
              {"material", "floor"}});
+    // Placeholders where the framed views (sim/cameras.hpp) are not given: the world frames them on the cell at
+    // its initial pose when it is built.
+    if (!options.cameras.empty()) {
+      for (const sim::CameraView& view : options.cameras)
+        element(world, "camera",
+                {{"name", view.name}, {"pos", fmt(view.pos)}, {"quat", fmt(view.quat)}, {"fovy", fmt(view.fovy)}});
+      return;
+    }
     element(
         world, "camera",
         {{"name", "front"}, {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 0.0))}, {"xyaxes", "0 1 0 0 0 1"}});
+    element(world, "camera",
+            {{"name", "three_quarter"},
+             {"pos", fmt(look + Eigen::Vector3d(0.7 * back, 0.7 * back, 0.8 * back))},
+             {"xyaxes", "-1 1 0 -0.8 -0.8 1.4"}});
     element(world, "camera",
             {{"name", "top"},
              {"pos", fmt(look + Eigen::Vector3d(back, 0.0, 1.5))},

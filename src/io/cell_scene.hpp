@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "coopmanip/sim/cameras.hpp"
 #include "coopmanip/sim/cell.hpp"
 #include "coopmanip/sim/world.hpp"
 
@@ -39,6 +40,9 @@ struct SceneOptions {
   /// The world's initial joint positions (every qpos, in the world's order), written as the keyframe
   /// `initial`: the cell at its pose in MuJoCo's own tools. Empty: none.
   std::vector<double> initial_qpos;
+  /// The world's cameras (front, three_quarter, top) as the world framed them (sim::frameCellCameras). Empty:
+  /// placeholders, which the world frames when it is built.
+  std::vector<sim::CameraView> cameras;
 };
 
 /// The world's MJCF for `cell`. Throws InputError naming the arm's model field when an arm file cannot be

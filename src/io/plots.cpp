@@ -13,6 +13,8 @@
 
 #include <unistd.h>
 
+#include "coopmanip/control/cooperative_controller.hpp"
+#include "coopmanip/control/task.hpp"
 #include "io/input_error.hpp"
 #include "io/run_log.hpp"
 #include "io/signal_schema.hpp"
@@ -99,6 +101,7 @@ class PlottableLog {
   PlottableLog& operator=(const PlottableLog&) = delete;
   const fs::path& csv() const { return csv_; }
   const std::vector<std::string>& columns() const { return table_.columns; }
+  const LogTable& table() const { return table_; }
 
  private:
   LogTable table_;
@@ -151,6 +154,44 @@ void begin(std::ostringstream& g, const fs::path& file, const std::string& title
 
 }  // namespace
 
+// Vertical lines on every plot where the controller's mode changes and, for a pick and place, its phase (grey
+// and blue, named), and at each safety event of summary.json (red, its kind; a switch to the safe controller
+// without one is marked "safe").
+std::string eventMarks(const LogTable& table, const nlohmann::json& summary) {
+  std::ostringstream g;
+  const int t = table.column("t"), mode = table.column("mode"), phase = table.column("phase");
+  if (t < 0) return "";
+  int tag = 1;
+  const auto mark = [&](double at, const std::string& text, const char* colour) {
+    g << "set arrow " << tag << " from " << at << ", graph 0 to " << at << ", graph 1 nohead dt 3 lw 1.5 lc rgb \""
+      << colour << "\"\n"
+      << "set label " << tag << " " << quoted(text) << " at " << at << ", graph 0.98 rotate by 90 right offset -0.6,0 "
+      << "font \",9\" tc rgb \"" << colour << "\"\n";
+    ++tag;
+  };
+  bool events = false;
+  if (summary.is_object() && summary.contains("safety_events") && summary["safety_events"].is_array())
+    for (const auto& e : summary["safety_events"])
+      if (e.is_object() && e.contains("t") && e["t"].is_number() && e.contains("kind") && e["kind"].is_string()) {
+        mark(e["t"].get<double>(), e["kind"].get<std::string>(), "#c53030");
+        events = true;
+      }
+  for (std::size_t r = 1; r < table.rows(); ++r) {
+    const double at = table.at(r, t);
+    if (mode >= 0 && table.at(r, mode) != table.at(r - 1, mode)) {
+      const auto m = static_cast<control::Mode>(static_cast<int>(table.at(r, mode)));
+      if (m != control::Mode::kSafe)
+        mark(at, std::string(control::modeName(m)), "#555555");
+      else if (!events)
+        mark(at, "safe", "#c53030");
+    }
+    if (phase >= 0 && table.at(r, phase) != table.at(r - 1, phase))
+      mark(at, std::string(control::taskPhaseName(static_cast<control::TaskPhase>(static_cast<int>(table.at(r, phase))))),
+           "#2b6cb0");
+  }
+  return g.str();
+}
+
 std::vector<std::string> writePlots(const std::string& run_dir, const std::string& scenario, int width,
                                     int height) {
   const fs::path dir(run_dir);
@@ -164,6 +205,10 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   g << "set datafile separator \",\"\nset terminal pngcairo size " << width << "," << height
     << " noenhanced font \"sans,11\"\nset grid\nset key outside right top\n";
   const std::string L = data.csv().string();
+  {
+    std::ifstream in(dir / "summary.json");
+    g << eventMarks(data.table(), nlohmann::json::parse(in, nullptr, false));
+  }
 
   // Object position against desired: three panels (the axes the log has).
   const char* axes[] = {"x", "y", "z"};
@@ -171,7 +216,7 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   for (int a = 0; a < 3; ++a)
     if (schema.column(std::string("obj_") + axes[a]) >= 0) present.push_back(a);
   if (!present.empty()) {
-    const fs::path position = dir / "position.png";
+    const fs::path position = dir / "object_position.png";
     g << "set output " << quoted(position.string()) << "\nset multiplot layout " << present.size() << ",1 title "
       << quoted(scenario + ": object position (world)") << "\n"
       << "set xlabel \"\"\n";
@@ -196,7 +241,7 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
   };
   std::vector<Series> tensions = seriesOf(schema, "member.tension_measured", "lw 2", " measured");
   for (const Series& c : seriesOf(schema, "member.tension_commanded", "dt 2 lw 1", " commanded")) tensions.push_back(c);
-  draw("tension.png", "internal tension", "tension (N, negative: compression)", tensions);
+  draw("internal_tension.png", "internal tension", "tension (N, negative: compression)", tensions);
   draw("internal_moments.png", "internal moments, measured", "moment (N m)",
        seriesOf(schema, "internal_moments.measured", "lw 2"));
 
@@ -206,10 +251,11 @@ std::vector<std::string> writePlots(const std::string& run_dir, const std::strin
     if (!torque) continue;
     std::vector<Series> series;
     for (std::size_t c = 0; c < torque->columns.size(); ++c) series.push_back({torque->columns[c], torque->labels[c], "lw 1.5"});
-    draw(("torques_" + names[arm] + ".png").c_str(), "joint torques, " + names[arm], "torque (N m; slides: N)", series);
+    draw(("arm_torques_" + names[arm] + ".png").c_str(), "joint torques, " + names[arm], "torque (N m; slides: N)", series);
   }
-  draw("friction_use.png", "friction use of each grasp", "|tangential| / (mu normal)",
+  draw("grasp_friction_use.png", "friction use of each grasp", "|tangential| / (mu normal)",
        seriesOf(schema, "grasp.friction_use", "lw 2"));
+  draw("grasp_grip_force.png", "grip force of each gripper", "grip (N)", seriesOf(schema, "grasp.grip_force", "lw 2"));
 
   if (files.empty()) throw PlotError(log.string() + ": none of the signals the plots draw is in this log");
   runGnuplot(g.str(), files, log.string());

@@ -3,9 +3,12 @@
 // PNG plots of a run, drawn by gnuplot from the run's log (log.csv, or log.h5 written out as CSV first): object position against desired, tension
 // commanded against measured, internal moments, each arm's joint torques, each grasp's friction use.
 
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "io/run_log.hpp"
 
 namespace coopmanip::io {
 
@@ -14,6 +17,10 @@ class PlotError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// gnuplot commands that mark, on every plot after them, each change of the log's mode and phase columns
+/// (named) and each safety event of a run's summary.json (its `safety_events`; anything else is ignored).
+std::string eventMarks(const LogTable& table, const nlohmann::json& summary);
 
 /// Writes the plots into `run_dir` from its log (the signals it has), each `width` x `height` pixels, titled after
 /// `scenario`. Returns the paths written. Throws PlotError.

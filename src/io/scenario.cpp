@@ -302,7 +302,7 @@ std::string armNames(const Scenario& s) {
 }
 
 // object.grasps: {<arm>: {face: +x, offset: [...]} | {position: [...], rpy_deg: [...] | quaternion: [...]}}.
-constexpr const char* kReservedNames[] = {"object", "ground", "front", "top", "sun", "world"};
+constexpr const char* kReservedNames[] = {"object", "ground", "front", "three_quarter", "top", "sun", "world"};
 
 // One support of `environment`: {name, position, size, rpy_deg, friction, collides_with_arms}.
 sim::CellSupport readSupport(const Scenario& s, const Origin& at, const YAML::Node& box, const std::string& here) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include "coopmanip/sim/cameras.hpp"
 #include "model/mjcf_loading.hpp"
 #include "sim/world_internal.hpp"
 
@@ -186,6 +187,11 @@ void settle(WorldModel& world) {
     arm.base_W.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
     arm.base_W.translation() = Eigen::Map<const Eigen::Vector3d>(scratch->xpos + 3 * arm.mount_body);
   }
+  // The cell's cameras framed on the cell at its initial pose.
+  for (const ArmIndex& arm : world.arms)
+    for (std::size_t j = 0; j < arm.qpos.size(); ++j) scratch->qpos[arm.qpos[j]] = arm.q0[static_cast<int>(j)];
+  mj_kinematics(m, scratch.get());
+  applyCameras(m, frameCellCameras(m, scratch.get(), world.object_body, world.ground_geom));
   if (world.grasp != GraspType::kWeld) return;
   place(world, scratch.get());
   for (const ArmIndex& arm : world.arms) detail::holdRelativePose(m, scratch.get(), arm.weld);

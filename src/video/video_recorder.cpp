@@ -1,6 +1,8 @@
 #include "video/video_recorder.hpp"
 
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 
@@ -133,23 +135,28 @@ void VideoRecorder::renderLoop(const mjModel* model) {
   cv_.notify_all();
 }
 
-void SessionVideo::stepped(run::Session& session, const control::SafetyEvent*) {
+void SessionVideo::stepped(run::Session& session, const control::SafetyEvent* event) {
   const sim::Sample& s = session.sample();
+  if (event) safety_.assign(control::safetyKindName(event->kind));  // kept on every later frame
+  if (s.mode != control::Mode::kSafe) safety_.clear();              // a reset starts over
   if (!recorder_.due(session.earlier() + s.t)) return;
+  // The worst member's tension error and the worst grasp's friction use, as the page's header has them.
   const int m = sim::worstMember(s);
+  int g = 0;
+  const int arms = static_cast<int>(session.current().model().world.arms.size());
+  for (int i = 1; i < arms; ++i)
+    if (s.grasp[i].friction_use > s.grasp[g].friction_use) g = i;
   // A pick and place's phase beside the mode.
   const bool task = session.current().model().controller.task.type == control::TaskType::kPickAndPlace;
   const std::string_view mode = control::modeName(s.mode);
   const std::string_view phase = task ? control::taskPhaseName(s.phase) : std::string_view("");
-  char overlay[160];
-  if (s.tension_meas.size() > 1)
-    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %.*s%s%.*s   tension %d: %.1f N", s.t,
-                  static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
-                  phase.data(), m + 1, s.tension_meas[m]);
-  else
-    std::snprintf(overlay, sizeof overlay, "t = %.2f s   %.*s%s%.*s   tension %.1f N", s.t,
-                  static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
-                  phase.data(), s.tension_meas[0]);
+  char overlay[240];
+  std::snprintf(overlay, sizeof overlay,
+                "t = %.2f s   %.*s%s%.*s   tension error %.2f N (member %d)   friction use %.2f (%s)%s%s", s.t,
+                static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
+                phase.data(), std::abs(s.tension_meas[m] - s.tension_cmd[m]), m + 1, s.grasp[g].friction_use,
+                session.current().model().world.arms[g].prefix.c_str(), safety_.empty() ? "" : "   SAFETY: ",
+                safety_.c_str());
   recorder_.offer(session.current().data().world.mj.get(), overlay);
 }
 

@@ -24,7 +24,7 @@ struct VideoOptions {
   std::string path;  // the .mp4 to write
   int width = 1280, height = 720;
   double fps = 30.0;             // frames per second of sim time
-  std::string camera = "front";  // a camera of the scene
+  std::string camera = "three_quarter";  // a camera of the scene (sim/cameras.hpp)
 };
 
 class VideoRecorder {
@@ -68,7 +68,8 @@ class VideoRecorder {
 };
 
 /// A recorder as a run session's observer: a frame at each frame time of the session's sim time (going on
-/// over resets), its overlay the time, the mode and the headline member's tension.
+/// over resets), its overlay the time, the mode (and a pick and place's phase), the worst member's tension
+/// error, the worst grasp's friction use, and the safety event once one has latched.
 class SessionVideo : public run::Observer {
  public:
   explicit SessionVideo(VideoRecorder& recorder) : recorder_(recorder) {}
@@ -76,6 +77,7 @@ class SessionVideo : public run::Observer {
 
  private:
   VideoRecorder& recorder_;
+  std::string safety_;  // the latched safety event's kind, empty before
 };
 
 }  // namespace coopmanip::video

@@ -132,7 +132,7 @@ TEST(LogSettings, PlotsAndStudiesReadHdf5Logs) {
   ASSERT_EQ(coopmanip("run --headless --duration 1.5 --log-format hdf5 --out " + run).exit_code, 0);
   const CommandResult p = coopmanip("plot " + run + " --size 400x300");
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
-  for (const char* png : {"position.png", "tension.png", "friction_use.png", "torques_robot1.png"})
+  for (const char* png : {"object_position.png", "internal_tension.png", "grasp_friction_use.png", "arm_torques_robot1.png"})
     EXPECT_GT(fs::file_size(fs::path(run) / png), 1000u) << png;
   for (const auto& f : fs::directory_iterator(run)) EXPECT_NE(f.path().extension(), ".csv") << f.path();
 

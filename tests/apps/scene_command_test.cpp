@@ -117,7 +117,7 @@ TEST(SceneCommand, AThreeArmCellIsComposedAndRunsHeadless) {
   EXPECT_LE(j["tension_error_max_N"].get<double>(), 0.5);
   EXPECT_LE(j["tracking_rms_m"].get<double>(), 1e-3);
   EXPECT_TRUE(j["safety_events"].empty()) << j["safety_events"];
-  for (const char* png : {"torques_g1.png", "torques_g3.png", "tension.png", "friction_use.png"})
+  for (const char* png : {"arm_torques_g1.png", "arm_torques_g3.png", "internal_tension.png", "grasp_friction_use.png"})
     EXPECT_GT(fs::file_size(out + "/" + png), 1000u) << png;
 }
 

@@ -1,5 +1,5 @@
 // Video and plot images from headless runs, checked with the real ffprobe/ffmpeg: the MP4's size, rate and
-// length, frames that show the scene and move, the box in the front camera; plots that decode at the asked
+// length, frames that show the scene and move, the box in the default camera; plots that decode at the asked
 // size; and the clear errors (with the run's results still written) when GL, ffmpeg or gnuplot are missing.
 
 #include <gtest/gtest.h>
@@ -87,7 +87,7 @@ TEST(Video, AHeadlessRunRecordsTheSceneAtRealSpeed) {
   double diff = 0;
   for (std::size_t i = 0; i < frame; ++i) diff += std::abs(int(rgb[i]) - int(rgb[frame + i]));
   EXPECT_GT(diff / frame, 0.5) << "the frames do not change";
-  // The box (orange: 0.85 0.55 0.2) is in view of the front camera.
+  // The box (orange: 0.85 0.55 0.2) is in view of the default camera, the cell's three-quarter view.
   for (int f = 0; f < 2; ++f) {
     std::size_t orange = 0;
     for (std::size_t p = 0; p < frame; p += 3) {
@@ -113,8 +113,8 @@ TEST(Plots, RunPlotsAndThePlotCommandDrawEveryImageAtTheAskedSize) {
   const std::string dir = freshDir("plots");
   const CommandResult r = coopmanip("run --headless --duration 1.5 --plots --plot-size 800x600 --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const std::vector<std::string> names = {"position.png",       "tension.png",        "internal_moments.png",
-                                          "torques_robot1.png", "torques_robot2.png", "friction_use.png"};
+  const std::vector<std::string> names = {"object_position.png", "internal_tension.png", "internal_moments.png",
+                                          "arm_torques_robot1.png", "arm_torques_robot2.png", "grasp_friction_use.png", "grasp_grip_force.png"};
   auto check = [&](int w, int h) {
     for (const std::string& name : names) {
       const std::string png = dir + "/" + name;
@@ -128,10 +128,10 @@ TEST(Plots, RunPlotsAndThePlotCommandDrawEveryImageAtTheAskedSize) {
     }
   };
   check(800, 600);
-  fs::remove(dir + "/tension.png");
+  fs::remove(dir + "/internal_tension.png");
   const CommandResult p = coopmanip("plot " + dir + " --size 640x480");
   ASSERT_EQ(p.exit_code, 0) << p.err;
-  EXPECT_NE(p.out.find(dir + "/tension.png"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find(dir + "/internal_tension.png"), std::string::npos) << p.out;
   check(640, 480);
 }
 

@@ -291,7 +291,7 @@ TEST_F(WebServerTest, HelloDescribesTheSceneAndFramesCarryTheLoopsState) {
   EXPECT_GE(hello["scene"]["geoms"].size(), 10u);
   std::vector<std::string> cameras;
   for (const json& c : hello["scene"]["cameras"]) cameras.push_back(c["name"]);
-  EXPECT_EQ(cameras, (std::vector<std::string>{"front", "top"}));
+  EXPECT_EQ(cameras, (std::vector<std::string>{"front", "three_quarter", "top"}));
   EXPECT_EQ(hello["settings"]["controller.internal_tension"], -15.0);
   EXPECT_EQ(hello["settings"]["trajectory.type"], "sine");
 
