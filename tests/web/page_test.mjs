@@ -288,9 +288,18 @@ try {
 
   await check('camera presets and the force arrows', async () => {
     await page.click('#camera-presets button:text("top")');
-    const [z, want] = await page.evaluate(() => [window.coopmanip.scene.camera.position.z,
-      window.coopmanip.hello.scene.cameras.find((c) => c.name === 'top').pos[2]]);
-    assert.ok(want > 1.5 && Math.abs(z - want) < 1e-6, `camera at z = ${z} after "top", the scene's is at ${want}`);
+    // The scene's camera, or farther back along its line of sight when the view is narrower than it was framed for.
+    const [z, want, along] = await page.evaluate(() => {
+      const s = window.coopmanip.scene;
+      const c = window.coopmanip.hello.scene.cameras.find((x) => x.name === 'top');
+      const [w, x, y, zz] = c.quat;  // the preset's -z, world
+      const forward = [-(2 * (x * zz + w * y)), -(2 * (y * zz - w * x)), -(1 - 2 * (x * x + y * y))];
+      const p = s.camera.position, d = [p.x - c.pos[0], p.y - c.pos[1], p.z - c.pos[2]];
+      const n = Math.hypot(...d);
+      return [p.z, c.pos[2], n < 1e-9 ? 1 : -(d[0] * forward[0] + d[1] * forward[1] + d[2] * forward[2]) / n];
+    });
+    assert.ok(want > 1.0 && z >= want - 1e-6, `camera at z = ${z} after "top", the scene's is at ${want}`);
+    assert.ok(along > 1 - 1e-6, `the camera left the preset's line of sight (cos ${along})`);
     await page.check('#show-forces');
     await page.waitForTimeout(200);
     const arrows = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => g.arrow.visible));
@@ -403,7 +412,7 @@ try {
         assert.ok(plots.includes(name), `no plot ${name} in ${plots}`);
       assert.ok(!plots.includes('torques_robot1'));
       const titles = await page.$$eval('.plot h3', (hs) => hs.map((h) => h.firstChild.textContent));
-      assert.ok(titles.includes('Joint torques, far (N m (N))'), titles.join(' | '));
+      assert.ok(titles.includes('Joint torques, far (N m; slides: N)'), titles.join(' | '));
       const legend = (name) => page.evaluate((n) => window.coopmanip.plots.plots[n].series.slice(1).map((x) => x.label), name);
       assert.deepEqual(await legend('tension'), ['left–right measured', 'left–right commanded', 'left–far measured',
         'left–far commanded', 'right–far measured', 'right–far commanded']);
@@ -423,6 +432,69 @@ try {
     } finally {
       three.child.kill('SIGINT');
       await three.child.exited;
+    }
+  });
+
+  // A cell of four arms of two kinds, as a new user opens it: the figures at a glance, every plot drawn when it
+  // is scrolled to, the 3D view in view wherever the page is scrolled, every body of every arm in the frames.
+  await check('a four-arm cell: every plot draws in view, the 3D view stays in view, every body moves', async () => {
+    const scenario = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../scenarios/four_arm_panel.yaml');
+    const four = startRun(['--duration', '300', scenario], path.join(artifacts, 'web-run-four'));
+    try {
+      await page.goto(await four.url);
+      await page.waitForFunction(() => window.coopmanip.hello && window.coopmanip.hello.arms.length === 4
+        && window.coopmanip.plots.columns[0].length > 200, null, { timeout: 20000 });
+      const { arms, bodies, frameBodies } = await page.evaluate(() => ({
+        arms: window.coopmanip.hello.arms, bodies: window.coopmanip.hello.scene.bodies,
+        frameBodies: window.coopmanip.frameBodies }));
+      assert.equal(frameBodies, bodies.length, 'the frames carry every body of the scene');
+      for (const arm of arms) {
+        const own = bodies.filter((b) => b.startsWith(`${arm}_`));
+        assert.ok(own.length >= 7, `${own.length} bodies of ${arm}`);
+        const placed = await page.evaluate((names) => names.filter((n) => {
+          const g = window.coopmanip.scene.bodies[window.coopmanip.hello.scene.bodies.indexOf(n)];
+          return g.position.length() > 1e-6;
+        }).length, own);
+        assert.equal(placed, own.length, `${arm}: ${own.length - placed} bodies never placed by a frame`);
+      }
+      assert.match(await page.textContent('#tension-worst'), /^tension error \d+\.\d\d N \((left|right|near|far)–(left|right|near|far)\)$/);
+      assert.match(await page.textContent('#friction-worst'), /^friction use \d+\.\d\d \((left|right|near|far)\)$/);
+      const groups = await page.$$eval('details.group > summary', (s) => s.map((x) => x.textContent));
+      assert.deepEqual(groups, ['Object', 'Internal forces', 'Arms', 'Grasps']);
+      await page.screenshot({ path: path.join(artifacts, 'live_page_four_arms.png') });
+      // Every plot, scrolled to as a reader would: it draws, and the 3D view is still on screen beside it.
+      const names = await page.evaluate(() => Object.keys(window.coopmanip.plots.plots));
+      assert.ok(names.includes('torques_near') && names.length === 11, names.join(' '));
+      for (const name of names) {
+        const [t, ...series] = await plotData(page, name);
+        assert.ok(t.length > 100 && series.every((v) => v.length === t.length), `${name}: ${t.length} samples`);
+        const box = await page.evaluate(() => {
+          const r = document.getElementById('view').getBoundingClientRect();
+          return { top: r.top, bottom: r.bottom, height: r.height, inner: window.innerHeight };
+        });
+        assert.ok(box.top >= 0 && box.bottom <= box.inner && box.height > 400,
+                  `${name}: the 3D view is at ${box.top}..${box.bottom} of ${box.inner}`);
+        // Both axes labelled with at least two distinct values (uPlot draws them on the canvas; these are its).
+        const labels = await page.evaluate((n) => window.coopmanip.plots.plots[n].axes.map((a) => a._values || []), name);
+        assert.ok(labels.length === 2 && labels.every((v) => new Set(v.filter((x) => x != null)).size >= 2),
+                  `${name}: axis values ${JSON.stringify(labels)}`);
+      }
+      await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
+      await page.waitForTimeout(300);
+      await page.screenshot({ path: path.join(artifacts, 'live_page_four_arms_bottom.png') });
+      const atBottom = await page.evaluate(() => {
+        const r = document.getElementById('view').getBoundingClientRect();
+        return r.top >= 0 && r.bottom <= window.innerHeight;
+      });
+      assert.ok(atBottom, 'the 3D view scrolled away at the bottom of the page');
+      // A group folds: its plots leave the page, and come back drawn.
+      await page.click('details[data-group="arms"] > summary');
+      assert.equal(await page.isVisible('.plot[data-plot="torques_near"]'), false);
+      await page.click('details[data-group="arms"] > summary');
+      await plotData(page, 'torques_near');
+    } finally {
+      four.child.kill('SIGINT');
+      await four.child.exited;
     }
   });
 

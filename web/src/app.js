@@ -57,7 +57,31 @@ function onHello(hello) {
   state.phases = hello.phases;
   state.phaseColumn = hello.columns.indexOf('phase');
   $('phase').hidden = state.phaseColumn < 0;
+  // The header's worst member and worst grasp, from the newest row (columns found by signal name).
+  const column = (name, index) => hello.signals.find((g) => g.name === name && g.index === index).columns[0];
+  const at = (name) => hello.columns.indexOf(name);
+  state.tensionColumns = hello.members.map((_, k) =>
+    [at(column('member.tension_measured', k)), at(column('member.tension_commanded', k))]);
+  state.frictionColumns = hello.arms.map((_, i) => at(column('grasp.friction_use', i)));
   showSettings(hello.settings);
+}
+
+// The worst member's tension error and the worst grasp's friction use in the newest row, in the header.
+function showWorst(row) {
+  const { hello } = state;
+  let tension = { error: -1, member: 0 }, friction = { use: -1, grasp: 0 };
+  state.tensionColumns.forEach(([meas, cmd], k) => {
+    const e = Math.abs(row[meas] - row[cmd]);
+    if (e > tension.error) tension = { error: e, member: k };
+  });
+  state.frictionColumns.forEach((c, i) => { if (row[c] > friction.use) friction = { use: row[c], grasp: i }; });
+  const [a, b] = hello.members[tension.member] ?? [1, 2];
+  const t = $('tension-worst'), f = $('friction-worst');
+  t.textContent = `tension error ${tension.error.toFixed(2)} N (${hello.arms[a - 1]}–${hello.arms[b - 1]})`;
+  t.className = `figure ${tension.error > 5 ? 'bad' : tension.error > 1 ? 'warn' : ''}`;
+  f.textContent = `friction use ${friction.use.toFixed(2)} (${hello.arms[friction.grasp]})`;
+  f.className = `figure ${friction.use >= 1 ? 'bad' : friction.use > hello.friction_margin ? 'warn' : ''}`;
+  state.worst = { tension, friction };
 }
 
 function onStatus(s) {
@@ -68,7 +92,7 @@ function onStatus(s) {
   $('mode').className = `mode ${s.mode}`;
   $('run-state').textContent = s.finished ? 'finished' : s.paused ? 'paused' : '';
   $('pause').textContent = s.paused ? 'Resume' : 'Pause';
-  $('dropped').textContent = s.dropped ? `${s.dropped} frames dropped` : '';
+  $('dropped').textContent = s.dropped ? `${s.dropped} frames dropped ⓘ` : '';
   const banner = $('banner');
   banner.hidden = !s.safety;
   banner.textContent = s.safety ? `Safety monitor latched the safe controller: ${s.safety}` : '';
@@ -91,6 +115,7 @@ function onFrame(buffer) {
   const n = f[0], width = f[1];
   let k = 2;
   state.plots.add(f.subarray(k, k + n * width), n, width);
+  if (n > 0) showWorst(f.subarray(k + (n - 1) * width, k + n * width));
   if (state.phaseColumn >= 0 && n > 0) {
     const phase = state.phases[f[k + (n - 1) * width + state.phaseColumn]] ?? '?';
     $('phase').textContent = `phase ${phase}`;
@@ -102,6 +127,7 @@ function onFrame(buffer) {
   k += 7 * bodies;
   const grasps = f[k++];
   state.scene.update(poses, f.subarray(k, k + 18 * grasps));
+  state.frameBodies = bodies;
   state.frames++;
   state.plotsDirty = true;
 }
@@ -148,6 +174,7 @@ $('window').addEventListener('change', () => {
 });
 $('show-frames').addEventListener('change', (e) => { if (state.scene) state.scene.showFrames = e.target.checked; });
 $('show-forces').addEventListener('change', (e) => { if (state.scene) state.scene.showForces = e.target.checked; });
+$('follow-object').addEventListener('change', (e) => { if (state.scene) state.scene.follow = e.target.checked; });
 
 // Draw the 3D view at the display's rate; the plots at most 10 times a second (they follow sim time, not wall
 // time), and less often when drawing them is slow, so that they take at most a fifth of the page's time and the

@@ -14,9 +14,24 @@ function tickLabels(u, ticks) {
   return ticks.map((v) => (Math.abs(v) < step / 1e6 ? 0 : v).toFixed(decimals));
 }
 
+// The least span a plot's y axis shows, by unit: a signal that holds still (an object y of a few micrometres)
+// gets readable ticks around its value instead of one tick at 0 and noise.
+const MIN_SPAN = { m: 2e-4, N: 0.02, 'N m': 2e-3, 'N m; slides: N': 2e-3 };
+function yRange(unit) {
+  const least = MIN_SPAN[unit] ?? 0.02;
+  return (u, lo, hi) => {
+    if (lo == null || hi == null || !Number.isFinite(lo) || !Number.isFinite(hi)) return [0, 1];
+    if (hi - lo < least) { const mid = (lo + hi) / 2; lo = mid - least / 2; hi = mid + least / 2; }
+    return uPlot.rangeNum(lo, hi, 0.1, true);
+  };
+}
+
+// The groups the page folds the plots into, in order.
+export const GROUPS = [['object', 'Object'], ['internal', 'Internal forces'], ['arms', 'Arms'], ['grasps', 'Grasps']];
+
 // The plots of a cell, from the hello message's signals (consumers read signals by name, never by position):
 // the object's x, y, z against the desired ones, every member's tension, the internal moments, one torque plot
-// per arm, and friction use per grasp. Each: [name, title, unit, series], a series [column, label, dashed?].
+// per arm, and friction use per grasp. Each: [name, title, unit, series, group], a series [column, label, dashed?].
 export function layoutFor(hello) {
   const signal = (name, index = -1) => {
     const s = hello.signals.find((g) => g.name === name && g.index === index);
@@ -26,7 +41,7 @@ export function layoutFor(hello) {
   const arms = hello.arms;
   const position = signal('object.position').columns, desired = signal('object.desired_position').columns;
   const layout = ['x', 'y', 'z'].map((axis, k) =>
-    [axis, `Object ${axis}`, 'm', [[position[k], axis], [desired[k], `${axis} desired`, true]]]);
+    [axis, `Object ${axis}`, 'm', [[position[k], axis], [desired[k], `${axis} desired`, true]], 'object']);
   const members = hello.members.map(([a, b]) => `${arms[a - 1]}–${arms[b - 1]}`);
   const tension = [];
   hello.members.forEach((_, k) => {
@@ -34,21 +49,22 @@ export function layoutFor(hello) {
     tension.push([signal('member.tension_measured', k).columns[0], `${label}measured`]);
     tension.push([signal('member.tension_commanded', k).columns[0], `${label}commanded`, true]);
   });
-  layout.push(['tension', members.length === 1 ? 'Internal tension' : 'Internal tensions', 'N', tension]);
+  layout.push(['tension', members.length === 1 ? 'Internal tension' : 'Internal tensions', 'N', tension, 'internal']);
   // Two grasps: the twist and the bending moments; more: each grasp's moment, x y z (the schema's labels).
   const moments = signal('internal_moments.measured');
   layout.push(['moments', 'Internal moments (measured)', 'N m',
-    moments.columns.map((c, k) => [c, moments.labels[k]])]);
+    moments.columns.map((c, k) => [c, moments.labels[k]]), 'internal']);
   arms.forEach((arm, i) => {
     const torque = signal('arm.torque', i);
-    layout.push([`torques_${arm}`, `Joint torques, ${arm}`, 'N m (N)',
-      torque.columns.map((c, j) => [c, `joint ${j + 1}`])]);
+    // The schema's "N m or N": a hinge's torque, a slide's force.
+    layout.push([`torques_${arm}`, `Joint torques, ${arm}`, torque.unit === 'N m or N' ? 'N m; slides: N' : torque.unit,
+      torque.columns.map((c, j) => [c, `joint ${j + 1}`]), 'arms']);
   });
   // The friction margin (the optimal internal forces keep every grasp under it) as a dashed line.
   layout.push(['friction', `Friction use, margin ${hello.friction_margin.toFixed(2)}`, '|f_t| / (mu f_n)',
-    arms.map((arm, i) => [signal('grasp.friction_use', i).columns[0], arm])]);
+    arms.map((arm, i) => [signal('grasp.friction_use', i).columns[0], arm]), 'grasps']);
   layout.push(['grip', `Grip force (${hello.internal_forces} internal forces)`, 'N',
-    arms.map((arm, i) => [signal('grasp.grip_force', i).columns[0], arm])]);
+    arms.map((arm, i) => [signal('grasp.grip_force', i).columns[0], arm]), 'grasps']);
   return layout;
 }
 
@@ -74,7 +90,21 @@ export class Plots {
         }
       }
     }, { rootMargin: '100px' });
-    for (const [name, title, unit, series] of layoutFor(hello)) {
+    const groups = {};
+    for (const [key, title] of GROUPS) {
+      const group = document.createElement('details');
+      group.className = 'group';
+      group.dataset.group = key;
+      group.open = true;
+      const summary = document.createElement('summary');
+      summary.textContent = title;
+      const cards = document.createElement('div');
+      cards.className = 'cards';
+      group.append(summary, cards);
+      container.appendChild(group);
+      groups[key] = cards;
+    }
+    for (const [name, title, unit, series, group] of layoutFor(hello)) {
       const card = document.createElement('div');
       card.className = 'plot';
       card.dataset.plot = name;
@@ -86,10 +116,10 @@ export class Plots {
       save.addEventListener('click', () => this.savePng(name, `${title} (${unit})`));
       h.appendChild(save);
       card.appendChild(h);
-      container.appendChild(card);
+      groups[group].appendChild(card);
       const opts = {
         width: 440, height: 200,
-        scales: { x: { time: false } },
+        scales: { x: { time: false }, y: { range: yRange(unit) } },
         axes: [{ label: 'sim time (s)' },
                { label: unit, size: 70, values: tickLabels }],
         series: [{ label: 't' }, ...series.map(([col, label, dashed], k) => ({

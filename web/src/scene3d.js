@@ -62,7 +62,11 @@ export class Scene3D {
     this.grasps = [];
     this.showFrames = true;
     this.showForces = false;
-    if (this.cameras.length) this.usePreset(this.cameras[0].name);
+    // The orbit target follows the object (its body is named "object"), eased so the view does not shake.
+    this.follow = true;
+    this.objectBody = scene.bodies.indexOf('object');
+    this.objectAt = null;
+    if (this.cameras.length) this.usePreset((this.cameras.find((c) => c.name === 'three_quarter') ?? this.cameras[0]).name);
     else { this.camera.position.set(1.5, 0, 0.8); this.controls.target.set(0, 0, 0.4); this.controls.update(); }
     this.renders = 0;
     // Dynamic resolution: a machine that cannot draw the view at 45 frames a second (software rendering, a busy
@@ -75,27 +79,35 @@ export class Scene3D {
   }
 
   // A MuJoCo camera looks along its -z with y up, as three.js cameras do: its pose is the camera's pose. The
-  // orbit target is where it looks, as far away as the scene's middle.
+  // orbit target is where it looks, as far away as the object (or the scene's middle). The cell's cameras are
+  // framed for a view 1.6 times as wide as high: a narrower view steps back along the line of sight to keep
+  // the cell's width in it.
   usePreset(name) {
     const c = this.cameras.find((x) => x.name === name);
     if (!c) return;
     const pos = new THREE.Vector3().fromArray(c.pos);
     const forward = new THREE.Vector3(0, 0, -1).applyQuaternion(quat(c.quat));
-    const middle = new THREE.Vector3(0, 0, 0.4);
+    const middle = this.objectAt ? this.objectAt.clone() : new THREE.Vector3(0, 0, 0.4);
     const distance = Math.max(0.3, middle.clone().sub(pos).dot(forward));
+    const target = pos.clone().addScaledVector(forward, distance);
+    const back = Math.max(1, 1.6 / (this.camera.aspect || 1.6));
     this.camera.fov = c.fovy;
-    this.camera.position.copy(pos);
-    this.controls.target.copy(pos.clone().addScaledVector(forward, distance));
+    this.camera.position.copy(target).addScaledVector(forward, -distance * back);
+    this.controls.target.copy(target);
     this.camera.updateProjectionMatrix();
     this.controls.update();
+    this.preset = name;
   }
 
   resize() {
     const w = this.container.clientWidth, h = this.container.clientHeight;
     if (!w || !h) return;
     this.renderer.setSize(w, h, false);
+    const first = !this.sized;
+    this.sized = true;
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    if (first && this.preset) this.usePreset(this.preset);  // framed for the view's real shape
   }
 
   // poses: Float64Array, 7 per body (position, quaternion w x y z); grasps: 18 per grasp (point, row-major
@@ -105,6 +117,12 @@ export class Scene3D {
       const p = poses.subarray(7 * b, 7 * b + 7);
       this.bodies[b].position.set(p[0], p[1], p[2]);
       this.bodies[b].quaternion.set(p[4], p[5], p[6], p[3]);
+    }
+    if (this.objectBody >= 0 && 7 * this.objectBody + 2 < poses.length) {
+      const p = new THREE.Vector3().fromArray(poses, 7 * this.objectBody);
+      if (!this.objectAt) this.objectAt = p.clone();
+      this.objectAt.copy(p);
+      if (this.follow) this.controls.target.lerp(p, 0.1);
     }
     const n = grasps.length / 18;
     while (this.grasps.length < n) {
