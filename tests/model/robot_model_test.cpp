@@ -139,11 +139,13 @@ TEST(RobotModel, JacobianMatchesFiniteDifferencesOfLinkPoints) {
       ArmVector qp = q, qm = q;
       qp[j] += h;
       qm[j] -= h;
-      const Eigen::Vector3d v_fd =
-          (pointAt(robot, data, qp, body, p_L) - pointAt(robot, data, qm, body, p_L)) / (2 * h);
+      // One state after the other (the data holds the last one asked for: not two calls in one expression,
+      // whose order the language leaves open; clang and gcc differ).
+      const Eigen::Vector3d p_plus = pointAt(robot, data, qp, body, p_L);
       const Eigen::Matrix3d Rp = model::linkPose(robot, data, body).linear();
-      pointAt(robot, data, qm, body, p_L);
+      const Eigen::Vector3d p_minus = pointAt(robot, data, qm, body, p_L);
       const Eigen::Matrix3d Rm = model::linkPose(robot, data, body).linear();
+      const Eigen::Vector3d v_fd = (p_plus - p_minus) / (2 * h);
       const Eigen::Matrix3d dR = (Rp - Rm) / (2 * h) * R.transpose();  // skew(w)
       const Eigen::Vector3d w_fd(dR(2, 1), dR(0, 2), dR(1, 0));
       worst = std::max(worst, (J.col(j).head<3>() - v_fd).cwiseAbs().maxCoeff());
