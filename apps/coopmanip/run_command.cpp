@@ -144,7 +144,7 @@ bool openPage(const RunOptions& options, io::Scenario& scenario, const sim::Loop
     so.root = webDir();
     so.token = token;
     page.server = std::make_unique<web::WebServer>(so, *page.channel, scenario,
-                                                   web::sceneDescription(model.world.mj.get()));
+                                                   web::sceneDescription(model));
   } catch (const web::ServerError& e) {
     std::cerr << "coopmanip run: " << e.what()
               << (e.cannotListen() && options.port != 0

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "coopmanip/control/internal_forces.hpp"
+
 namespace coopmanip::web {
 
 namespace {
@@ -71,6 +73,26 @@ nlohmann::json sceneDescription(const mjModel* m) {
                        {"fovy", m->cam_fovy[c]}});
   }
   return {{"geoms", geoms}, {"bodies", bodies}, {"cameras", cameras}};
+}
+
+nlohmann::json sceneDescription(const sim::LoopModel& model) {
+  const mjModel* m = model.world.mj.get();
+  nlohmann::json scene = sceneDescription(m);
+  nlohmann::json grasps = nlohmann::json::array();
+  for (std::size_t i = 0; i < model.world.arms.size(); ++i) {
+    const sim::ArmIndex& arm = model.world.arms[i];
+    const control::GraspContact contact = control::graspContact(model.controller.arms[i]);
+    // The closing axis is the end-effector's; the grasp site sits on that body, turned by its site_quat.
+    const mjtNum* q = m->site_quat + 4 * arm.grasp_site;
+    const Eigen::Quaterniond q_EG(q[0], q[1], q[2], q[3]);
+    const Eigen::Vector3d n_G = q_EG.conjugate() * contact.n_E;
+    const bool pads = contact.has_pads && m->site_bodyid[arm.grasp_site] == arm.ee_body;
+    grasps.push_back({{"closing_axis", {n_G.x(), n_G.y(), n_G.z()}},
+                      {"mu", model.controller.gains.optimiser.friction},
+                      {"pads", pads}});
+  }
+  scene["grasps"] = grasps;
+  return scene;
 }
 
 }  // namespace coopmanip::web

@@ -304,6 +304,26 @@ try {
     await page.waitForTimeout(200);
     const arrows = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => g.arrow.visible));
     assert.deepEqual(arrows, [true, true]);
+    // The pads' friction cones: about each gripper's closing axis, which squeezes the box vertically here, with
+    // the half-angle of the controller's mu.
+    await page.check('#show-cones');
+    await page.waitForTimeout(200);
+    const cones = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => {
+      const c = g.cones;
+      if (!c || !c.group.visible) return null;
+      const cone = c.group.children[0];
+      cone.geometry.computeBoundingBox();
+      const axis = new cone.up.constructor(0, -1, 0).applyQuaternion(cone.getWorldQuaternion(cone.quaternion.clone()));
+      const box = cone.geometry.boundingBox;
+      return { z: Math.abs(axis.z), tan: (box.max.x - box.min.x) / 2 / (box.max.y - box.min.y), mu: c.mu,
+               mu_hello: window.coopmanip.hello.scene.grasps[0].mu };
+    }));
+    for (const c of cones) {
+      assert.ok(c, 'a grasp without its cones');
+      assert.ok(c.z > 0.99, `the cone's axis is not vertical (|z| ${c.z})`);
+      assert.ok(Math.abs(c.tan - c.mu_hello) < 1e-6 && c.mu === c.mu_hello, `half-angle tan ${c.tan}, mu ${c.mu_hello}`);
+    }
+    await page.uncheck('#show-cones');
     await page.click('#camera-presets button:text("front")');
   });
 

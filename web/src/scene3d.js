@@ -62,6 +62,10 @@ export class Scene3D {
     this.grasps = [];
     this.showFrames = true;
     this.showForces = false;
+    this.showCones = false;
+    // Per grasp, its pads' friction cones (half-angle atan(mu) about the closing axis, both ways), from the
+    // scene's grasps (closing axis in the grasp frame, the controller's mu); none for a grasp without pads.
+    this.coneSpecs = scene.grasps ?? [];
     // The orbit target follows the object (its body is named "object"), eased so the view does not shake.
     this.follow = true;
     this.objectBody = scene.bodies.indexOf('object');
@@ -129,7 +133,7 @@ export class Scene3D {
       const axes = new THREE.AxesHelper(0.08);
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd53f8c);
       this.scene.add(axes, arrow);
-      this.grasps.push({ axes, arrow });
+      this.grasps.push({ axes, arrow, cones: this.makeCones(this.coneSpecs[this.grasps.length]) });
     }
     for (let i = 0; i < n; ++i) {
       const g = grasps.subarray(18 * i, 18 * i + 18);
@@ -138,6 +142,12 @@ export class Scene3D {
       axes.position.set(g[0], g[1], g[2]);
       axes.quaternion.setFromRotationMatrix(new THREE.Matrix4().set(
         g[3], g[4], g[5], 0, g[6], g[7], g[8], 0, g[9], g[10], g[11], 0, 0, 0, 0, 1));
+      const { cones } = this.grasps[i];
+      if (cones) {
+        cones.group.visible = this.showCones;
+        cones.group.position.copy(axes.position);
+        cones.group.quaternion.copy(axes.quaternion);  // the closing axis is fixed in the grasp frame
+      }
       const f = new THREE.Vector3(g[12], g[13], g[14]);
       const length = f.length() * 0.01;  // 1 cm per newton
       arrow.visible = this.showForces && length > 1e-4;
@@ -147,6 +157,27 @@ export class Scene3D {
         arrow.setLength(length, Math.min(0.04, 0.3 * length), Math.min(0.02, 0.15 * length));
       }
     }
+  }
+
+  // Two translucent cones with their apex at the grasp point, opening along +n and -n (n the closing axis, in
+  // the grasp frame), half-angle atan(mu), 5 cm long: the directions a pad's contact force may take.
+  makeCones(spec) {
+    if (!spec || !spec.pads) return null;
+    const group = new THREE.Group();
+    const length = 0.05, radius = spec.mu * length;
+    const material = new THREE.MeshLambertMaterial({ color: 0x2c7a7b, transparent: true, opacity: 0.35,
+      depthWrite: false, side: THREE.DoubleSide });
+    const n = new THREE.Vector3().fromArray(spec.closing_axis).normalize();
+    for (const sign of [1, -1]) {
+      const geo = new THREE.ConeGeometry(radius, length, 24, 1, true);
+      geo.translate(0, -length / 2, 0);  // apex at the origin, opening along -y
+      const cone = new THREE.Mesh(geo, material);
+      cone.quaternion.setFromUnitVectors(new THREE.Vector3(0, -1, 0), n.clone().multiplyScalar(sign));
+      group.add(cone);
+    }
+    group.visible = false;
+    this.scene.add(group);
+    return { group, mu: spec.mu };
   }
 
   // A change of resolution clears the canvas: it comes before the frame is drawn, never after.
