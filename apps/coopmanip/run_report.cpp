@@ -114,9 +114,7 @@ void RunReport::second(run::Session& session) {
   if (s.tension_meas.size() > 1) std::snprintf(member, sizeof member, " (member %d)", m + 1);
   // The worst grasp's friction use, as the page's header and the video's overlay have it.
   const auto& arms = session.current().model().world.arms;
-  std::size_t g = 0;
-  for (std::size_t i = 1; i < arms.size(); ++i)
-    if (s.grasp[i].friction_use > s.grasp[g].friction_use) g = i;
+  const int g = sim::worstGrasp(s, static_cast<int>(arms.size()));
   std::printf(
       "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N%s, %.2f N off  friction use "
       "%.2f (%s)  %.2fx real time\n",

@@ -245,4 +245,11 @@ int worstMember(const Sample& sample) {
   return static_cast<int>(worst);
 }
 
+int worstGrasp(const Sample& sample, int arms) {
+  int worst = 0;
+  for (int i = 1; i < arms; ++i)
+    if (sample.grasp[i].friction_use > sample.grasp[worst].friction_use) worst = i;
+  return worst;
+}
+
 }  // namespace coopmanip::sim

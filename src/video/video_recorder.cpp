@@ -135,17 +135,15 @@ void VideoRecorder::renderLoop(const mjModel* model) {
   cv_.notify_all();
 }
 
+void SessionVideo::restarted(run::Session&) { safety_.clear(); }  // a reset starts over
+
 void SessionVideo::stepped(run::Session& session, const control::SafetyEvent* event) {
   const sim::Sample& s = session.sample();
   if (event) safety_.assign(control::safetyKindName(event->kind));  // kept on every later frame
-  if (s.mode != control::Mode::kSafe) safety_.clear();              // a reset starts over
   if (!recorder_.due(session.earlier() + s.t)) return;
   // The worst member's tension error and the worst grasp's friction use, as the page's header has them.
   const int m = sim::worstMember(s);
-  int g = 0;
-  const int arms = static_cast<int>(session.current().model().world.arms.size());
-  for (int i = 1; i < arms; ++i)
-    if (s.grasp[i].friction_use > s.grasp[g].friction_use) g = i;
+  const int g = sim::worstGrasp(s, static_cast<int>(session.current().model().world.arms.size()));
   // A pick and place's phase beside the mode.
   const bool task = session.current().model().controller.task.type == control::TaskType::kPickAndPlace;
   const std::string_view mode = control::modeName(s.mode);

@@ -74,6 +74,7 @@ class SessionVideo : public run::Observer {
  public:
   explicit SessionVideo(VideoRecorder& recorder) : recorder_(recorder) {}
   void stepped(run::Session& session, const control::SafetyEvent* event) override;
+  void restarted(run::Session& session) override;
 
  private:
   VideoRecorder& recorder_;

@@ -308,7 +308,7 @@ try {
     // the half-angle of the controller's mu.
     await page.check('#show-cones');
     await page.waitForTimeout(200);
-    const cones = await page.evaluate(() => window.coopmanip.scene.grasps.map((g) => {
+    const cones = await page.evaluate(() => window.coopmanip.scene.grasps.map((g, i) => {
       const c = g.cones;
       if (!c || !c.group.visible) return null;
       const cone = c.group.children[0];
@@ -316,7 +316,7 @@ try {
       const axis = new cone.up.constructor(0, -1, 0).applyQuaternion(cone.getWorldQuaternion(cone.quaternion.clone()));
       const box = cone.geometry.boundingBox;
       return { z: Math.abs(axis.z), tan: (box.max.x - box.min.x) / 2 / (box.max.y - box.min.y), mu: c.mu,
-               mu_hello: window.coopmanip.hello.scene.grasps[0].mu };
+               mu_hello: window.coopmanip.hello.scene.grasps[i].mu };
     }));
     for (const c of cones) {
       assert.ok(c, 'a grasp without its cones');

@@ -85,6 +85,9 @@ struct Sample {
 /// than two arms (0 for two).
 int worstMember(const Sample& sample);
 
+/// Of the cell's `arms` grasps, the one with the highest friction use (the nearest to slipping).
+int worstGrasp(const Sample& sample, int arms);
+
 /// Per-run part.
 struct LoopData {
   explicit LoopData(const LoopModel& model);
