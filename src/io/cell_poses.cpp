@@ -10,6 +10,7 @@
 #include "coopmanip/sim/feasibility.hpp"
 #include "coopmanip/sim/pose_collisions.hpp"
 #include "io/cell_scene.hpp"
+#include "io/feasibility_report.hpp"
 #include "io/input_error.hpp"
 
 namespace coopmanip::io {
@@ -56,7 +57,8 @@ double asWritten(const model::RobotModel& robot, int j, double q) { return isHin
 void preferOneThatFollowsThePath(const Scenario& s, const model::RobotModel& robot, const sim::ObjectGrasp& grasp,
                                  SolvedPose& solved) {
   sim::FeasibilityOptions options;
-  options.duration = s.duration;
+  options.duration = checkedSpan(s.setpoint.trajectory, s.duration);  // as far as the path does something new
+  options.stop_at_failure = true;                                      // only whether it follows
   const std::vector<control::DesiredState> path = sim::samplePath(s.setpoint.trajectory, options);
   const Eigen::Isometry3d X_CG = Eigen::Translation3d(-sim::objectMassProperties(s.cell.object).com) * grasp.X_OG;
   solved.follows_path.assign(solved.candidates.size(), -1);

@@ -64,6 +64,13 @@ std::vector<Eigen::Isometry3d> graspFrames(const LoopModel& model, const std::ve
   return frames;
 }
 
+// Whether what an arm has done so far fails the kinematic limits judgeArm applies (all but the torques).
+bool failsKinematically(const ArmFeasibility& f, const FeasibilityOptions& options) {
+  return f.reach_error > options.reach_position || f.reach_angle > options.reach_angle ||
+         (f.margin_joint >= 0 && f.margin < options.limit_margin) || f.manipulability < options.manipulability_min ||
+         f.jump > options.jump;
+}
+
 }  // namespace
 
 std::vector<control::DesiredState> samplePath(const control::TrajectoryConfig& trajectory,
@@ -108,6 +115,7 @@ ArmFeasibility followGrasp(const model::RobotModel& robot, const ArmVector& q0, 
     if (s.manipulability < f.manipulability) f.manipulability = s.manipulability, f.manipulability_t = t;
     if (q_path) q_path->push_back(q);
     if (X_WG_path) X_WG_path->push_back(model::graspPose(robot, data));
+    if (options.stop_at_failure && failsKinematically(f, options)) break;
   }
   return f;
 }

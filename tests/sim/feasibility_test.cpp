@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
+#include "coopmanip/sim/cell.hpp"
 #include "coopmanip/sim/pose_collisions.hpp"
 #include "io/feasibility_report.hpp"
 #include "support/reference_scene.hpp"
@@ -112,6 +115,45 @@ TEST(Feasibility, FailuresComeInTimeOrderNamingTheArmTheTimeAndTheLimit) {
   }
   EXPECT_TRUE(reach);
   EXPECT_TRUE(torque);
+}
+
+// A follow that asks only whether the arm keeps its grasp (the choice among inverse-kinematics solutions) stops
+// at the first sample past a limit, on the same joint path as the whole follow, and is the whole follow where
+// nothing fails.
+TEST(Feasibility, AFollowAskingOnlyWhetherStopsAtTheFirstFailureOnTheSamePath) {
+  for (const auto& [target, reachable] : {std::pair{"[0, 0, 1.6]", false}, std::pair{"[0.02, 0, 0.72]", true}}) {
+    const io::Scenario scenario = io::loadScenario(
+        test::sourcePath("scenarios/two_panda_tray.yaml"),
+        {"trajectory.type=point_to_point", "trajectory.center=[0, 0, 0.7]", std::string("trajectory.target=") + target,
+         "trajectory.period=2"});
+    const sim::LoopModel model(scenario.loop);
+    const sim::ObjectGrasp* grasp = sim::graspOf(scenario.cell.object, "left");
+    ASSERT_NE(grasp, nullptr);
+    const Eigen::Isometry3d X_CG = Eigen::Translation3d(-sim::objectMassProperties(scenario.cell.object).com) * grasp->X_OG;
+    sim::FeasibilityOptions options;
+    options.duration = io::checkedSpan(scenario.setpoint.trajectory, scenario.duration);
+    const std::vector<control::DesiredState> path = sim::samplePath(scenario.setpoint.trajectory, options);
+    const model::RobotModel& robot = model.controller.arms[0];
+    std::vector<model::ArmVector> whole, until_failure;
+    const sim::ArmFeasibility all = sim::followGrasp(robot, model.world.arms[0].q0, X_CG, path, options, &whole);
+    options.stop_at_failure = true;
+    const sim::ArmFeasibility first = sim::followGrasp(robot, model.world.arms[0].q0, X_CG, path, options, &until_failure);
+    std::vector<sim::FeasibilityFailure> failed_all, failed_first;
+    sim::judgeArm(robot, "left", 0, all, options, failed_all);
+    sim::judgeArm(robot, "left", 0, first, options, failed_first);
+    ASSERT_EQ(whole.size(), path.size());
+    ASSERT_LE(until_failure.size(), whole.size());
+    for (std::size_t k = 0; k < until_failure.size(); ++k) EXPECT_EQ(until_failure[k], whole[k]) << target << " sample " << k;
+    EXPECT_EQ(failed_all.empty(), reachable) << target << (failed_all.empty() ? "" : failed_all.front().message);
+    EXPECT_EQ(failed_first.empty(), reachable) << target;
+    if (reachable) {
+      EXPECT_EQ(until_failure.size(), whole.size()) << target;
+      EXPECT_EQ(first.margin, all.margin);
+      EXPECT_EQ(first.manipulability, all.manipulability);
+    } else {
+      EXPECT_LT(until_failure.size(), whole.size()) << target;
+    }
+  }
 }
 
 }  // namespace

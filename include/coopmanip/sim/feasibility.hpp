@@ -31,6 +31,7 @@ struct FeasibilityOptions {
   double reach_position = 1e-3;      // m: a residual past this is out of reach...
   double reach_angle = 0.0087;       // rad: ...or this (0.5 deg)
   int collision_every = 5;           // check collisions every this many samples (20 Hz at 100 Hz)
+  bool stop_at_failure = false;      // followGrasp: stop at the first sample that fails (asks only whether it follows)
 };
 
 /// What one arm does along the path.
@@ -69,7 +70,7 @@ std::vector<control::DesiredState> samplePath(const control::TrajectoryConfig& t
 /// One arm along the path from its pose q0, its grasp site kept on X_WC(t) X_CG by inverse kinematics continued
 /// from sample to sample: reach, joint-limit margin, manipulability and jumps (no torques, no collisions:
 /// those need the whole cell). The joints at each sample and the grasp site's pose go to q_path and X_WG_path
-/// when given.
+/// when given. With `options.stop_at_failure` it stops at the first sample past one of those limits.
 ArmFeasibility followGrasp(const model::RobotModel& robot, const model::ArmVector& q0, const Eigen::Isometry3d& X_CG,
                            const std::vector<control::DesiredState>& path, const FeasibilityOptions& options,
                            std::vector<model::ArmVector>* q_path = nullptr,
