@@ -20,10 +20,11 @@ object:
   mass: 0.5                       # kg
   inertia: [0.0012, 0.0012, 0.0022]
   position: [-0.1, 0.005, 0.405]  # m, world: resting on the first table
-  grasps:                         # palm under the edge, finger on top: the reference grasp points, 5 mm lower, so
-                                  # the palms are under the box (not above its bottom) when the fingers close
-    robot1: {face: -y, offset: [0, 0.0124, -0.0094]}
-    robot2: {face: +y, offset: [0, -0.012, -0.0064]}
+  grasps:                         # palm under the edge, finger on top: the reference grasp points, 2 mm lower, so
+                                  # the palms are under the box (not above its bottom) when the fingers close, and
+                                  # rise little to meet it (the fingers press the box onto its table meanwhile)
+    robot1: {face: -y, offset: [0, 0.0124, -0.0064]}
+    robot2: {face: +y, offset: [0, -0.012, -0.0034]}
 
 environment:
   - {name: pick_table, position: [-0.1, 0.005, 0.19], size: [0.25, 0.22, 0.38]}

@@ -283,7 +283,10 @@ model::Vector6 commandedAcceleration(const ControllerModel<N>& model, Controller
   Vector6 F_star;
   F_star.head<3>() = d.a + kv * (d.v - v_WC) + kp * (d.p - obj.p_WC);
   F_star.tail<3>() = d.alpha + kv * (d.w - w_WO) + kp * orientationError(d.q_WO, obj.q_WO);
-  if (model.gains.ki > 0.0 && in_finite) {
+  // The pose integral takes up what the model lacks of the object's weight once the arms carry it; while a
+  // pick and place's load moves onto them the support holds the object up, and an integral would press it in.
+  const bool resting = model.task.type == TaskType::kPickAndPlace && data.task.phase == TaskPhase::kLoad;
+  if (model.gains.ki > 0.0 && in_finite && !resting) {
     Vector6 e;
     e << d.p - obj.p_WC, orientationError(d.q_WO, obj.q_WO);
     const double most = model.gains.integral_limit / model.gains.ki;

@@ -238,7 +238,9 @@ void senseLoad(const ControllerModel<N>& model, TaskState& task, const ControlOu
   task.sensed_load += a * (load - task.sensed_load);
 }
 
-// Starts the cooperative phases where the object is: held there, the pose integral and twist filter fresh.
+// Starts the cooperative phases: the object held where it rested before the grip pressed it onto its support
+// (held where the grip left it, pressed in, the support would keep what the arms are to carry), the pose
+// integral and twist filter fresh.
 template <int N>
 void beginCooperation(ControllerData<N>& data, const Measurement<N>& in) {
   data.mode = Mode::kCooperative;
@@ -246,7 +248,7 @@ void beginCooperation(ControllerData<N>& data, const Measurement<N>& in) {
   data.last_t = in.t;
   data.cooperative_start = in.t;
   data.pose_integral.setZero();
-  data.task.object_path = holdAt(in.object.p_WC, in.object.q_WO);
+  data.task.object_path = holdAt(data.task.rest_p_WC, data.task.rest_q_WO);
   data.task.start_height = in.object.p_WC.z();
   data.task.sensed_load = 0.0;
   data.task.load_mark = 0.0;
@@ -254,14 +256,20 @@ void beginCooperation(ControllerData<N>& data, const Measurement<N>& in) {
   data.task.load_steady = false;
 }
 
-// Back to the arms on their own, each hand held where it is.
+// Each hand held where it is (its grasp site's pose from the encoders of this cycle).
 template <int N>
-void endCooperation(const ControllerModel<N>& model, ControllerData<N>& data) {
-  data.mode = Mode::kIndependent;
+void holdHands(const ControllerModel<N>& model, ControllerData<N>& data) {
   for (std::size_t i = 0; i < model.arms.size(); ++i) {
     const Eigen::Isometry3d X = model::graspPose(model.arms[i], data.arms[i]);
     data.task.hand_paths[i] = holdAt(X.translation(), Eigen::Quaterniond(X.linear()));
   }
+}
+
+// Back to the arms on their own, each hand held where it is.
+template <int N>
+void endCooperation(const ControllerModel<N>& model, ControllerData<N>& data) {
+  data.mode = Mode::kIndependent;
+  holdHands(model, data);
 }
 
 // The object's path from where it is to the pose above the place, through the carry poses.
@@ -358,8 +366,13 @@ void advanceTask(const ControllerModel<N>& model, ControllerData<N>& data, const
   const double in_phase = in.t - task.since;
   const double weight = model.object.mass * model.g_W.norm();
   switch (task.phase) {
-    case TaskPhase::kApproach:
-      if (task.hands_arrived) enter(task, TaskPhase::kGrasp, in.t);
+    case TaskPhase::kApproach:  // the grippers close with the hands held where they arrived
+      if (task.hands_arrived) {
+        enter(task, TaskPhase::kGrasp, in.t);
+        holdHands(model, data);
+        task.rest_p_WC = in.object.p_WC;
+        task.rest_q_WO = in.object.q_WO;
+      }
       break;
     case TaskPhase::kGrasp:  // the grippers have closed and stopped on the object (their encoders say)
       if (heldFor(task, in_phase >= plan.grasp_min_time && task.grippers_still, plan.settle_cycles)) {

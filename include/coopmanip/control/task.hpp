@@ -106,6 +106,10 @@ struct TaskState {
   Eigen::Quaterniond descent_q = Eigen::Quaterniond::Identity();
   std::array<Eigen::Isometry3d, kMaxArms> X_WG_target;  // each grasp frame at the measured object's start
   std::array<double, kMaxArms> gripper_open{};          // each gripper's opening at the start (m, rad)
+  // Where the object rested when the hands arrived, before the grip pressed it onto its support: where load
+  // holds it (COM, world).
+  Eigen::Vector3d rest_p_WC = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond rest_q_WO = Eigen::Quaterniond::Identity();
   double start_height = 0.0;  // m, the object's COM height when load began
   double load_share = 0.0;    // the arms' share of the object's weight this cycle (0 to 1)
   double force_scale = 1.0;   // the internal forces' and the grip's share this cycle (unload: to 0)
