@@ -324,6 +324,27 @@ try {
       assert.ok(Math.abs(c.tan - c.mu_hello) < 1e-6 && c.mu === c.mu_hello, `half-angle tan ${c.tan}, mu ${c.mu_hello}`);
     }
     await page.uncheck('#show-cones');
+    // The grasp moments: each arrow along its grasp's moment on the object (the frame's last six numbers per grasp).
+    await page.check('#show-moments');
+    await page.waitForTimeout(200);
+    const moments = await page.evaluate(() => {
+      const s = window.coopmanip.scene;
+      return s.grasps.map((g, i) => {
+        const m = Array.from(s.lastGrasps.subarray(18 * i + 15, 18 * i + 18));
+        const d = new g.moment.up.constructor(0, 1, 0).applyQuaternion(g.moment.quaternion);
+        return { m, visible: g.moment.visible, d: [d.x, d.y, d.z] };
+      });
+    });
+    assert.ok(moments.some((x) => x.visible), `no grasp moment drawn: ${JSON.stringify(moments)}`);
+    for (const { m, visible, d } of moments) {
+      const norm = Math.hypot(...m);
+      assert.equal(visible, 0.5 * norm > 1e-4, `moment ${m}: drawn ${visible}`);
+      if (visible) {
+        const cos = (m[0] * d[0] + m[1] * d[1] + m[2] * d[2]) / norm;
+        assert.ok(cos > 0.999, `the moment arrow points ${d}, the moment is ${m}`);
+      }
+    }
+    await page.uncheck('#show-moments');
     await page.click('#camera-presets button:text("front")');
   });
 

@@ -174,6 +174,7 @@ $('window').addEventListener('change', () => {
 });
 $('show-frames').addEventListener('change', (e) => { if (state.scene) state.scene.showFrames = e.target.checked; });
 $('show-forces').addEventListener('change', (e) => { if (state.scene) state.scene.showForces = e.target.checked; });
+$('show-moments').addEventListener('change', (e) => { if (state.scene) state.scene.showMoments = e.target.checked; });
 $('show-cones').addEventListener('change', (e) => { if (state.scene) state.scene.showCones = e.target.checked; });
 $('follow-object').addEventListener('change', (e) => { if (state.scene) state.scene.follow = e.target.checked; });
 

@@ -62,6 +62,7 @@ export class Scene3D {
     this.grasps = [];
     this.showFrames = true;
     this.showForces = false;
+    this.showMoments = false;
     this.showCones = false;
     // Per grasp, its pads' friction cones (half-angle atan(mu) about the closing axis, both ways), from the
     // scene's grasps (closing axis in the grasp frame, the controller's mu); none for a grasp without pads.
@@ -129,11 +130,13 @@ export class Scene3D {
       if (this.follow) this.controls.target.lerp(p, 0.1);
     }
     const n = grasps.length / 18;
+    this.lastGrasps = grasps.slice();  // what the arrows show (for the browser tests)
     while (this.grasps.length < n) {
       const axes = new THREE.AxesHelper(0.08);
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd53f8c);
-      this.scene.add(axes, arrow);
-      this.grasps.push({ axes, arrow, cones: this.makeCones(this.coneSpecs[this.grasps.length]) });
+      const moment = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0x2b6cb0);
+      this.scene.add(axes, arrow, moment);
+      this.grasps.push({ axes, arrow, moment, cones: this.makeCones(this.coneSpecs[this.grasps.length]) });
     }
     for (let i = 0; i < n; ++i) {
       const g = grasps.subarray(18 * i, 18 * i + 18);
@@ -149,14 +152,21 @@ export class Scene3D {
         cones.group.quaternion.copy(axes.quaternion);  // the closing axis is fixed in the grasp frame
       }
       const f = new THREE.Vector3(g[12], g[13], g[14]);
-      const length = f.length() * 0.01;  // 1 cm per newton
-      arrow.visible = this.showForces && length > 1e-4;
-      if (arrow.visible) {
-        arrow.position.set(g[0], g[1], g[2]);
-        arrow.setDirection(f.normalize());
-        arrow.setLength(length, Math.min(0.04, 0.3 * length), Math.min(0.02, 0.15 * length));
-      }
+      this.placeArrow(arrow, this.showForces, g, f, 0.01);  // 1 cm per newton
+      // The moment on the object about the grasp point, as its axis (right-handed): 1 cm per 0.02 N m.
+      this.placeArrow(this.grasps[i].moment, this.showMoments, g, new THREE.Vector3(g[15], g[16], g[17]), 0.5);
     }
+  }
+
+  // An arrow from the grasp point g along v, `scale` m per unit of v, up to 0.3 m; hidden when asked or too
+  // short to see.
+  placeArrow(arrow, show, g, v, scale) {
+    const length = Math.min(0.3, v.length() * scale);
+    arrow.visible = show && length > 1e-4;
+    if (!arrow.visible) return;
+    arrow.position.set(g[0], g[1], g[2]);
+    arrow.setDirection(v.normalize());
+    arrow.setLength(length, Math.min(0.04, 0.3 * length), Math.min(0.02, 0.15 * length));
   }
 
   // Two translucent cones with their apex at the grasp point, opening along +n and -n (n the closing axis, in
