@@ -52,9 +52,10 @@ struct LiveFrame {
 
 /// A command from a page, already validated by the server.
 struct LiveCommand {
-  enum class Kind : std::uint8_t { kSet, kPause, kResume, kReset, kSlowdown };
+  enum class Kind : std::uint8_t { kSet, kPause, kResume, kReset, kSlowdown, kPush };
   Kind kind = Kind::kSet;
-  double number = 0.0;                 // kSlowdown
+  double number = 0.0;                 // kSlowdown: the slowdown; kPush: how long the push lasts (s, or infinity)
+  std::array<double, 3> force{};       // kPush: N, world, at the object's COM (zero: no push)
   std::array<char, 512> assignment{};  // kSet: "path=value", NUL-terminated
 };
 

@@ -1,6 +1,7 @@
 #include "io/live_command.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "io/input_error.hpp"
 #include "io/live_setting.hpp"
@@ -8,6 +9,16 @@
 namespace coopmanip::io {
 
 using nlohmann::json;
+
+bool readPush(const nlohmann::json& value, std::array<double, 3>& force) {
+  if (!value.is_array() || value.size() != 3) return false;
+  for (int k = 0; k < 3; ++k) {
+    if (!value[k].is_number()) return false;
+    force[k] = value[k].get<double>();
+    if (!std::isfinite(force[k])) return false;
+  }
+  return std::hypot(force[0], force[1], force[2]) <= sim::kMaxHandPush;
+}
 
 PageCommand readPageCommand(const std::string& message, const Scenario& scenario) {
   PageCommand out;
@@ -19,7 +30,7 @@ PageCommand readPageCommand(const std::string& message, const Scenario& scenario
   };
   if (in.is_discarded()) return fail("not JSON: expected an object such as {\"type\": \"pause\"}");
   if (!in.is_object() || !in.contains("type") || !in["type"].is_string())
-    return fail("expected an object with a \"type\": set, pause, resume or reset");
+    return fail("expected an object with a \"type\": set, push, pause, resume or reset");
   const std::string type = in["type"];
   LiveCommand& cmd = out.command;
   if (type == "pause" || type == "resume" || type == "reset") {
@@ -28,7 +39,15 @@ PageCommand readPageCommand(const std::string& message, const Scenario& scenario
                                   : LiveCommand::Kind::kReset;
     return out;
   }
-  if (type != "set") return fail("unknown type '" + type + "': expected set, pause, resume or reset");
+  if (type == "push") {
+    cmd.kind = LiveCommand::Kind::kPush;
+    cmd.number = sim::kHandPushHold;
+    const std::string expected = "push: expected \"force\": [x, y, z] (N, world) of at most " +
+                                 std::to_string(static_cast<int>(sim::kMaxHandPush)) + " N";
+    if (!in.contains("force") || !readPush(in["force"], cmd.force)) return fail(expected);
+    return out;
+  }
+  if (type != "set") return fail("unknown type '" + type + "': expected set, push, pause, resume or reset");
   if (!in.contains("path") || !in["path"].is_string()) return fail("set: expected a \"path\" string");
   if (!in.contains("value")) return fail("set: expected a \"value\"");
   const std::string path = in["path"];

@@ -6,7 +6,9 @@
 //   {"type": "pause" | "resume" | "reset", "id": ...}
 //   {"type": "set", "path": "controller.internal_tension", "value": -20, "id": ...}   (any live path)
 //   {"type": "set", "path": "run.slowdown", "value": 2}
+//   {"type": "push", "force": [fx, fy, fz], "id": ...}   (N, world, at the object's COM, for sim::kHandPushHold)
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -22,6 +24,9 @@ struct PageCommand {
   LiveCommand command;
   std::optional<Scenario> next;  // a good "set": the scenario as it will be once the loop has applied it
 };
+
+/// A push's force from JSON: [x, y, z], finite numbers (N) whose norm is at most sim::kMaxHandPush.
+bool readPush(const nlohmann::json& value, std::array<double, 3>& force);
 
 /// Reads one message against the run's current `scenario` (for a "set": the same checks as --set and the
 /// live paths only). Never throws for bad input: the problem is in `error`, one line.

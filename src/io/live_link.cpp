@@ -58,6 +58,10 @@ void LiveLink::apply(run::Session& session) {
         session.setSlowdown(command.number);
         channel_.slowdown = command.number;
         break;
+      case LiveCommand::Kind::kPush:
+        sim::pushObject(session.current().data().world,
+                        Eigen::Vector3d(command.force[0], command.force[1], command.force[2]), t + command.number);
+        break;
       case LiveCommand::Kind::kPause:
         if (!session.paused()) say(tell, t, "paused");
         session.pause();

@@ -41,6 +41,8 @@ std::string signalDescription(const std::string& name) {
       {"member.tension_sensed", "the member's tension the controller's wrist sensors make of the grasp"},
       {"internal_moments.sensed", "the internal moments the controller's wrist sensors make of the grasp"},
       {"grasp.stuck", "1 while the friction grasp holds by static friction (the stick engaged), else 0"},
+      {"object.push_force", "the push on the object from outside the cell (scripted, the page's or Redis'), world, "
+                            "at its COM: a disturbance the controller does not measure"},
       {"task.phase", "the pick and place's phase (approach, grasp, load, lift, carry, place, unload, release, "
                      "retreat, done)"},
       {"task.load_share", "the arms' share of the object's weight the controller asked (the supports the rest)"},
@@ -97,6 +99,7 @@ SignalSchema::SignalSchema(std::vector<std::string> arm_names, const std::vector
   for (int i = 0; i < n; ++i)
     add("grasp.stuck", "", Scope::kGrasp, i, {"stuck_" + std::to_string(i + 1)}, {arm_names_[i]},
         Signal::Format::kFlag);
+  add("object.push_force", "N", Scope::kRun, -1, xyz("push_f"), xyz_labels);
   if (!task_) return;
   add("task.phase", "", Scope::kRun, -1, {"phase"}, {"phase"}, Signal::Format::kPhase);
   add("task.load_share", "", Scope::kRun, -1, {"load_share"}, {"load share"});
@@ -318,6 +321,7 @@ void SignalSchema::fill(const sim::Sample& s, double* row) const {
   for (int k = 0; k < m; ++k) *v++ = at(s.tension_sensed, k);
   for (int k = 0; k < moments_; ++k) *v++ = at(s.moments_sensed, k);
   for (int i = 0; i < n; ++i) *v++ = s.grasp[i].sticking ? 1.0 : 0.0;
+  for (int a = 0; a < 3; ++a) *v++ = s.push_force[a];
   if (!task_) return;
   *v++ = static_cast<double>(s.phase);
   *v++ = s.load_share;

@@ -2,11 +2,14 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <stdexcept>
 #include <string_view>
 
 #include "io/input_error.hpp"
+#include "io/live_command.hpp"
 #include "io/live_setting.hpp"
 
 namespace coopmanip::redis {
@@ -41,7 +44,7 @@ Keys::Keys(const std::string& prefix, const std::vector<std::string>& arm_names)
   command_tension = p + "control::tension_commanded";
   command_moments = p + "control::internal_moments_commanded";
   inputs = {p + "input::tension", p + "input::trajectory_type", p + "input::amplitude", p + "input::period",
-            p + "input::pause"};
+            p + "input::pause", p + "input::push"};
 }
 
 RedisBridge::RedisBridge(const BridgeOptions& options, io::LiveChannel& channel, const io::Scenario& scenario)
@@ -160,7 +163,15 @@ io::LiveCommand inputCommand(std::size_t input, const std::string& value, io::Sc
       throw RedisError("expected 1 or true (pause), 0 or false (resume)");
     return cmd;
   }
-  if (input > 4) throw RedisError("no input key " + std::to_string(input));
+  if (input == 5) {  // push: [x, y, z] N, held until the key changes ([0, 0, 0] ends it)
+    cmd.kind = io::LiveCommand::Kind::kPush;
+    cmd.number = std::numeric_limits<double>::infinity();
+    if (!io::readPush(nlohmann::json::parse(value, nullptr, false), cmd.force))
+      throw RedisError("expected [x, y, z] (N, world) of at most " +
+                       std::to_string(static_cast<int>(sim::kMaxHandPush)) + " N");
+    return cmd;
+  }
+  if (input > 5) throw RedisError("no input key " + std::to_string(input));
   const std::string assignment = assignmentFor(input, value);
   if (assignment.size() >= cmd.assignment.size()) throw RedisError("too long");
   io::checkLiveSetting(scenario, assignment, key);

@@ -26,7 +26,7 @@ struct Keys {
   std::string sim_time, mode, phase, position, orientation, desired_position, tension_cmd, tension_meas, moments_cmd,
       moments_meas;
   std::vector<std::string> q, dq, torque;  // per arm, in the cell's order
-  // Inputs, in this order: tension, trajectory_type, amplitude, period, pause.
+  // Inputs, in this order: tension, trajectory_type, amplitude, period, pause, push.
   std::vector<std::string> inputs;
   // Multi-process (coopmanip sim / coopmanip control). Sensors, from the simulation: sim_time, q, dq,
   // position, orientation and these; commands, from the controller: these, written together in one MSET.
@@ -42,7 +42,7 @@ struct BridgeOptions {
 };
 
 /// What the value of input key `input` (Keys::inputs' order: internal tension, trajectory type, amplitude,
-/// period, pause) asks the loop for, checked against `scenario` as a live setting (which it then holds).
+/// period, pause, push) asks the loop for, checked against `scenario` as a live setting (which it then holds).
 /// Throws RedisError (a value of the wrong kind) or io::InputError (out of range; it names `key` and the field).
 io::LiveCommand inputCommand(std::size_t input, const std::string& value, io::Scenario& scenario,
                              const std::string& key);

@@ -216,6 +216,7 @@ void actuate(const LoopModel& model, LoopData& data) {
   s.phase = out.phase;
   s.load_share = out.load_share;
   s.support_force = supportForce(world, data.world);
+  s.push_force = data.world.push_force;
   s.object = in.object;
   s.desired = out.desired;
   // Commanded internal forces: what the cooperative controller chose; before and after, the setpoint's.

@@ -256,6 +256,8 @@ void reset(const WorldModel& model, WorldData& data) {
   place(model, data.mj.get());
   ++data.steps;  // the grasp sums are of an earlier state
   data.warnings_seen.fill(0);
+  pushObject(data, Eigen::Vector3d::Zero(), -1.0);
+  data.push_force.setZero();
   if (data.stick_model) {
     for (const ArmIndex& arm : model.arms) data.stick_model->eq_active[arm.weld] = 0;
     data.sticking.fill(false);

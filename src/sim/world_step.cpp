@@ -26,6 +26,12 @@ const char* detail::warningText(int k) {
   }
 }
 
+void pushObject(WorldData& data, const Eigen::Vector3d& force, double until) {
+  const double norm = force.norm();
+  data.hand_push = norm > kMaxHandPush ? force * (kMaxHandPush / norm) : force;
+  data.hand_push_until = norm > 0.0 ? until : -1.0;
+}
+
 void setTorques(const WorldModel& model, WorldData& data, int arm, const model::ArmVector& tau) {
   const ArmIndex& a = model.arms[arm];
   for (std::size_t j = 0; j < a.dof.size(); ++j) data.mj->qfrc_applied[a.dof[j]] = tau[static_cast<int>(j)];
@@ -34,10 +40,11 @@ void setTorques(const WorldModel& model, WorldData& data, int arm, const model::
 std::string_view step(const WorldModel& model, WorldData& data) {
   mjData* d = data.mj.get();
   const Push& push = model.push;
-  if (push.duration > 0.0) {
-    const bool on = d->time >= push.at - 1e-12 && d->time < push.at + push.duration - 1e-12;
-    for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * model.object_body + k] = on ? push.force[k] : 0.0;
-  }
+  data.push_force.setZero();
+  if (push.duration > 0.0 && d->time >= push.at - 1e-12 && d->time < push.at + push.duration - 1e-12)
+    data.push_force += push.force;
+  if (d->time < data.hand_push_until - 1e-12) data.push_force += data.hand_push;
+  for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * model.object_body + k] = data.push_force[k];
   mj_step(data.stick_model ? data.stick_model.get() : model.mj.get(), d);
   ++data.steps;
   if (data.stick_model) detail::updateSticking(model, data);

@@ -13,7 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include "io/run_log.hpp"
 #include "support/redis_server.hpp"
@@ -118,6 +120,43 @@ TEST(RunRedis, KeysMatchTheLogAndInputKeysSetTheSetpoint) {
   EXPECT_NEAR(tau[1].get<double>(), column("tau1_2"), 1e-6);
   EXPECT_NEAR(std::stod(server.cli("GET coopmanip::tension::measured")), column("tension_meas"), 1e-6);
   EXPECT_EQ(server.cli("GET coopmanip::controller::mode"), "cooperative");
+}
+
+// A push in the input key acts on the object until the key changes, and the log says what the world applied; a
+// push beyond the bound is a warning line naming the key and the bound, and pushes nothing.
+TEST(RunRedis, APushInTheInputKeyIsLoggedAsTheWorldAppliesIt) {
+  for (const auto& [value, expected] : {std::pair{"[0, 0, 5]", 5.0}, std::pair{"[0, 0, 60]", 0.0}}) {
+    RedisServer server;
+    server.cli(std::string("SET coopmanip::input::push '") + value + "'");
+    const std::string out = freshDir(std::string("push") + (expected > 0.0 ? "" : "_refused"));
+    const CommandResult r =
+        runCommand(kBin + " run --headless --duration 1 --redis " + server.address() + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    if (expected == 0.0)
+      EXPECT_NE(r.err.find(std::string("rejected coopmanip::input::push = '") + value +
+                           "': expected [x, y, z] (N, world) of at most 50 N"),
+                std::string::npos)
+          << r.err;
+    std::ifstream log(out + "/log.csv");
+    std::string header, row;
+    std::getline(log, header);
+    const auto names = split(header);
+    const auto at = std::find(names.begin(), names.end(), "push_f_z");
+    ASSERT_NE(at, names.end()) << header;
+    int pushed = 0, rows = 0;
+    while (std::getline(log, row)) {
+      ++rows;
+      const double f = std::stod(split(row)[at - names.begin()]);
+      if (f != 0.0) {
+        EXPECT_EQ(f, expected);
+        ++pushed;
+      }
+    }
+    if (expected > 0.0)
+      EXPECT_GT(pushed, rows - 100) << "pushed from the first cycles (the key was set before the run) to the end";
+    else
+      EXPECT_EQ(pushed, 0);
+  }
 }
 
 // A pick and place publishes its phase beside the mode; a carry has no phase key.

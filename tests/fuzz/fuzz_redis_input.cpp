@@ -1,5 +1,5 @@
 // libFuzzer target: a value written to one of the Redis input keys (docs/redis.md: tension, trajectory type,
-// amplitude, period, pause), read as the bridge reads it. The first byte picks the key, the rest is the value.
+// amplitude, period, pause, push), read as the bridge reads it. The first byte picks the key, the rest is the value.
 // Bad input may only be refused with redis::RedisError or io::InputError (the bridge's warning line).
 
 #include <cstddef>

@@ -19,7 +19,7 @@ std::string col(const std::string& prefix, int i, const std::string& suffix = ""
 
 TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
   // The names log.csv has for two seven-joint arms, in their order (the desired orientation since the paths
-  // took full poses, the stick's state since it is logged: new columns come last).
+  // took full poses, the stick's state and the push on the object since they are logged: new columns come last).
   std::vector<std::string> expected = {"t",      "mode",   "obj_x",  "obj_y",  "obj_z",  "obj_qw",
                                        "obj_qx", "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",
                                        "des_qw", "des_qx", "des_qy", "des_qz"};
@@ -41,6 +41,7 @@ TEST(SignalSchema, TheReferenceCellKeepsItsLogColumns) {
   expected.push_back("tension_sensed");
   for (int k = 1; k <= 5; ++k) expected.push_back(col("moment_sensed_", k));
   for (int i = 1; i <= 2; ++i) expected.push_back(col("stuck_", i));  // since the stick is logged
+  for (const char* a : {"_x", "_y", "_z"}) expected.push_back(std::string("push_f") + a);  // and the push
   const io::SignalSchema schema({"robot1", "robot2"}, {7, 7}, {{0, 1}}, 5);
   EXPECT_EQ(schema.columns(), expected);
 }

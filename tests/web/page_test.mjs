@@ -348,6 +348,66 @@ try {
     await page.click('#camera-presets button:text("front")');
   });
 
+  await check('Shift-drag pushes the object, and the log says how hard', async () => {
+    // The object's centre on screen, and how many pixels 2 cm across the view is there.
+    const at = await page.evaluate(() => {
+      const s = window.coopmanip.scene;
+      const r = s.renderer.domElement.getBoundingClientRect();
+      const screen = (v) => {
+        const p = v.clone().project(s.camera);
+        return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+      };
+      const right = new s.objectAt.constructor().setFromMatrixColumn(s.camera.matrixWorld, 0);
+      const [x, y] = screen(s.objectAt), [x2] = screen(s.objectAt.clone().addScaledVector(right, 0.02));
+      return { x, y, step: (x2 - x) / 10 };
+    });
+    const t0 = await simTime(page);
+    await page.keyboard.down('Shift');
+    await page.mouse.move(at.x, at.y);
+    await page.mouse.down();
+    for (let k = 1; k <= 10; ++k) {  // a gentle push, 2 cm of pointer: about 4 N (the grasp rides it out)
+      await page.mouse.move(at.x + at.step * k, at.y);
+      await page.waitForTimeout(50);
+    }
+    await page.waitForTimeout(500);
+    const during = await page.evaluate(() => {
+      const s = window.coopmanip.scene;
+      return { active: s.push.active, force: s.push.force, sent: s.push.sent, arrow: s.pushArrow.visible,
+               orbit: s.controls.enabled };
+    });
+    await page.mouse.up();
+    await page.keyboard.up('Shift');
+    assert.ok(during.active && during.arrow && !during.orbit, `not pushing: ${JSON.stringify(during)}`);
+    const norm = Math.hypot(...during.force);
+    assert.ok(norm > 2 && norm < 10, `push of ${norm} N for 2 cm of pointer`);
+    assert.ok(during.sent >= 5, `${during.sent} pushes sent in 1 s of dragging`);
+    assert.equal(await page.evaluate(() => window.coopmanip.scene.push.active), false);
+    const released = await simTime(page);
+    // The log as the run has written it (it flushes every 1024 rows): wait for 0.5 s past the release.
+    let pushes = [];
+    for (let tries = 0; tries < 50; ++tries) {
+      const csv = await page.evaluate(async () => {
+        const token = new URLSearchParams(location.search).get('token');
+        return (await fetch(`/api/log.csv?token=${token}`)).text();
+      });
+      const lines = csv.trim().split('\n');
+      const names = lines[0].split(',');
+      const [fx, fy, fz] = ['push_f_x', 'push_f_y', 'push_f_z'].map((n) => names.indexOf(n));
+      assert.ok(fx > 0 && fy > 0 && fz > 0, `no push columns in ${lines[0]}`);
+      pushes = lines.slice(1).map((l) => l.split(',').map(Number)).map((c) => [c[0], Math.hypot(c[fx], c[fy], c[fz])]);
+      if (pushes.length && pushes[pushes.length - 1][0] > released + 0.5) break;
+      await page.waitForTimeout(200);
+    }
+    const pushed = pushes.filter(([, f]) => f > 0);
+    assert.ok(pushed.length > 50, `${pushed.length} rows pushed`);
+    assert.ok(pushed.every(([, f]) => f <= 30 + 1e-6), 'a push past the page\'s 30 N');
+    assert.ok(pushed[0][0] >= t0 - 0.1, `pushed at t = ${pushed[0][0]}, before the drag (t = ${t0})`);
+    assert.ok(pushed[pushed.length - 1][0] < released + 0.35, `pushed until t = ${pushed[pushed.length - 1][0]}, released at ${released}`);
+    assert.ok(pushes[pushes.length - 1][0] > released + 0.5, 'the log never went past the release');
+    const safety = await page.evaluate(() => window.coopmanip.status.safety ?? '');
+    assert.equal(safety, '', `the gentle push (at most ${Math.max(...pushed.map(([, f]) => f)).toFixed(1)} N) latched a safety event`);
+  });
+
   await check('Download CSV gives the run so far', async () => {
     const [download] = await Promise.all([page.waitForEvent('download'), page.click('#csv')]);
     const file = path.join(artifacts, 'live_page_log.csv');

@@ -438,6 +438,29 @@ TEST_F(WebServerTest, BadMessagesAreAnsweredAndChangeNothing) {
   EXPECT_EQ(command.kind, io::LiveCommand::Kind::kPause);
 }
 
+// A push by hand: a force the loop holds for sim::kHandPushHold unless renewed; a bad or too strong one is a
+// one-line error naming what a push expects, and reaches nothing.
+TEST_F(WebServerTest, APushFromThePageReachesTheLoopWithinItsBound) {
+  Client client(server_->port());
+  client.nextText("hello");
+  EXPECT_TRUE(client.command({{"type", "push"}, {"force", {3, -4, 0.5}}})["ok"]);
+  io::LiveCommand command;
+  ASSERT_TRUE(channel_->poll(command));
+  EXPECT_EQ(command.kind, io::LiveCommand::Kind::kPush);
+  EXPECT_EQ(command.force, (std::array<double, 3>{3, -4, 0.5}));
+  EXPECT_EQ(command.number, sim::kHandPushHold);
+  for (const char* bad : {R"({"type": "push"})", R"({"type": "push", "force": [1, 2]})",
+                          R"({"type": "push", "force": [1, "2", 3]})", R"({"type": "push", "force": [0, 0, 50.1]})",
+                          R"({"type": "push", "force": {"x": 1}})"}) {
+    client.sendText(bad);
+    const json r = client.nextText("reply");
+    EXPECT_FALSE(r["ok"]) << bad;
+    EXPECT_EQ(r.value("error", std::string()).rfind("push: expected \"force\": [x, y, z] (N, world) of at most 50 N", 0), 0u)
+        << r.dump();
+  }
+  EXPECT_FALSE(channel_->poll(command)) << "a refused push reached the loop";
+}
+
 TEST_F(WebServerTest, AnOversizedMessageClosesThatConnectionOnly) {
   Client big(server_->port()), other(server_->port());
   big.nextText("hello");

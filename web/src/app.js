@@ -40,6 +40,7 @@ function onHello(hello) {
   $('title').textContent = `coopmanip · ${hello.scenario} (${hello.grasp} grasp)`;
   if (!state.scene) {
     state.scene = new Scene3D($('view'), hello.scene);
+    state.scene.enablePush((force) => send({ type: 'push', force }));
     const presets = $('camera-presets');
     presets.replaceChildren(document.createTextNode('camera: '));
     for (const c of hello.scene.cameras) {

@@ -127,7 +127,7 @@ export class Scene3D {
       const p = new THREE.Vector3().fromArray(poses, 7 * this.objectBody);
       if (!this.objectAt) this.objectAt = p.clone();
       this.objectAt.copy(p);
-      if (this.follow) this.controls.target.lerp(p, 0.1);
+      if (this.follow && !this.push?.active) this.controls.target.lerp(p, 0.1);  // still while pushing
     }
     const n = grasps.length / 18;
     this.lastGrasps = grasps.slice();  // what the arrows show (for the browser tests)
@@ -196,6 +196,73 @@ export class Scene3D {
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
     ++this.renders;
+  }
+
+  // A push by hand: Shift-drag on the object pushes it the way the pointer went, kPushStiffness N per m of
+  // the pointer's way from where it grabbed (in the plane through that point facing the camera), at most
+  // kMaxPush N: holding the pointer still holds the force, whatever the object does. The force acts at the
+  // object's COM. `send(force)` is called about every 100 ms while the drag lasts (the run holds a push
+  // 0.3 s unless it is renewed) and with [0, 0, 0] when it ends. An arrow shows the pull.
+  enablePush(send) {
+    const kPushStiffness = 200, kMaxPush = 30, kEvery = 100;
+    const canvas = this.renderer.domElement;
+    const ray = new THREE.Raycaster();
+    const pointer = (e) => {
+      const r = canvas.getBoundingClientRect();
+      return new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+    };
+    this.pushArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xdd6b20);
+    this.pushArrow.visible = false;
+    this.scene.add(this.pushArrow);
+    this.push = { active: false, force: [0, 0, 0], sent: 0 };
+    let grab = null, timer = null;  // grab: the point grabbed in the object's frame, and the drag plane
+    const force = () => {
+      const body = this.bodies[this.objectBody];
+      const from = grab.local.clone().applyMatrix4(body.matrixWorld);
+      const f = grab.at.clone().sub(grab.start).multiplyScalar(kPushStiffness);
+      if (f.length() > kMaxPush) f.setLength(kMaxPush);
+      this.placeArrow(this.pushArrow, true, [from.x, from.y, from.z], f.clone(), 0.01);
+      return [f.x, f.y, f.z];
+    };
+    const sendNow = () => {
+      this.push.force = force();
+      this.push.sent++;
+      send(this.push.force);
+    };
+    canvas.addEventListener('pointerdown', (e) => {
+      if (!e.shiftKey || this.objectBody < 0) return;
+      ray.setFromCamera(pointer(e), this.camera);
+      const hit = ray.intersectObject(this.bodies[this.objectBody], true)[0];
+      if (!hit) return;
+      e.preventDefault();
+      e.stopImmediatePropagation();
+      this.controls.enabled = false;
+      const normal = this.camera.getWorldDirection(new THREE.Vector3());
+      grab = { local: this.bodies[this.objectBody].worldToLocal(hit.point.clone()), at: hit.point.clone(),
+               start: hit.point.clone(),
+               plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, hit.point) };
+      canvas.setPointerCapture(e.pointerId);
+      this.push.active = true;
+      sendNow();
+      timer = setInterval(sendNow, kEvery);
+    }, { capture: true });
+    canvas.addEventListener('pointermove', (e) => {
+      if (!grab) return;
+      ray.setFromCamera(pointer(e), this.camera);
+      ray.ray.intersectPlane(grab.plane, grab.at);
+    });
+    const end = () => {
+      if (!grab) return;
+      grab = null;
+      clearInterval(timer);
+      this.controls.enabled = true;
+      this.pushArrow.visible = false;
+      this.push.active = false;
+      this.push.force = [0, 0, 0];
+      send([0, 0, 0]);
+    };
+    canvas.addEventListener('pointerup', end);
+    canvas.addEventListener('pointercancel', end);
   }
 
   adaptResolution() {

@@ -66,6 +66,9 @@ struct Sample {
   // N, world: the force every support puts on the object, from the simulator's contacts (a figure of the
   // run, never the controller's).
   Eigen::Vector3d support_force = Eigen::Vector3d::Zero();
+  // N, world: the push on the object from outside the cell the last step applied (scripted, or from the page
+  // or Redis): a disturbance, never measured by the controller.
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   model::ObjectState object;
   control::DesiredState desired;
   control::PerArm<GraspWrench, kN> grasp;  // measured, world, about each grasp point

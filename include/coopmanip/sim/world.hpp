@@ -155,7 +155,23 @@ struct WorldData {
   long steps = 0;
   mutable long sums_of = -1;
   mutable GraspSums sums;
+  // A push from outside the cell (a person on the live page, a Redis client): a force at the object's COM
+  // (world, N) while sim time is before `hand_push_until` (s). The scripted push (WorldModel::push) adds to it;
+  // `push_force` is what the last step applied of both. Neither is anything the controller measures.
+  Eigen::Vector3d hand_push = Eigen::Vector3d::Zero();
+  double hand_push_until = -1.0;
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
 };
+
+/// The most a push from outside the cell may be (N): a firm hand, not a blow.
+inline constexpr double kMaxHandPush = 50.0;
+/// How long a push from the page lasts unless the page renews it (s of sim time): the page sends one about
+/// every 100 ms while the drag lasts, so a lost page or a dropped message cannot leave the object pushed.
+inline constexpr double kHandPushHold = 0.3;
+
+/// Pushes the object with `force` (world, N; its norm at most kMaxHandPush) from now until `until` (sim time,
+/// s; infinity: until the next push). A zero force ends a push.
+void pushObject(WorldData& data, const Eigen::Vector3d& force, double until);
 
 /// The grasp sums of the world's state now, computed the first time they are asked for after a step.
 /// Allocates nothing.
