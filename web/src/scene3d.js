@@ -198,71 +198,14 @@ export class Scene3D {
     ++this.renders;
   }
 
-  // A push by hand: Shift-drag on the object pushes it the way the pointer went, kPushStiffness N per m of
-  // the pointer's way from where it grabbed (in the plane through that point facing the camera), at most
-  // kMaxPush N: holding the pointer still holds the force, whatever the object does. The force acts at the
-  // object's COM. `send(force)` is called about every 100 ms while the drag lasts (the run holds a push
-  // 0.3 s unless it is renewed) and with [0, 0, 0] when it ends. An arrow shows the pull.
+  // A push by hand (PushDrag below): `send(force)` about every 100 ms while a Shift-drag on the object lasts,
+  // and [0, 0, 0] when it ends. `push` says what it does (for the browser tests), `pushArrow` shows it.
   enablePush(send) {
-    const kPushStiffness = 200, kMaxPush = 30, kEvery = 100;
-    const canvas = this.renderer.domElement;
-    const ray = new THREE.Raycaster();
-    const pointer = (e) => {
-      const r = canvas.getBoundingClientRect();
-      return new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
-    };
     this.pushArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xdd6b20);
     this.pushArrow.visible = false;
     this.scene.add(this.pushArrow);
     this.push = { active: false, force: [0, 0, 0], sent: 0 };
-    let grab = null, timer = null;  // grab: the point grabbed in the object's frame, and the drag plane
-    const force = () => {
-      const body = this.bodies[this.objectBody];
-      const from = grab.local.clone().applyMatrix4(body.matrixWorld);
-      const f = grab.at.clone().sub(grab.start).multiplyScalar(kPushStiffness);
-      if (f.length() > kMaxPush) f.setLength(kMaxPush);
-      this.placeArrow(this.pushArrow, true, [from.x, from.y, from.z], f.clone(), 0.01);
-      return [f.x, f.y, f.z];
-    };
-    const sendNow = () => {
-      this.push.force = force();
-      this.push.sent++;
-      send(this.push.force);
-    };
-    canvas.addEventListener('pointerdown', (e) => {
-      if (!e.shiftKey || this.objectBody < 0) return;
-      ray.setFromCamera(pointer(e), this.camera);
-      const hit = ray.intersectObject(this.bodies[this.objectBody], true)[0];
-      if (!hit) return;
-      e.preventDefault();
-      e.stopImmediatePropagation();
-      this.controls.enabled = false;
-      const normal = this.camera.getWorldDirection(new THREE.Vector3());
-      grab = { local: this.bodies[this.objectBody].worldToLocal(hit.point.clone()), at: hit.point.clone(),
-               start: hit.point.clone(),
-               plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, hit.point) };
-      canvas.setPointerCapture(e.pointerId);
-      this.push.active = true;
-      sendNow();
-      timer = setInterval(sendNow, kEvery);
-    }, { capture: true });
-    canvas.addEventListener('pointermove', (e) => {
-      if (!grab) return;
-      ray.setFromCamera(pointer(e), this.camera);
-      ray.ray.intersectPlane(grab.plane, grab.at);
-    });
-    const end = () => {
-      if (!grab) return;
-      grab = null;
-      clearInterval(timer);
-      this.controls.enabled = true;
-      this.pushArrow.visible = false;
-      this.push.active = false;
-      this.push.force = [0, 0, 0];
-      send([0, 0, 0]);
-    };
-    canvas.addEventListener('pointerup', end);
-    canvas.addEventListener('pointercancel', end);
+    this.pushDrag = new PushDrag(this, send);
   }
 
   adaptResolution() {
@@ -283,5 +226,80 @@ export class Scene3D {
     }
     w.start = now;
     w.frames = 0;
+  }
+}
+
+// A Shift-drag on the object pushes it the way the pointer goes, kStiffness N per m of the pointer's way from
+// where it grabbed (in the plane through that point facing the camera), at most kMax N: holding the pointer
+// still holds the force, whatever the object does. The force acts at the object's COM; the run holds each push
+// 0.3 s unless renewed, so it is sent every kEvery ms, and [0, 0, 0] ends it. Orbiting waits while it lasts.
+class PushDrag {
+  static kStiffness = 200;
+  static kMax = 30;
+  static kEvery = 100;
+
+  constructor(view, send) {
+    this.view = view;
+    this.send = send;
+    this.ray = new THREE.Raycaster();
+    this.grab = null;  // the point grabbed (in the object's frame), where the drag began and is, its plane
+    const canvas = view.renderer.domElement;
+    canvas.addEventListener('pointerdown', (e) => this.down(e), { capture: true });
+    canvas.addEventListener('pointermove', (e) => this.move(e));
+    canvas.addEventListener('pointerup', () => this.end());
+    canvas.addEventListener('pointercancel', () => this.end());
+  }
+
+  aim(e) {
+    const r = this.view.renderer.domElement.getBoundingClientRect();
+    const at = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+    this.ray.setFromCamera(at, this.view.camera);
+  }
+
+  down(e) {
+    const v = this.view;
+    if (!e.shiftKey || v.objectBody < 0) return;
+    this.aim(e);
+    const hit = this.ray.intersectObject(v.bodies[v.objectBody], true)[0];
+    if (!hit) return;
+    e.preventDefault();
+    e.stopImmediatePropagation();
+    v.controls.enabled = false;
+    const normal = v.camera.getWorldDirection(new THREE.Vector3());
+    this.grab = { local: v.bodies[v.objectBody].worldToLocal(hit.point.clone()), start: hit.point.clone(),
+                  at: hit.point.clone(), plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, hit.point) };
+    v.renderer.domElement.setPointerCapture(e.pointerId);
+    v.push.active = true;
+    this.sendNow();
+    this.timer = setInterval(() => this.sendNow(), PushDrag.kEvery);
+  }
+
+  move(e) {
+    if (!this.grab) return;
+    this.aim(e);
+    this.ray.ray.intersectPlane(this.grab.plane, this.grab.at);
+  }
+
+  sendNow() {
+    const v = this.view, g = this.grab;
+    const f = g.at.clone().sub(g.start).multiplyScalar(PushDrag.kStiffness);
+    if (f.length() > PushDrag.kMax) f.setLength(PushDrag.kMax);
+    const from = g.local.clone().applyMatrix4(v.bodies[v.objectBody].matrixWorld);
+    v.placeArrow(v.pushArrow, true, [from.x, from.y, from.z], f.clone(), 0.01);
+    v.push.force = [f.x, f.y, f.z];
+    v.push.sent++;
+    this.send(v.push.force);
+  }
+
+  end() {
+    if (!this.grab) return;
+    const v = this.view;
+    this.grab = null;
+    clearInterval(this.timer);
+    v.controls.enabled = true;
+    v.pushArrow.visible = false;
+    v.push.active = false;
+    v.push.force = [0, 0, 0];
+    this.send([0, 0, 0]);
   }
 }
