@@ -20,6 +20,10 @@ bool readPush(const nlohmann::json& value, std::array<double, 3>& force) {
   return std::hypot(force[0], force[1], force[2]) <= sim::kMaxHandPush;
 }
 
+std::string pushExpected() {
+  return "[x, y, z] (N, world) of at most " + std::to_string(static_cast<int>(sim::kMaxHandPush)) + " N";
+}
+
 PageCommand readPageCommand(const std::string& message, const Scenario& scenario) {
   PageCommand out;
   const json in = json::parse(message, nullptr, false);
@@ -42,9 +46,8 @@ PageCommand readPageCommand(const std::string& message, const Scenario& scenario
   if (type == "push") {
     cmd.kind = LiveCommand::Kind::kPush;
     cmd.number = sim::kHandPushHold;
-    const std::string expected = "push: expected \"force\": [x, y, z] (N, world) of at most " +
-                                 std::to_string(static_cast<int>(sim::kMaxHandPush)) + " N";
-    if (!in.contains("force") || !readPush(in["force"], cmd.force)) return fail(expected);
+    if (!in.contains("force") || !readPush(in["force"], cmd.force))
+      return fail("push: expected \"force\": " + pushExpected());
     return out;
   }
   if (type != "set") return fail("unknown type '" + type + "': expected set, push, pause, resume or reset");

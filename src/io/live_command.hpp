@@ -27,6 +27,8 @@ struct PageCommand {
 
 /// A push's force from JSON: [x, y, z], finite numbers (N) whose norm is at most sim::kMaxHandPush.
 bool readPush(const nlohmann::json& value, std::array<double, 3>& force);
+/// What readPush expects, for an error line: "[x, y, z] (N, world) of at most 50 N".
+std::string pushExpected();
 
 /// Reads one message against the run's current `scenario` (for a "set": the same checks as --set and the
 /// live paths only). Never throws for bad input: the problem is in `error`, one line.

@@ -167,8 +167,7 @@ io::LiveCommand inputCommand(std::size_t input, const std::string& value, io::Sc
     cmd.kind = io::LiveCommand::Kind::kPush;
     cmd.number = std::numeric_limits<double>::infinity();
     if (!io::readPush(nlohmann::json::parse(value, nullptr, false), cmd.force))
-      throw RedisError("expected [x, y, z] (N, world) of at most " +
-                       std::to_string(static_cast<int>(sim::kMaxHandPush)) + " N");
+      throw RedisError("expected " + io::pushExpected());
     return cmd;
   }
   if (input > 5) throw RedisError("no input key " + std::to_string(input));

@@ -130,7 +130,7 @@ export class Scene3D {
       if (this.follow && !this.push?.active) this.controls.target.lerp(p, 0.1);  // still while pushing
     }
     const n = grasps.length / 18;
-    this.lastGrasps = grasps.slice();  // what the arrows show (for the browser tests)
+    this.lastGrasps = grasps;  // what the arrows show (for the browser tests; this frame's own array)
     while (this.grasps.length < n) {
       const axes = new THREE.AxesHelper(0.08);
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, 0xd53f8c);
