@@ -13,6 +13,6 @@ while read -r name scenario camera t; do
   ffmpeg -nostdin -loglevel error -y -sseof -0.04 -i "$work/$name.mp4" -frames:v 1 -q:v 3 "docs/images/$name.jpg"
   echo "docs/images/$name.jpg: $scenario, camera $camera, t = $t s"
 done <<'LIST'
-three_panda_table three_panda_table three_quarter 2.5
+eight_panda_table eight_panda_table three_quarter 4.5
 four_arm_panel four_arm_panel three_quarter 2.5
 LIST

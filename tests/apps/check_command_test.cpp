@@ -17,7 +17,8 @@ using coopmanip::test::runCommand;
 CommandResult coopmanip(const std::string& args) { return runCommand(std::string(COOPMANIP_BIN) + " " + args); }
 
 TEST(CheckCommand, TheReferenceCellsAreFeasible) {
-  for (const char* cell : {"two_puma_box", "two_panda_tray", "three_panda_table", "four_arm_panel"}) {
+  for (const char* cell :
+       {"two_puma_box", "two_panda_tray", "three_panda_table", "four_arm_panel", "eight_panda_table"}) {
     const CommandResult r = coopmanip("check " + coopmanip::test::sourcePath(std::string("scenarios/") + cell + ".yaml"));
     EXPECT_EQ(r.exit_code, 0) << cell << ": " << r.out << r.err;
     EXPECT_NE(r.out.find(std::string(cell) + ": feasible: "), std::string::npos) << r.out;

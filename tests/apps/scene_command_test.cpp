@@ -53,9 +53,11 @@ TEST(SceneCommand, TheExportOpensInMujocosOwnTools) {
 }
 
 // The redundant and mixed cells compose into one standalone file MuJoCo's own tools open: three Pandas (7 arm
-// joints and 2 fingers each, plus the table's 6) and two PUMAs with two Pandas (7 + 7 + 9 + 9 + 6).
+// joints and 2 fingers each, plus the table's 6), two PUMAs with two Pandas (7 + 7 + 9 + 9 + 6) and eight
+// Pandas (8 x 9 + 6).
 TEST(SceneCommand, TheRedundantCellsExportAndOpenInMujocosOwnTools) {
-  for (const auto& [cell, dof] : {std::pair{"three_panda_table", 33}, std::pair{"four_arm_panel", 38}}) {
+  for (const auto& [cell, dof] :
+       {std::pair{"three_panda_table", 33}, std::pair{"four_arm_panel", 38}, std::pair{"eight_panda_table", 78}}) {
     const std::string file = (fs::temp_directory_path() / (std::string("coopmanip_") + cell + ".xml")).string();
     fs::remove(file);
     fs::remove(file + ".mjb");

@@ -3,7 +3,7 @@
 # every image README.md shows is in the tree.
 # Called with -DBIN=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(READ "${SOURCE_DIR}/README.md" readme)
-foreach(scenario two_puma_box three_puma_table three_panda_table four_arm_panel two_panda_tray)
+foreach(scenario two_puma_box three_puma_table four_arm_panel eight_panda_table two_panda_tray)
   execute_process(COMMAND "${BIN}" run --headless --out "${WORK_DIR}/${scenario}" scenarios/${scenario}.yaml
     WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

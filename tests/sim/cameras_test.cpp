@@ -39,7 +39,8 @@ struct Cell {
 };
 
 TEST(Cameras, EachCellCameraLooksAtTheObjectWithTheWholeCellInView) {
-  for (const char* scenario : {"two_puma_box", "three_panda_table", "four_arm_panel", "pick_place_box"}) {
+  for (const char* scenario :
+       {"two_puma_box", "three_panda_table", "four_arm_panel", "pick_place_box", "eight_panda_table"}) {
     const Cell cell(scenario);
     const std::vector<sim::CameraView> views = sim::cellCameras(cell.m());
     ASSERT_EQ(views.size(), 3u) << scenario;

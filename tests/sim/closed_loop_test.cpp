@@ -134,6 +134,28 @@ TEST(ClosedLoop, TwoPandasCarryTheTrayThroughItsFullPoseTask) {
               f.joint_limit_margin_min * 180.0 / M_PI);
 }
 
+// The largest shipped cell, built from its task alone: eight Pandas lift a banquet top by its lugs, tilt it,
+// turn it and set it back, the optimiser holding every grasp inside its friction cone with the least squeeze.
+TEST(ClosedLoop, EightPandasCarryTheBanquetTopThroughItsFullPoseTask) {
+  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/eight_panda_table.yaml"), {});
+  ASSERT_EQ(scenario.solved.size(), 8u) << "no joint angles in the file";
+  double turned = 0.0;  // deg
+  const LoopRun r = runScenario(scenario, scenario.duration, {}, [&](const sim::LoopData& d) {
+    turned = std::max(turned, d.sample.desired.q_WO.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI);
+  });
+  const auto& f = r.figures;
+  expectTrackedWithoutEvent(r, 7500);
+  EXPECT_GT(turned, 15.0) << "the path tilts 8 deg and turns 15";
+  EXPECT_LE(f.tension_error_max_N, 0.2) << "every member within 0.2 N of the optimiser's choice";
+  EXPECT_LE(f.friction_use_max, 0.7) << "every grasp inside its friction margin";
+  EXPECT_LE(f.grasp_slip_max_m, 0.5e-3);
+  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0);
+  std::printf("banquet top: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, friction use %.2f, "
+              "joints >= %.1f deg from limits\n",
+              1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_error_max_N,
+              f.friction_use_max, f.joint_limit_margin_min * 180.0 / M_PI);
+}
+
 // MuJoCo's soft friction alone lets a loaded grasp creep along the box (it dropped the box after 74 to 143 s);
 // with static friction's memory the grasps stay where they stuck.
 TEST(ClosedLoop, AFrictionGraspCarriedForAMinuteStaysWhereItStuck) {

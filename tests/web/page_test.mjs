@@ -72,6 +72,74 @@ async function plotData(page, name) {
   return page.evaluate((n) => window.coopmanip.plots.plots[n].data.map((a) => Array.from(a)), name);
 }
 
+// A whole cell on the page: the frames carry and place every body of every arm, the header names the worst
+// member and grasp, the plots fold in their four groups, and every plot (seven for the object, the internal
+// forces and the grasps, one per arm) draws when scrolled to with both axes labelled while the 3D view stays on
+// screen; screenshots `<shots>.png` (top) and `<shots>_bottom.png` are kept.
+async function checkWholeCell(page, { scenario, arms: count, shots }) {
+  const file = path.resolve(path.dirname(new URL(import.meta.url).pathname), `../../scenarios/${scenario}.yaml`);
+  const cell = startRun(['--duration', '300', file], path.join(artifacts, `web-run-${scenario}`));
+  try {
+    await page.goto(await cell.url);
+    await page.waitForFunction((n) => window.coopmanip.hello && window.coopmanip.hello.arms.length === n
+      && window.coopmanip.plots.columns[0].length > 200, count, { timeout: 30000 });
+    const { arms, bodies, frameBodies } = await page.evaluate(() => ({
+      arms: window.coopmanip.hello.arms, bodies: window.coopmanip.hello.scene.bodies,
+      frameBodies: window.coopmanip.frameBodies }));
+    assert.equal(frameBodies, bodies.length, 'the frames carry every body of the scene');
+    for (const arm of arms) {
+      const own = bodies.filter((b) => b.startsWith(`${arm}_`));
+      assert.ok(own.length >= 7, `${own.length} bodies of ${arm}`);
+      const placed = await page.evaluate((names) => names.filter((n) => {
+        const g = window.coopmanip.scene.bodies[window.coopmanip.hello.scene.bodies.indexOf(n)];
+        return g.position.length() > 1e-6;
+      }).length, own);
+      assert.equal(placed, own.length, `${arm}: ${own.length - placed} bodies never placed by a frame`);
+    }
+    const tension = /^tension error \d+\.\d\d N \((\w+)–(\w+)\)$/.exec(await page.textContent('#tension-worst'));
+    assert.ok(tension && arms.includes(tension[1]) && arms.includes(tension[2]), `tension: ${tension}`);
+    const friction = /^friction use \d+\.\d\d \((\w+)\)$/.exec(await page.textContent('#friction-worst'));
+    assert.ok(friction && arms.includes(friction[1]), `friction: ${friction}`);
+    const groups = await page.$$eval('details.group > summary', (s) => s.map((x) => x.textContent));
+    assert.deepEqual(groups, ['Object', 'Internal forces', 'Arms', 'Grasps']);
+    await page.screenshot({ path: path.join(artifacts, `${shots}.png`) });
+    // Every plot, scrolled to as a reader would: it draws, and the 3D view is still on screen beside it.
+    const names = await page.evaluate(() => Object.keys(window.coopmanip.plots.plots));
+    const lastArm = `torques_${arms[arms.length - 1]}`;
+    assert.ok(names.includes(lastArm) && names.length === 7 + count, names.join(' '));
+    for (const name of names) {
+      const [t, ...series] = await plotData(page, name);
+      assert.ok(t.length > 100 && series.every((v) => v.length === t.length), `${name}: ${t.length} samples`);
+      const box = await page.evaluate(() => {
+        const r = document.getElementById('view').getBoundingClientRect();
+        return { top: r.top, bottom: r.bottom, height: r.height, inner: window.innerHeight };
+      });
+      assert.ok(box.top >= 0 && box.bottom <= box.inner && box.height > 400,
+                `${name}: the 3D view is at ${box.top}..${box.bottom} of ${box.inner}`);
+      // Both axes labelled with at least two distinct values (uPlot draws them on the canvas; these are its).
+      const labels = await page.evaluate((n) => window.coopmanip.plots.plots[n].axes.map((a) => a._values || []), name);
+      assert.ok(labels.length === 2 && labels.every((v) => new Set(v.filter((x) => x != null)).size >= 2),
+                `${name}: axis values ${JSON.stringify(labels)}`);
+    }
+    await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
+    await page.waitForTimeout(300);
+    await page.screenshot({ path: path.join(artifacts, `${shots}_bottom.png`) });
+    const atBottom = await page.evaluate(() => {
+      const r = document.getElementById('view').getBoundingClientRect();
+      return r.top >= 0 && r.bottom <= window.innerHeight;
+    });
+    assert.ok(atBottom, 'the 3D view scrolled away at the bottom of the page');
+    // A group folds: its plots leave the page, and come back drawn.
+    await page.click('details[data-group="arms"] > summary');
+    assert.equal(await page.isVisible(`.plot[data-plot="${lastArm}"]`), false);
+    await page.click('details[data-group="arms"] > summary');
+    await plotData(page, lastArm);
+  } finally {
+    cell.child.kill('SIGINT');
+    await cell.child.exited;
+  }
+}
+
 const outDir = path.join(artifacts, 'web-run');
 fs.rmSync(outDir, { recursive: true, force: true });
 const run = startRun(['--duration', '300'], outDir);
@@ -536,68 +604,13 @@ try {
     }
   });
 
-  // A cell of four arms of two kinds, as a new user opens it: the figures at a glance, every plot drawn when it
-  // is scrolled to, the 3D view in view wherever the page is scrolled, every body of every arm in the frames.
-  await check('a four-arm cell: every plot draws in view, the 3D view stays in view, every body moves', async () => {
-    const scenario = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../scenarios/four_arm_panel.yaml');
-    const four = startRun(['--duration', '300', scenario], path.join(artifacts, 'web-run-four'));
-    try {
-      await page.goto(await four.url);
-      await page.waitForFunction(() => window.coopmanip.hello && window.coopmanip.hello.arms.length === 4
-        && window.coopmanip.plots.columns[0].length > 200, null, { timeout: 20000 });
-      const { arms, bodies, frameBodies } = await page.evaluate(() => ({
-        arms: window.coopmanip.hello.arms, bodies: window.coopmanip.hello.scene.bodies,
-        frameBodies: window.coopmanip.frameBodies }));
-      assert.equal(frameBodies, bodies.length, 'the frames carry every body of the scene');
-      for (const arm of arms) {
-        const own = bodies.filter((b) => b.startsWith(`${arm}_`));
-        assert.ok(own.length >= 7, `${own.length} bodies of ${arm}`);
-        const placed = await page.evaluate((names) => names.filter((n) => {
-          const g = window.coopmanip.scene.bodies[window.coopmanip.hello.scene.bodies.indexOf(n)];
-          return g.position.length() > 1e-6;
-        }).length, own);
-        assert.equal(placed, own.length, `${arm}: ${own.length - placed} bodies never placed by a frame`);
-      }
-      assert.match(await page.textContent('#tension-worst'), /^tension error \d+\.\d\d N \((left|right|near|far)–(left|right|near|far)\)$/);
-      assert.match(await page.textContent('#friction-worst'), /^friction use \d+\.\d\d \((left|right|near|far)\)$/);
-      const groups = await page.$$eval('details.group > summary', (s) => s.map((x) => x.textContent));
-      assert.deepEqual(groups, ['Object', 'Internal forces', 'Arms', 'Grasps']);
-      await page.screenshot({ path: path.join(artifacts, 'live_page_four_arms.png') });
-      // Every plot, scrolled to as a reader would: it draws, and the 3D view is still on screen beside it.
-      const names = await page.evaluate(() => Object.keys(window.coopmanip.plots.plots));
-      assert.ok(names.includes('torques_near') && names.length === 11, names.join(' '));
-      for (const name of names) {
-        const [t, ...series] = await plotData(page, name);
-        assert.ok(t.length > 100 && series.every((v) => v.length === t.length), `${name}: ${t.length} samples`);
-        const box = await page.evaluate(() => {
-          const r = document.getElementById('view').getBoundingClientRect();
-          return { top: r.top, bottom: r.bottom, height: r.height, inner: window.innerHeight };
-        });
-        assert.ok(box.top >= 0 && box.bottom <= box.inner && box.height > 400,
-                  `${name}: the 3D view is at ${box.top}..${box.bottom} of ${box.inner}`);
-        // Both axes labelled with at least two distinct values (uPlot draws them on the canvas; these are its).
-        const labels = await page.evaluate((n) => window.coopmanip.plots.plots[n].axes.map((a) => a._values || []), name);
-        assert.ok(labels.length === 2 && labels.every((v) => new Set(v.filter((x) => x != null)).size >= 2),
-                  `${name}: axis values ${JSON.stringify(labels)}`);
-      }
-      await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
-      await page.waitForTimeout(300);
-      await page.screenshot({ path: path.join(artifacts, 'live_page_four_arms_bottom.png') });
-      const atBottom = await page.evaluate(() => {
-        const r = document.getElementById('view').getBoundingClientRect();
-        return r.top >= 0 && r.bottom <= window.innerHeight;
-      });
-      assert.ok(atBottom, 'the 3D view scrolled away at the bottom of the page');
-      // A group folds: its plots leave the page, and come back drawn.
-      await page.click('details[data-group="arms"] > summary');
-      assert.equal(await page.isVisible('.plot[data-plot="torques_near"]'), false);
-      await page.click('details[data-group="arms"] > summary');
-      await plotData(page, 'torques_near');
-    } finally {
-      four.child.kill('SIGINT');
-      await four.child.exited;
-    }
-  });
+  // A cell of four arms of two kinds and one of eight Pandas, as a new user opens them: the figures at a glance,
+  // every plot drawn when it is scrolled to, the 3D view in view wherever the page is scrolled, every body of
+  // every arm in the frames.
+  await check('a four-arm cell: every plot draws in view, the 3D view stays in view, every body moves',
+              () => checkWholeCell(page, { scenario: 'four_arm_panel', arms: 4, shots: 'live_page_four_arms' }));
+  await check('an eight-Panda cell: every plot draws in view, the 3D view stays in view, every body moves',
+              () => checkWholeCell(page, { scenario: 'eight_panda_table', arms: 8, shots: 'live_page_eight_arms' }));
 
   // A pick and place: the page draws its tables as world geoms and shows the phase as it changes.
   await check('a pick and place shows its supports and its phase', async () => {
