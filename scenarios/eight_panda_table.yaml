@@ -11,8 +11,9 @@
 # Each arm stands 0.333 m out from its lug, facing it, as in pick_place_table.yaml: 0.4 m from its neighbour
 # on the same edge and 0.71 m from the one round the corner.
 #
-# internal_tension is the fixed forces' setting, and what the feasibility check predicts the torques with:
-# at the default -15 N on each of the 18 members the check finds the wrists' joint 6 over its 12 N m.
+# The lugs are pinched radially, so a compression between them pushes every lug along its squeeze: with the fixed
+# forces (`--set controller.internal_forces=fixed`) the grippers' 15 N hold it at internal_tension 0, and at -3 N
+# one lug slides 6 mm off its pads. The optimiser chooses no compression either, and 5 N of grip.
 #   coopmanip check scenarios/eight_panda_table.yaml
 #   coopmanip run scenarios/eight_panda_table.yaml
 
@@ -80,7 +81,7 @@ grasp:
 controller:
   internal_forces: optimal        # the least squeeze that keeps each grasp inside its friction cone
   internal_feedback: true         # the wrist sensors' loop on the internal forces, and the slip reflex
-  internal_tension: -3            # N, every member (the fixed forces' setting; see above)
+  internal_tension: 0             # N, every member: the fixed forces' setting (see above)
 
 sim:
   duration: 9                     # s: the 8 s task after the grasp settles, and its end at rest

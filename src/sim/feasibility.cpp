@@ -1,10 +1,12 @@
 #include "coopmanip/sim/feasibility.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
+#include "coopmanip/control/internal_forces.hpp"
 #include "coopmanip/model/inverse_kinematics.hpp"
 #include "coopmanip/sim/pose_collisions.hpp"
 
@@ -132,8 +134,65 @@ void followArm(const LoopModel& model, int i, const Eigen::Isometry3d& X_CG, con
   }
 }
 
+// The internal forces the controller would ask at each sample: the setpoint's, or with `internal_forces:
+// optimal` what the optimiser chooses for this sample's wrench and closing axes, as the controller does every
+// cycle (warm-started from the sample before).
+class InternalForcePlan {
+ public:
+  InternalForcePlan(const LoopModel& model, const control::Setpoint<kN>& setpoint, int members)
+      : model_(model),
+        optimal_(model.controller.gains.internal_forces == control::InternalForceMode::kOptimal),
+        members_(members),
+        tensions_(control::memberTensions(setpoint, members)),
+        moments_(setpoint.internal_moments) {
+    for (std::size_t i = 0; i < model.controller.arms.size(); ++i)
+      contacts_[i] = control::graspContact(model.controller.arms[i]);
+  }
+
+  /// Chooses them for the grasps G carrying F (at the COM, world), the arms posed in `arms`.
+  void choose(const grasp::GraspMatrix<kN>& G, const model::Vector6& F, const std::vector<model::RobotData>& arms,
+              grasp::GraspTypes<kN>::Stacked& f, grasp::GraspTypes<kN>::Stacked& m) {
+    if (!optimal_) return;
+    for (std::size_t i = 0; i < arms.size(); ++i) {
+      const model::RobotModel& robot = model_.controller.arms[i];
+      closing_W_[i] = model::linkPose(robot, arms[i], robot.endEffectorBody()).linear() * contacts_[i].n_E;
+    }
+    control::internalForceProblem(G, F, contacts_.data(), closing_W_.data(), problem_, f, m);
+    control::solveInternalForces(model_.controller.gains.optimiser, problem_, solution_);
+    tensions_ = solution_.y.head(members_);
+    moments_ = solution_.y.segment(members_, G.internalMomentCount());
+  }
+
+  const grasp::GraspTypes<kN>::Tensions& tensions() const { return tensions_; }
+  const grasp::GraspTypes<kN>::InternalMoments& moments() const { return moments_; }
+
+ private:
+  const LoopModel& model_;
+  bool optimal_;
+  int members_;
+  grasp::GraspTypes<kN>::Tensions tensions_;
+  grasp::GraspTypes<kN>::InternalMoments moments_;
+  std::array<control::GraspContact, grasp::kMaxGrasps> contacts_{};
+  std::array<Eigen::Vector3d, grasp::kMaxGrasps> closing_W_{};
+  control::InternalForceProblem problem_;
+  control::InternalForceSolution solution_;
+};
+
+// Each arm's joint rates and accelerations at sample k: central differences of the samples (none at the ends).
+void jointRates(const std::vector<ArmVector>& q, std::size_t k, double h, ArmVector& qd, ArmVector& qdd) {
+  const std::size_t K = q.size(), a = k == 0 ? 0 : k - 1, b = std::min(k + 1, K - 1);
+  if (b == a)
+    qd.setZero(q[k].size());  // a path of one sample: at rest
+  else
+    qd = (q[b] - q[a]) / (static_cast<double>(b - a) * h);
+  if (b - a == 2)
+    qdd = (q[b] - 2.0 * q[k] + q[a]) / (h * h);
+  else
+    qdd.setZero(q[k].size());
+}
+
 // The torques each arm needs at every sample: its own dynamics along the path and its share of the object's
-// wrench through the grasp matrix.
+// wrench through the grasp matrix, with the internal forces the controller would ask.
 void predictTorques(const LoopModel& model, const control::Setpoint<kN>& setpoint,
                     const std::vector<control::DesiredState>& path, const FeasibilityOptions& options,
                     const Track& track, std::vector<ArmFeasibility>& arms) {
@@ -143,34 +202,33 @@ void predictTorques(const LoopModel& model, const control::Setpoint<kN>& setpoin
   grasp::GraspMatrix<kN> G(control::initialLayout(model.controller));
   grasp::GraspTypes<kN>::Points p(3, n), z(3, n);
   grasp::GraspTypes<kN>::Stacked f(3 * n), m(3 * n);
-  const auto tensions = control::memberTensions(setpoint, G.memberCount());
+  InternalForcePlan internal(model, setpoint, G.memberCount());
   std::vector<model::RobotData> data;
   for (int i = 0; i < n; ++i) data.emplace_back(model.controller.arms[i]);
+  std::vector<ArmVector> qd(n), qdd(n);
   model::ArmJacobian J;
-  const std::size_t K = path.size();
-  for (std::size_t k = 0; k < K; ++k) {
+  for (std::size_t k = 0; k < path.size(); ++k) {
     const control::DesiredState& d = path[k];
-    for (int i = 0; i < n; ++i) p.col(i) = track.p_WG[i][k], z.col(i) = track.z_WG[i][k];
+    for (int i = 0; i < n; ++i) {
+      p.col(i) = track.p_WG[i][k], z.col(i) = track.z_WG[i][k];
+      jointRates(track.q[i], k, h, qd[i], qdd[i]);
+      model::update(model.controller.arms[i], data[i], track.q[i][k], qd[i]);
+    }
     const Eigen::Matrix3d R = d.q_WO.normalized().toRotationMatrix();
     const Eigen::Matrix3d I_W = R * object.I_C * R.transpose();
     model::Vector6 F;  // what the arms apply to the object at its COM, world
     F << object.mass * (d.a - model.controller.g_W), I_W * d.alpha + d.w.cross(I_W * d.w);
     try {
       G.update(p, d.p, z);
-      G.solve(F, tensions, setpoint.internal_moments, f, m);
+      internal.choose(G, F, data, f, m);
+      G.solve(F, internal.tensions(), internal.moments(), f, m);
     } catch (const grasp::GraspError&) {
       continue;  // a degenerate layout: the reach and the collisions tell why
     }
-    const std::size_t a = k == 0 ? 0 : k - 1, b = std::min(k + 1, K - 1);
     for (int i = 0; i < n; ++i) {
       const model::RobotModel& robot = model.controller.arms[i];
-      const ArmVector& q = track.q[i][k];
-      const ArmVector qd = (track.q[i][b] - track.q[i][a]) / (static_cast<double>(b - a) * h);
-      const ArmVector qdd = (b - a == 2) ? ArmVector((track.q[i][b] - 2.0 * q + track.q[i][a]) / (h * h))
-                                         : ArmVector(ArmVector::Zero(robot.dof()));
-      model::update(robot, data[i], q, qd);
       ArmVector tau(robot.dof());
-      model::multiplyMass(robot, data[i], qdd, tau);
+      model::multiplyMass(robot, data[i], qdd[i], tau);
       tau += data[i].h;
       model::jacobian(robot, data[i], robot.endEffectorBody(), p.col(i), J);
       model::Vector6 w;

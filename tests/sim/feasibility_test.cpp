@@ -57,6 +57,27 @@ TEST(Feasibility, ThePredictedPeakTorquesAreWhatTheControllerSends) {
   }
 }
 
+// With the optimal internal forces the check predicts with the optimiser's choice, as the controller makes it,
+// not with the fixed forces' tension setting (which the run does not use).
+TEST(Feasibility, WithOptimalInternalForcesThePredictedTorquesAreWhatTheOptimiserAsks) {
+  const io::Scenario scenario = test::referenceScenario({"controller.internal_forces=optimal"});
+  const sim::LoopModel model(scenario.loop);
+  const sim::FeasibilityReport report = io::checkScenario(scenario, model);
+  ASSERT_TRUE(report.feasible()) << report.failures.front().message;
+  const std::vector<double> sent = sentTorquePeaks(scenario, 10.0);
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    EXPECT_NEAR(report.arms[i].torque_ratio, sent[i], 0.05 * sent[i]) << "arm " << i + 1;
+    std::printf("optimal, arm %zu: peak torque predicted %.1f %%, sent %.1f %% of the limit\n", i + 1,
+                100 * report.arms[i].torque_ratio, 100 * sent[i]);
+  }
+  const io::Scenario squeezed =
+      test::referenceScenario({"controller.internal_forces=optimal", "controller.internal_tension=-60"});
+  const sim::LoopModel squeezed_model(squeezed.loop);
+  const sim::FeasibilityReport same = io::checkScenario(squeezed, squeezed_model);
+  for (std::size_t i = 0; i < sent.size(); ++i)
+    EXPECT_EQ(same.arms[i].torque_ratio, report.arms[i].torque_ratio) << "the unused tension setting counted";
+}
+
 TEST(Feasibility, TheReferencePathKeepsEveryGraspInReachAndFarFromSingular) {
   const io::Scenario scenario = test::referenceScenario();
   const sim::LoopModel model(scenario.loop);
