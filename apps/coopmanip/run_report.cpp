@@ -110,8 +110,8 @@ void RunReport::second(run::Session& session) {
   if (headless_) return;
   const sim::Sample& s = session.sample();
   const int m = sim::worstMember(s);  // the headline member: the one furthest from its command
-  char member[24] = "";
-  if (s.tension_meas.size() > 1) std::snprintf(member, sizeof member, " (member %d)", m + 1);
+  const std::string member =
+      s.tension_meas.size() > 1 ? " (" + sim::memberName(session.current().model(), m) + ")" : std::string();
   // The worst grasp's friction use, as the page's header and the video's overlay have it.
   const auto& arms = session.current().model().world.arms;
   const int g = sim::worstGrasp(s, static_cast<int>(arms.size()));
@@ -119,7 +119,7 @@ void RunReport::second(run::Session& session) {
       "t = %6.2f s  %-11s  object (%.3f, %.3f, %.3f) m  error %.1f mm  tension %.2f N%s, %.2f N off  friction use "
       "%.2f (%s)  %.2fx real time\n",
       s.t, std::string(control::modeName(s.mode)).c_str(), s.object.p_WC.x(), s.object.p_WC.y(),
-      s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[m], member,
+      s.object.p_WC.z(), 1e3 * (s.desired.p - s.object.p_WC).norm(), s.tension_meas[m], member.c_str(),
       std::abs(s.tension_meas[m] - s.tension_cmd[m]), s.grasp[g].friction_use, arms[g].prefix.c_str(),
       session.realtimeFactor());
   std::fflush(stdout);

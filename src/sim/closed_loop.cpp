@@ -246,6 +246,13 @@ int worstMember(const Sample& sample) {
   return static_cast<int>(worst);
 }
 
+std::string memberName(const LoopModel& model, int member) {
+  const grasp::GraspMatrix<kN> linkage(control::initialLayout(model.controller));  // the loop's sensing's
+  if (member < 0 || member >= linkage.memberCount()) return "";
+  const auto& ends = linkage.members();
+  return model.world.arms[ends(0, member)].prefix + "-" + model.world.arms[ends(1, member)].prefix;
+}
+
 int worstGrasp(const Sample& sample, int arms) {
   int worst = 0;
   for (int i = 1; i < arms; ++i)

@@ -150,9 +150,10 @@ void SessionVideo::stepped(run::Session& session, const control::SafetyEvent* ev
   const std::string_view phase = task ? control::taskPhaseName(s.phase) : std::string_view("");
   char overlay[240];
   std::snprintf(overlay, sizeof overlay,
-                "t = %.2f s   %.*s%s%.*s   tension error %.2f N (member %d)   friction use %.2f (%s)%s%s", s.t,
+                "t = %.2f s   %.*s%s%.*s   tension error %.2f N (%s)   friction use %.2f (%s)%s%s", s.t,
                 static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
-                phase.data(), std::abs(s.tension_meas[m] - s.tension_cmd[m]), m + 1, s.grasp[g].friction_use,
+                phase.data(), std::abs(s.tension_meas[m] - s.tension_cmd[m]),
+                sim::memberName(session.current().model(), m).c_str(), s.grasp[g].friction_use,
                 session.current().model().world.arms[g].prefix.c_str(), safety_.empty() ? "" : "   SAFETY: ",
                 safety_.c_str());
   recorder_.offer(session.current().data().world.mj.get(), overlay);

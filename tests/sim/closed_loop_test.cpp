@@ -673,8 +673,8 @@ TEST_P(ManyArms, CarryTheObjectWithEveryMembersTension) {
 
 INSTANTIATE_TEST_SUITE_P(Cells, ManyArms, ::testing::Values(2, 3, 4, 8));
 
-// Members listed by the user, in their own order: the controller, the loop's sensing and the signal schema
-// all take that order, and each member holds the tension given for it.
+// Members listed by the user, in their own order: the controller, the loop's sensing, the signal schema and
+// the members' names all take that order, and each member holds the tension given for it.
 TEST(ListedMembers, AreHeldInTheirOwnOrder) {
   sim::LoopConfig config = test::gantryCell(4);
   config.members = {{2, 3}, {1, 3}, {1, 2}, {0, 3}, {0, 2}, {0, 1}};  // the defaults' reverse
@@ -687,6 +687,10 @@ TEST(ListedMembers, AreHeldInTheirOwnOrder) {
     EXPECT_EQ(data.sensing.members()(1, k), config.members[k][1]) << k;
   }
   EXPECT_EQ(io::SignalSchema::of(model).memberPairs(), config.members);
+  // The status line and the video's overlay name a member by its arms, in the same order.
+  EXPECT_EQ(sim::memberName(model, 0), "gantry3-gantry4");
+  EXPECT_EQ(sim::memberName(model, 5), "gantry1-gantry2");
+  EXPECT_EQ(sim::memberName(model, 6), "");
   double worst = 0.0;
   for (int k = 0; k < 3000; ++k) {
     if (const control::SafetyEvent* e = sim::cycle(model, data)) FAIL() << e->message;

@@ -91,6 +91,10 @@ int worstMember(const Sample& sample);
 /// Of the cell's `arms` grasps, the one with the highest friction use (the nearest to slipping).
 int worstGrasp(const Sample& sample, int arms);
 
+/// Member k of the loop's linkage (the sample's tension order) by its two grasps' arms, "left-right", as the
+/// page's header names it; empty past the last member.
+std::string memberName(const LoopModel& model, int member);
+
 /// Per-run part.
 struct LoopData {
   explicit LoopData(const LoopModel& model);
