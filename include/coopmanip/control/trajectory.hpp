@@ -40,10 +40,14 @@ struct TrajectoryConfig {
 };
 
 /// Desired state at one time: [linear; angular], world axes.
+/// By default at rest at the world's origin, axes aligned (a sample's before any cycle fills it).
 struct DesiredState {
-  Eigen::Vector3d p, v, a;   // m, m/s, m/s^2
-  Eigen::Quaterniond q_WO;   // object axes in world
-  Eigen::Vector3d w, alpha;  // rad/s, rad/s^2
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();      // m
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();      // m/s
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();      // m/s^2
+  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();  // object axes in world
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();      // rad/s
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();  // rad/s^2
 };
 
 /// The object held at p (m, world) with orientation q: no velocity, no acceleration.
