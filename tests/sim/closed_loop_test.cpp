@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "io/live_setting.hpp"
 #include "io/run_summary.hpp"
@@ -115,45 +117,40 @@ TEST(ClosedLoop, TheBoxCellSolvedFromItsGraspsCarriesItAsTheHomeworksAngles) {
               1e3 * b.tracking_max_m, b.tension_meas_mean_N);
 }
 
-// The second reference cell, built from its task alone: two Pandas lift a tray, tilt it, turn it and bring it
-// back in 8 s, their grasps declared and every joint angle solved.
-TEST(ClosedLoop, TwoPandasCarryTheTrayThroughItsFullPoseTask) {
-  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/two_panda_tray.yaml"), {});
-  ASSERT_EQ(scenario.solved.size(), 2u) << "no joint angles in the file";
-  double turned = 0.0;  // deg: how far the desired orientation went round
+// A cell built from its task alone (its grasps declared, every joint angle solved), run through its whole
+// full-pose task: tracked without a safety event, every member within 0.2 N of its command and every joint 5 deg
+// inside its range. Returns the run's figures and how far the desired orientation went round (deg).
+std::pair<io::RunSummary::Figures, double> expectTheFullPoseTaskDone(const std::string& file, std::size_t arms) {
+  const io::Scenario scenario = io::loadScenario(test::sourcePath(file), {});
+  EXPECT_EQ(scenario.solved.size(), arms) << file << ": joint angles in the file";
+  double turned = 0.0;
   const LoopRun r = runScenario(scenario, scenario.duration, {}, [&](const sim::LoopData& d) {
     turned = std::max(turned, d.sample.desired.q_WO.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI);
   });
   const auto& f = r.figures;
   expectTrackedWithoutEvent(r, 7500);
-  EXPECT_GT(turned, 45.0) << "the path tilts 20 deg and turns 45";
-  EXPECT_LE(f.tension_error_max_N, 0.2) << "every member within 0.2 N of its setpoint";
-  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0);
-  std::printf("tray: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, joints >= %.1f deg from limits\n",
-              1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_error_max_N,
-              f.joint_limit_margin_min * 180.0 / M_PI);
+  EXPECT_LE(f.tension_error_max_N, 0.2) << file << ": a member off its command";
+  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0) << file;
+  std::printf("%s: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, friction use %.2f, "
+              "joints >= %.1f deg from limits, turned %.1f deg\n",
+              file.c_str(), 1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg,
+              f.tension_error_max_N, f.friction_use_max, f.joint_limit_margin_min * 180.0 / M_PI, turned);
+  return {f, turned};
 }
 
-// The largest shipped cell, built from its task alone: eight Pandas lift a banquet top by its lugs, tilt it,
-// turn it and set it back, the optimiser holding every grasp inside its friction cone with the least squeeze.
+// The second reference cell: two Pandas lift a tray, tilt it, turn it and bring it back in 8 s.
+TEST(ClosedLoop, TwoPandasCarryTheTrayThroughItsFullPoseTask) {
+  const auto [f, turned] = expectTheFullPoseTaskDone("scenarios/two_panda_tray.yaml", 2);
+  EXPECT_GT(turned, 45.0) << "the path tilts 20 deg and turns 45";
+}
+
+// The largest shipped cell: eight Pandas lift a banquet top by its lugs, tilt it, turn it and set it back, the
+// optimiser holding every grasp inside its friction cone with the least squeeze.
 TEST(ClosedLoop, EightPandasCarryTheBanquetTopThroughItsFullPoseTask) {
-  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/eight_panda_table.yaml"), {});
-  ASSERT_EQ(scenario.solved.size(), 8u) << "no joint angles in the file";
-  double turned = 0.0;  // deg
-  const LoopRun r = runScenario(scenario, scenario.duration, {}, [&](const sim::LoopData& d) {
-    turned = std::max(turned, d.sample.desired.q_WO.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI);
-  });
-  const auto& f = r.figures;
-  expectTrackedWithoutEvent(r, 7500);
+  const auto [f, turned] = expectTheFullPoseTaskDone("scenarios/eight_panda_table.yaml", 8);
   EXPECT_GT(turned, 15.0) << "the path tilts 8 deg and turns 15";
-  EXPECT_LE(f.tension_error_max_N, 0.2) << "every member within 0.2 N of the optimiser's choice";
   EXPECT_LE(f.friction_use_max, 0.7) << "every grasp inside its friction margin";
   EXPECT_LE(f.grasp_slip_max_m, 0.5e-3);
-  EXPECT_GE(f.joint_limit_margin_min * 180.0 / M_PI, 5.0);
-  std::printf("banquet top: %.2f mm RMS, %.2f mm max, %.3f deg max, tension error %.3f N max, friction use %.2f, "
-              "joints >= %.1f deg from limits\n",
-              1e3 * f.tracking_rms_m, 1e3 * f.tracking_max_m, f.orientation_max_deg, f.tension_error_max_N,
-              f.friction_use_max, f.joint_limit_margin_min * 180.0 / M_PI);
 }
 
 // MuJoCo's soft friction alone lets a loaded grasp creep along the box (it dropped the box after 74 to 143 s);
