@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "coopmanip/model/robot_model.hpp"
 #include "io/input_error.hpp"
 
 namespace coopmanip::io {
@@ -156,10 +157,19 @@ struct SceneComposer {
              {"cone", "elliptic"},
              {"impratio", options.impratio ? fmt(*options.impratio) : std::string("10")},
              {"iterations", "50"}});
-    const int n = static_cast<int>(cell.arms.size());
-    element(
-        mujoco, "size",
-        {{"njmax", std::to_string(300 * std::max(n, 2))}, {"nconmax", std::to_string(60 * std::max(n, 2))}});
+    // MuJoCo 2.2.2 allocates njmax-square dense matrices and, by default, a stack sized for a dual solver's
+    // njmax x njmax work, and mj_makeData clears them all: at the 300 rows per arm this had, 0.3 s and 249 MB
+    // for eight Pandas, of which a run uses 248 rows and 0.26 MB. A cell's steps take at most 39 rows per arm
+    // (the three-Panda pick and place; 31 for eight Pandas, 18 for two PUMAs): 120 per arm and 120 for the
+    // object's supports leave three times that, and a step that still runs out of rows latches the safety
+    // monitor (MuJoCo's warning). The Newton solver's stack is about nefc (nv + 64) + nv^2 mjtNums (33 000 at
+    // eight Pandas' 248 rows, nv 78); this is that at njmax rows and the most joints a cell may have, four times.
+    const int n = std::max(static_cast<int>(cell.arms.size()), 2);
+    const long njmax = 120L * (n + 1);
+    const long nv = 6L + static_cast<long>(model::kMaxArmDof) * n;
+    const long nstack = 4 * (njmax * (nv + 64) + nv * nv) + 10000;
+    element(mujoco, "size",
+            {{"njmax", std::to_string(njmax)}, {"nconmax", std::to_string(60 * n)}, {"nstack", std::to_string(nstack)}});
     XMLElement* visual = element(mujoco, "visual");
     element(visual, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
     element(visual, "quality", {{"shadowsize", "2048"}});

@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 
 #include "coopmanip/control/internal_forces.hpp"
+#include "io/scenario.hpp"
 #include "support/reference_scene.hpp"
 #include "support/run_command.hpp"
 
@@ -51,6 +53,25 @@ TEST(World, ArmsAreMountedWithTheirNamesPrefixed) {
     EXPECT_TRUE(arm.base_W.linear().isApprox(Eigen::Matrix3d(R), 1e-12)) << arm.prefix;
   }
   EXPECT_NEAR(world.arms[1].base_W.translation().y(), 0.6, 1e-15);
+}
+
+// MuJoCo 2.2.2 sizes a world's constraint rows and stack for njmax-square dense work unless told: 249 MB of
+// stack for eight Pandas, cleared by every mj_makeData. The composed world is sized for its cell, with room to
+// spare over what the largest shipped cell uses through its grasp's start (where the grips chatter).
+TEST(World, TheWorldsArenaIsSizedForItsCellWithRoomToSpare) {
+  const io::Scenario scenario = io::loadScenario(test::sourcePath("scenarios/eight_panda_table.yaml"), {});
+  const sim::LoopModel model(scenario.loop);
+  sim::LoopData data(model);
+  data.setpoint = scenario.setpoint;
+  sim::reset(model, data);
+  for (int k = 0; k < 1500; ++k) ASSERT_EQ(sim::cycle(model, data), nullptr) << "t = " << data.sample.t;
+  const mjModel* m = model.world.mj.get();
+  const mjData* d = data.world.mj.get();
+  std::printf("eight Pandas: %d of %d rows, %.2f of %.1f MB of stack\n", d->maxuse_efc, m->njmax,
+              d->maxuse_stack * 8e-6, m->nstack * 8e-6);
+  EXPECT_LE(3 * d->maxuse_efc, m->njmax) << "rows";
+  EXPECT_LE(4L * d->maxuse_stack, static_cast<long>(m->nstack)) << "mjtNums of stack";
+  EXPECT_LE(m->nstack * sizeof(mjtNum), 8u << 20) << "bytes of stack";
 }
 
 TEST(World, BadCellsAreClearErrors) {
