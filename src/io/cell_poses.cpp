@@ -56,9 +56,14 @@ double asWritten(const model::RobotModel& robot, int j, double q) { return isHin
 // candidates are followed in rank order until one can: mostly the first.
 void preferOneThatFollowsThePath(const Scenario& s, const model::RobotModel& robot, const sim::ObjectGrasp& grasp,
                                  SolvedPose& solved) {
+  // The choice follows the path as far as it does something new (as the check does), for its first 15 s at
+  // most: loading is then bounded whatever the path's length (each of up to 32 candidates of up to eight arms
+  // followed at 100 Hz), and every shipped task is whole within it (the longest: 12 s). The feasibility check
+  // follows the rest.
+  constexpr double kChoiceSpan = 15.0;
   sim::FeasibilityOptions options;
-  options.duration = checkedSpan(s.setpoint.trajectory, s.duration);  // as far as the path does something new
-  options.stop_at_failure = true;                                      // only whether it follows
+  options.duration = std::min(checkedSpan(s.setpoint.trajectory, s.duration), kChoiceSpan);
+  options.stop_at_failure = true;  // only whether it follows
   const std::vector<control::DesiredState> path = sim::samplePath(s.setpoint.trajectory, options);
   const Eigen::Isometry3d X_CG = Eigen::Translation3d(-sim::objectMassProperties(s.cell.object).com) * grasp.X_OG;
   solved.follows_path.assign(solved.candidates.size(), -1);

@@ -12,7 +12,10 @@ if(EXISTS ${SOURCE_DIR}/tests/fuzz/corpus/${TARGET})
 endif()
 # A hang is an input over 10 s; a study's check loads its scenario once per end of every parameter's range (a
 # pick and place's with its inverse kinematics along the whole task: 15 loads, some 12 s under the sanitizers).
+# A scenario of eight arms follows each arm's inverse-kinematics candidates along its path when it loads (the
+# eight-Panda seed 2.5 s under the sanitizers, an infeasible turn of it 9 s; bounded by io's 15 s choice span).
 set(timeout 10)
+set(timeout_scenario 30)
 set(timeout_study 60)
 if(DEFINED timeout_${TARGET})
   set(timeout ${timeout_${TARGET}})
