@@ -169,7 +169,9 @@ struct SceneComposer {
     const long nv = 6L + static_cast<long>(model::kMaxArmDof) * n;
     const long nstack = 4 * (njmax * (nv + 64) + nv * nv) + 10000;
     element(mujoco, "size",
-            {{"njmax", std::to_string(njmax)}, {"nconmax", std::to_string(60 * n)}, {"nstack", std::to_string(nstack)}});
+            {{"njmax", std::to_string(njmax)},
+             {"nconmax", std::to_string(60 * n)},
+             {"nstack", std::to_string(nstack)}});
     XMLElement* visual = element(mujoco, "visual");
     element(visual, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
     element(visual, "quality", {{"shadowsize", "2048"}});
