@@ -110,8 +110,8 @@ void RunReport::second(run::Session& session) {
   if (headless_) return;
   const sim::Sample& s = session.sample();
   const int m = sim::worstMember(s);  // the headline member: the one furthest from its command
-  const std::string member =
-      s.tension_meas.size() > 1 ? " (" + sim::memberName(session.current().model(), m) + ")" : std::string();
+  if (member_names_.empty()) member_names_ = sim::memberNames(session.current().model());  // once a run
+  const std::string member = s.tension_meas.size() > 1 ? " (" + member_names_[m] + ")" : std::string();
   // The worst grasp's friction use, as the page's header and the video's overlay have it.
   const auto& arms = session.current().model().world.arms;
   const int g = sim::worstGrasp(s, static_cast<int>(arms.size()));

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "coopmanip/run/session.hpp"
 #include "io/run_record.hpp"
@@ -37,6 +38,7 @@ class RunReport : public run::Observer {
   int last_percent_ = -1;
   bool latched_ = false, told_infeasible_ = false, bar_open_ = false;
   double ended_at_ = 0.0;
+  std::vector<std::string> member_names_;  // the status line's names of the members (sim::memberNames)
 };
 
 }  // namespace coopmanip::app

@@ -143,12 +143,7 @@ SignalSchema SignalSchema::of(const sim::LoopModel& model) {
     joints.push_back(static_cast<int>(model.world.arms[i].qpos.size()));
   }
   const int n = static_cast<int>(names.size());
-  // The loop's members: those of the layout its sensing starts from (sim::LoopData).
-  const grasp::GraspMatrix<sim::kN> sensing(control::initialLayout(model.controller));
-  std::vector<Member> members;
-  for (int k = 0; k < sensing.memberCount(); ++k)
-    members.push_back({sensing.members()(0, k), sensing.members()(1, k)});
-  return SignalSchema(names, joints, std::move(members), grasp::internalMomentCount(n),
+  return SignalSchema(names, joints, sim::loopMembers(model), grasp::internalMomentCount(n),
                       model.controller.task.type == control::TaskType::kPickAndPlace);
 }
 

@@ -246,11 +246,19 @@ int worstMember(const Sample& sample) {
   return static_cast<int>(worst);
 }
 
-std::string memberName(const LoopModel& model, int member) {
-  const grasp::GraspMatrix<kN> linkage(control::initialLayout(model.controller));  // the loop's sensing's
-  if (member < 0 || member >= linkage.memberCount()) return "";
-  const auto& ends = linkage.members();
-  return model.world.arms[ends(0, member)].prefix + "-" + model.world.arms[ends(1, member)].prefix;
+std::vector<std::array<int, 2>> loopMembers(const LoopModel& model) {
+  const grasp::GraspMatrix<kN> sensing(control::initialLayout(model.controller));
+  std::vector<std::array<int, 2>> members;
+  for (int k = 0; k < sensing.memberCount(); ++k)
+    members.push_back({sensing.members()(0, k), sensing.members()(1, k)});
+  return members;
+}
+
+std::vector<std::string> memberNames(const LoopModel& model) {
+  std::vector<std::string> names;
+  for (const auto& [a, b] : loopMembers(model))
+    names.push_back(model.world.arms[a].prefix + "-" + model.world.arms[b].prefix);
+  return names;
 }
 
 int worstGrasp(const Sample& sample, int arms) {

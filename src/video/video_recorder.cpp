@@ -142,6 +142,7 @@ void SessionVideo::stepped(run::Session& session, const control::SafetyEvent* ev
   if (event) safety_.assign(control::safetyKindName(event->kind));  // kept on every later frame
   if (!recorder_.due(session.earlier() + s.t)) return;
   // The worst member's tension error and the worst grasp's friction use, as the page's header has them.
+  if (member_names_.empty()) member_names_ = sim::memberNames(session.current().model());  // once a run
   const int m = sim::worstMember(s);
   const int g = sim::worstGrasp(s, static_cast<int>(session.current().model().world.arms.size()));
   // A pick and place's phase beside the mode.
@@ -153,7 +154,7 @@ void SessionVideo::stepped(run::Session& session, const control::SafetyEvent* ev
                 "t = %.2f s   %.*s%s%.*s   tension error %.2f N (%s)   friction use %.2f (%s)%s%s", s.t,
                 static_cast<int>(mode.size()), mode.data(), task ? ", " : "", static_cast<int>(phase.size()),
                 phase.data(), std::abs(s.tension_meas[m] - s.tension_cmd[m]),
-                sim::memberName(session.current().model(), m).c_str(), s.grasp[g].friction_use,
+                member_names_[m].c_str(), s.grasp[g].friction_use,
                 session.current().model().world.arms[g].prefix.c_str(), safety_.empty() ? "" : "   SAFETY: ",
                 safety_.c_str());
   recorder_.offer(session.current().data().world.mj.get(), overlay);

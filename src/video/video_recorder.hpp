@@ -79,6 +79,7 @@ class SessionVideo : public run::Observer {
  private:
   VideoRecorder& recorder_;
   std::string safety_;  // the latched safety event's kind, empty before
+  std::vector<std::string> member_names_;  // the overlay's names of the members (sim::memberNames)
 };
 
 }  // namespace coopmanip::video

@@ -685,9 +685,10 @@ TEST(ListedMembers, AreHeldInTheirOwnOrder) {
   }
   EXPECT_EQ(io::SignalSchema::of(model).memberPairs(), config.members);
   // The status line and the video's overlay name a member by its arms, in the same order.
-  EXPECT_EQ(sim::memberName(model, 0), "gantry3-gantry4");
-  EXPECT_EQ(sim::memberName(model, 5), "gantry1-gantry2");
-  EXPECT_EQ(sim::memberName(model, 6), "");
+  const std::vector<std::string> names = sim::memberNames(model);
+  ASSERT_EQ(names.size(), 6u);
+  EXPECT_EQ(names[0], "gantry3-gantry4");
+  EXPECT_EQ(names[5], "gantry1-gantry2");
   double worst = 0.0;
   for (int k = 0; k < 3000; ++k) {
     if (const control::SafetyEvent* e = sim::cycle(model, data)) FAIL() << e->message;

@@ -4,6 +4,7 @@
 // models) and the safety monitor, stepped together. One cycle() is one control period: sense, control, check,
 // send torques, step the world, measure the grasp wrenches and the internal forces they make.
 
+#include <array>
 #include <functional>
 #include <random>
 #include <string>
@@ -91,9 +92,13 @@ int worstMember(const Sample& sample);
 /// Of the cell's `arms` grasps, the one with the highest friction use (the nearest to slipping).
 int worstGrasp(const Sample& sample, int arms);
 
-/// Member k of the loop's linkage (the sample's tension order) by its two grasps' arms, "left-right", as the
-/// page's header names it; empty past the last member.
-std::string memberName(const LoopModel& model, int member);
+/// The loop's members in the sample's tension order, each its two grasps (0-based): those of the layout its
+/// sensing starts from (LoopData), as the log, the page and Redis list them.
+std::vector<std::array<int, 2>> loopMembers(const LoopModel& model);
+
+/// Each of loopMembers by its two grasps' arms, "left-right", as the page's header names it: for the status
+/// line and the video's overlay, made once per run.
+std::vector<std::string> memberNames(const LoopModel& model);
 
 /// Per-run part.
 struct LoopData {
